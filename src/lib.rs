@@ -1,0 +1,11 @@
+//! seakeep: from the sensor logs of a high-speed boat's seakeeping trial to the
+//! requirements of the motion simulator that reproduces it.
+//!
+//! Data flows one way, one module per layer:
+//! ingest → [`dsp`] → motion → platform → checks → report, with batch on top.
+//! The `seakeep` binary is a thin shell over this library.
+
+pub mod dsp;
+pub mod error;
+
+pub use error::{Error, Result};
