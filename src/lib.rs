@@ -7,5 +7,6 @@
 
 pub mod dsp;
 pub mod error;
+pub mod table;
 
 pub use error::{Error, Result};

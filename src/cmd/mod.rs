@@ -1,22 +1,31 @@
 //! Subcommands: each file maps arguments onto library calls and prints; no maths here.
 
+mod filter;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 /// Sea-trial logs of high-speed boats to motion-simulator requirements.
 #[derive(Debug, Parser)]
-#[command(name = "seakeep", version, about)]
+#[command(name = "seakeep", version, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Design, apply and inspect the filters of the DSP layer.
+    #[command(subcommand)]
+    Filter(filter::FilterCmd),
+}
 
-/// Parses the command line and runs the subcommand.
+/// Parses the command line and runs the subcommand; the exit code is chosen here.
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Filter(cmd) => filter::run(cmd)?,
+    }
+    Ok(ExitCode::SUCCESS)
 }
