@@ -5,6 +5,7 @@
 //! ingest → [`dsp`] → motion → platform → checks → report, with batch on top.
 //! The `seakeep` binary is a thin shell over this library.
 
+pub mod checks;
 pub mod dsp;
 pub mod error;
 pub mod table;

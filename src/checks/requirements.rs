@@ -1,0 +1,277 @@
+//! Requirement sets as data (`trials/requirements-*.toml`) and the check of a motion
+//! against them: the peak, the limit, the margin, and the time and duration of every
+//! exceedance.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::Error;
+
+/// A named set of symmetric limits on motion channels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RequirementSet {
+    /// Short name.
+    pub name: String,
+    /// Where the limits come from.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The limits.
+    #[serde(rename = "limit")]
+    pub limits: Vec<Limit>,
+}
+
+/// `|channel| ≤ max_abs`, in `unit`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limit {
+    /// Motion channel: `heave`, `roll`, `pitch`, `heave_velocity`, `roll_rate`,
+    /// `pitch_rate`, `heave_accel`, `roll_accel`, `pitch_accel`.
+    pub channel: String,
+    /// Largest allowed magnitude, in `unit`.
+    pub max_abs: f64,
+    /// `m`, `mm`, `deg`, `rad`, `m/s`, `deg/s`, `rad/s`, `m/s^2`, `g`, `deg/s^2`, `rad/s^2`.
+    pub unit: String,
+}
+
+/// The channels a limit may name, with the SI unit of their series.
+pub const CHANNELS: [(&str, &str); 9] = [
+    ("heave", "m"),
+    ("roll", "rad"),
+    ("pitch", "rad"),
+    ("heave_velocity", "m/s"),
+    ("roll_rate", "rad/s"),
+    ("pitch_rate", "rad/s"),
+    ("heave_accel", "m/s^2"),
+    ("roll_accel", "rad/s^2"),
+    ("pitch_accel", "rad/s^2"),
+];
+
+/// Factor from `unit` to the SI unit `si`, if they measure the same quantity.
+fn to_si(unit: &str, si: &str) -> Option<f64> {
+    let deg = std::f64::consts::PI / 180.0;
+    let f = match (si, unit) {
+        ("m", "m") | ("rad", "rad") | ("m/s", "m/s") | ("rad/s", "rad/s") => 1.0,
+        ("m/s^2", "m/s^2") | ("rad/s^2", "rad/s^2") => 1.0,
+        ("m", "mm") => 1e-3,
+        ("rad", "deg") | ("rad/s", "deg/s") | ("rad/s^2", "deg/s^2") => deg,
+        ("m/s^2", "g") => super::stats::G0,
+        _ => return None,
+    };
+    Some(f)
+}
+
+impl RequirementSet {
+    /// The paper's requirement (section 3): roll ±15°, pitch ±15°, heave ±250 mm.
+    pub fn paper() -> Self {
+        let limit = |channel: &str, max_abs: f64, unit: &str| Limit {
+            channel: channel.into(),
+            max_abs,
+            unit: unit.into(),
+        };
+        RequirementSet {
+            name: "paper".into(),
+            description: Some(
+                "The motion the HSB simulator must reach (seed paper, section 3)".into(),
+            ),
+            limits: vec![
+                limit("roll", 15.0, "deg"),
+                limit("pitch", 15.0, "deg"),
+                limit("heave", 250.0, "mm"),
+            ],
+        }
+    }
+
+    /// Reads and validates a requirement file.
+    ///
+    /// # Errors
+    /// Unreadable file, invalid TOML, unknown key, unknown channel, a unit that does not
+    /// fit the channel, a non-positive limit; each naming the file.
+    pub fn from_path(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let set: RequirementSet =
+            toml::from_str(&text).map_err(|e| Error::input(path, e.to_string()))?;
+        set.validate().map_err(|m| Error::input(path, m))?;
+        Ok(set)
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        for (i, l) in self.limits.iter().enumerate() {
+            let si = si_unit(&l.channel).ok_or_else(|| {
+                format!(
+                    "limit {i}: unknown channel '{}' (expected one of {})",
+                    l.channel,
+                    CHANNELS.map(|c| c.0).join(", ")
+                )
+            })?;
+            to_si(&l.unit, si).ok_or_else(|| {
+                format!(
+                    "limit {i}: unit '{}' does not fit channel '{}' ({si})",
+                    l.unit, l.channel
+                )
+            })?;
+            if !(l.max_abs > 0.0 && l.max_abs.is_finite()) {
+                return Err(format!(
+                    "limit {i} ({}): max_abs {} must be above 0",
+                    l.channel, l.max_abs
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks every limit against the series `channel(name)` (SI units) on time base `t_s`.
+    ///
+    /// # Errors
+    /// A limit names a channel that `channel` does not provide, or an invalid limit.
+    pub fn check<'a>(
+        &self,
+        t_s: &[f64],
+        channel: impl Fn(&str) -> Option<&'a [f64]>,
+    ) -> Result<Vec<CheckResult>, String> {
+        self.validate()?;
+        self.limits
+            .iter()
+            .map(|l| {
+                let x = channel(&l.channel)
+                    .ok_or_else(|| format!("the motion has no channel '{}'", l.channel))?;
+                let si = si_unit(&l.channel).expect("validated");
+                let factor = to_si(&l.unit, si).expect("validated");
+                Ok(check_one(l, t_s, x, factor))
+            })
+            .collect()
+    }
+}
+
+fn si_unit(channel: &str) -> Option<&'static str> {
+    CHANNELS.iter().find(|c| c.0 == channel).map(|c| c.1)
+}
+
+/// One interval where `|x| > limit`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Exceedance {
+    /// Start, s.
+    pub start_s: f64,
+    /// Duration, s (one sample period for a single sample).
+    pub duration_s: f64,
+    /// Largest magnitude inside, in the limit's unit.
+    pub peak: f64,
+}
+
+/// The outcome of one limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CheckResult {
+    /// The channel.
+    pub channel: String,
+    /// The limit's unit (peak, limit and margin are in it).
+    pub unit: String,
+    /// The limit.
+    pub limit: f64,
+    /// Largest magnitude of the channel.
+    pub peak: f64,
+    /// Time of the peak, s.
+    pub peak_time_s: f64,
+    /// `limit − peak` (negative when exceeded).
+    pub margin: f64,
+    /// `peak / limit`: the fraction of the limit used.
+    pub utilisation: f64,
+    /// Every interval beyond the limit.
+    pub exceedances: Vec<Exceedance>,
+    /// Total time beyond the limit, s.
+    pub time_exceeded_s: f64,
+    /// No exceedance.
+    pub pass: bool,
+}
+
+fn check_one(l: &Limit, t: &[f64], x: &[f64], factor: f64) -> CheckResult {
+    let dt = if t.len() > 1 {
+        (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64
+    } else {
+        0.0
+    };
+    let limit_si = l.max_abs * factor;
+    let (mut peak, mut peak_i) = (0.0f64, 0);
+    let mut exceedances = Vec::new();
+    let mut open: Option<(usize, f64)> = None;
+    for (i, v) in x.iter().enumerate() {
+        let a = v.abs();
+        if a > peak {
+            peak = a;
+            peak_i = i;
+        }
+        if a > limit_si {
+            open = Some(open.map_or((i, a), |(s, p)| (s, p.max(a))));
+        } else if let Some((s, p)) = open.take() {
+            exceedances.push(Exceedance {
+                start_s: t[s],
+                duration_s: (i - s) as f64 * dt,
+                peak: p / factor,
+            });
+        }
+    }
+    if let Some((s, p)) = open {
+        exceedances.push(Exceedance {
+            start_s: t[s],
+            duration_s: (x.len() - s) as f64 * dt,
+            peak: p / factor,
+        });
+    }
+    let peak_u = peak / factor;
+    CheckResult {
+        channel: l.channel.clone(),
+        unit: l.unit.clone(),
+        limit: l.max_abs,
+        peak: peak_u,
+        peak_time_s: t.get(peak_i).copied().unwrap_or(0.0),
+        margin: l.max_abs - peak_u,
+        utilisation: peak_u / l.max_abs,
+        time_exceeded_s: exceedances.iter().map(|e| e.duration_s).sum(),
+        pass: exceedances.is_empty(),
+        exceedances,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exceedances_are_timed() {
+        let fs = 100.0;
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 / fs).collect();
+        // Heave 0.3 m sine at 0.5 Hz: above 0.25 m where |sin| > 5/6.
+        let h: Vec<f64> = t
+            .iter()
+            .map(|t| 0.3 * (std::f64::consts::PI * t).sin())
+            .collect();
+        let set = RequirementSet::paper();
+        let heave_only = RequirementSet {
+            limits: vec![set.limits[2].clone()],
+            ..set
+        };
+        let r = &heave_only
+            .check(&t, |c| (c == "heave").then_some(h.as_slice()))
+            .unwrap()[0];
+        assert!(!r.pass);
+        assert!((r.peak - 300.0).abs() < 0.1, "{}", r.peak);
+        assert!((r.margin + 50.0).abs() < 0.1);
+        // 10 s at 0.5 Hz: 10 crests (5 up, 5 down), each beyond the limit for
+        // 2·acos(5/6)/π s.
+        assert_eq!(r.exceedances.len(), 10);
+        let each = 2.0 * (5.0f64 / 6.0).acos() / std::f64::consts::PI;
+        for e in &r.exceedances {
+            assert!(
+                (e.duration_s - each).abs() <= 0.011,
+                "{} vs {each}",
+                e.duration_s
+            );
+        }
+    }
+
+    #[test]
+    fn a_missing_channel_is_named() {
+        let err = RequirementSet::paper().check(&[0.0], |_| None).unwrap_err();
+        assert!(err.contains("'roll'"), "{err}");
+    }
+}
