@@ -12,7 +12,7 @@ Steps:
       little-endian, no header, to SIGNAL.f64;
   (c) time scipy.signal.sosfilt and sosfiltfilt (best of --repeats, time.perf_counter);
   (d) run ours:
-        cargo run --release --quiet --example sos_throughput -- \
+        cargo bench --quiet --bench sos_throughput -- \
             --sos SOS.json --input SIGNAL.f64 --repeats R
       which must print one JSON line
         {"sosfilt_ns_per_sample_section": a, "sosfiltfilt_ns_per_sample_section": b,
@@ -50,8 +50,7 @@ CHECK_RTOL = 1e-6
 
 
 def example_present() -> bool:
-    ex = REPO / "examples"
-    return (ex / f"{EXAMPLE}.rs").is_file() or (ex / EXAMPLE / "main.rs").is_file()
+    return (REPO / "benches" / f"{EXAMPLE}.rs").is_file()
 
 
 def make_signal(n: int) -> np.ndarray:
@@ -89,7 +88,7 @@ def run_ours(sos_path: Path, sig_path: Path, repeats: int):
     cargo = shutil.which("cargo")
     if cargo is None:
         return None, "cargo not found on PATH"
-    cmd = [cargo, "run", "--release", "--quiet", "--example", EXAMPLE, "--",
+    cmd = [cargo, "bench", "--quiet", "--bench", EXAMPLE, "--",
            "--sos", str(sos_path), "--input", str(sig_path), "--repeats", str(repeats)]
     print("running:", " ".join(cmd), flush=True)
     try:
@@ -105,7 +104,7 @@ def run_ours(sos_path: Path, sig_path: Path, repeats: int):
                 return json.loads(line), None
             except json.JSONDecodeError:
                 pass
-    return None, f"no JSON line in the example's output:\n{proc.stdout}"
+    return None, f"no JSON line in the bench's output:\n{proc.stdout}"
 
 
 def main() -> int:
@@ -161,7 +160,7 @@ def main() -> int:
         if args.no_rust:
             why = "--no-rust given"
         elif not example_present():
-            why = (f"examples/{EXAMPLE}.rs is absent: the Rust side is not written yet, "
+            why = (f"benches/{EXAMPLE}.rs is absent: the Rust side is not written yet, "
                    "showing scipy figures only")
         else:
             ours, why = run_ours(sos_path, sig_path, args.repeats)

@@ -10,6 +10,9 @@ pub enum Error {
     /// A filter design, filtering, integration or spectrum error.
     #[error(transparent)]
     Dsp(#[from] crate::dsp::DspError),
+    /// A platform file, pose, trajectory or platform mechanics error.
+    #[error(transparent)]
+    Platform(#[from] crate::platform::PlatformError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -1,6 +1,7 @@
 //! Subcommands: each file maps arguments onto library calls and prints; no maths here.
 
 mod filter;
+mod platform;
 
 use std::process::ExitCode;
 
@@ -19,13 +20,16 @@ enum Command {
     /// Design, apply and inspect the filters of the DSP layer.
     #[command(subcommand)]
     Filter(filter::FilterCmd),
+    /// The motion platform: kinematics, inverse dynamics, workspace.
+    #[command(subcommand)]
+    Platform(platform::Args),
 }
 
 /// Parses the command line and runs the subcommand; the exit code is chosen here.
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Filter(cmd) => filter::run(cmd)?,
+        Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
+        Command::Platform(args) => platform::run(args),
     }
-    Ok(ExitCode::SUCCESS)
 }

@@ -1,7 +1,7 @@
 //! Throughput of causal and zero-phase SOS filtering on a signal file, for
 //! `benches/scipy_sos.py`, which runs scipy.signal on the same signal and prints the ratio.
 //!
-//! `cargo run --release --example sos_throughput -- --sos SOS.json --input X.f64 [--repeats R]`
+//! `cargo bench --bench sos_throughput -- --sos SOS.json --input X.f64 [--repeats R]`
 //! prints one JSON line: ns per sample per section (best of R) and output checksums.
 
 use std::time::Instant;

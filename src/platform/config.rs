@@ -1,0 +1,468 @@
+//! Platform files: the spec's parameter table (TOML, exactly its keys) and the optional
+//! `[limits]` table, validated once into a [`Platform`]. The mechanics live in the
+//! sibling modules; this one only reads and checks numbers.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use super::{PlatformError, Result};
+
+/// The platform file: the keys of `shared/spec/platform.md`'s default table, all
+/// required, plus an optional `[limits]` table. Unknown keys are errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformConfig {
+    /// Distance `a_i` of each revolute joint from the base centre, m.
+    pub base_radius_m: [f64; 3],
+    /// Direction `α_i` of each revolute axis `u_i` in the base plane, deg from x_B.
+    pub base_angles_deg: [f64; 3],
+    /// Direction `λ_i` of each platform slider `v_i` in the platform plane, deg from x_M.
+    pub platform_angles_deg: [f64; 3],
+    /// Home height `h0` of the universal joint P above the base centre, m.
+    pub home_height_m: f64,
+    /// Gravitational acceleration, m/s² (gravity is `-g z_B`).
+    pub gravity_mps2: f64,
+    /// Mass of the moving platform (cabin), kg.
+    pub platform_kg: f64,
+    /// Platform mass centre `c_p` from P, in {M}, m.
+    pub platform_com_m: [f64; 3],
+    /// Platform inertia about its mass centre, in {M}, kg m² (rows).
+    pub platform_inertia_kgm2: [[f64; 3]; 3],
+    /// Mass of each lower link (cylinder), kg.
+    pub lower_link_kg: f64,
+    /// Distance `r1` of the lower link's mass centre from A_i along e_i, m.
+    pub lower_link_com_m: f64,
+    /// Principal inertia of the lower link in {K_i} (x = u_i, y, z = e_i), kg m².
+    pub lower_link_inertia_kgm2: [f64; 3],
+    /// Mass of each upper link (rod), kg.
+    pub upper_link_kg: f64,
+    /// Distance `r2` of the upper link's mass centre from D_i back along e_i, m.
+    pub upper_link_com_m: f64,
+    /// Principal inertia of the upper link in {K_i}, kg m².
+    pub upper_link_inertia_kgm2: [f64; 3],
+    /// Mass of each upper slider (platform prismatic link), kg; its mass centre is D_i.
+    pub slider_kg: f64,
+    /// Principal inertia of each upper slider in {M}, kg m².
+    pub slider_inertia_kgm2: [f64; 3],
+    /// Mass of the central slider (passive limb), kg; it only translates.
+    pub central_kg: f64,
+    /// What a real build limits; absent: nothing is limited.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<Limits>,
+}
+
+/// The optional `[limits]` table: every key optional, an absent key limits nothing.
+/// "Stroke" is the actuator length `l_i = |A_i D_i|`, not its change from home.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Shortest actuator length, m.
+    pub stroke_min_m: Option<f64>,
+    /// Longest actuator length, m.
+    pub stroke_max_m: Option<f64>,
+    /// Largest actuator speed `|l̇_i|`, m/s.
+    pub velocity_max_mps: Option<f64>,
+    /// Most negative (pulling) actuator force, N.
+    pub force_min_n: Option<f64>,
+    /// Largest (pushing) actuator force, N.
+    pub force_max_n: Option<f64>,
+    /// Smallest revolute angle `θ_i`, deg.
+    pub theta_min_deg: Option<f64>,
+    /// Largest revolute angle `θ_i`, deg.
+    pub theta_max_deg: Option<f64>,
+    /// Smallest platform slider position `b_i`, m.
+    pub slider_min_m: Option<f64>,
+    /// Largest platform slider position `b_i`, m.
+    pub slider_max_m: Option<f64>,
+    /// Length of the cylinder, m: with `upper_link_length_m` it bounds the actuator to
+    /// `max(L1, L2) <= l_i <= L1 + L2` (rod fully in, rod at its end).
+    pub lower_link_length_m: Option<f64>,
+    /// Length of the rod, m (see `lower_link_length_m`).
+    pub upper_link_length_m: Option<f64>,
+}
+
+impl Default for PlatformConfig {
+    /// The paper's platform (section 9.1) with the spec's assumptions, no limits.
+    fn default() -> Self {
+        PlatformConfig {
+            base_radius_m: [0.3; 3],
+            base_angles_deg: [0.0, 120.0, 240.0],
+            platform_angles_deg: [0.0, 120.0, 240.0],
+            home_height_m: 0.9,
+            gravity_mps2: 9.81,
+            platform_kg: 1176.0,
+            platform_com_m: [0.0; 3],
+            platform_inertia_kgm2: [[441.0, 0.0, 0.0], [0.0, 612.5, 0.0], [0.0, 0.0, 612.5]],
+            lower_link_kg: 17.0,
+            lower_link_com_m: 0.15,
+            lower_link_inertia_kgm2: [0.1275, 0.1275, 0.02125],
+            upper_link_kg: 8.0,
+            upper_link_com_m: 0.15,
+            upper_link_inertia_kgm2: [0.06, 0.06, 0.004],
+            slider_kg: 3.0,
+            slider_inertia_kgm2: [0.002; 3],
+            central_kg: 29.0,
+            limits: None,
+        }
+    }
+}
+
+/// Effective bounds, all in SI (radians for θ); infinite where not limited.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Bounds {
+    pub stroke_m: (f64, f64),
+    pub velocity_max_mps: f64,
+    pub force_n: (f64, f64),
+    pub theta_rad: (f64, f64),
+    pub slider_m: (f64, f64),
+}
+
+/// A validated platform: geometry and mass properties in SI, ready for the mechanics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Platform {
+    pub(crate) config: PlatformConfig,
+    /// Revolute radii a_i, m.
+    pub(crate) a_m: [f64; 3],
+    /// Revolute axes u_i in {B}.
+    pub(crate) u: [Vector3<f64>; 3],
+    /// Slider directions in {M}: `[cos λ_i, sin λ_i, 0]`.
+    pub(crate) v_m: [Vector3<f64>; 3],
+    pub(crate) h0_m: f64,
+    pub(crate) g_mps2: f64,
+    pub(crate) platform_kg: f64,
+    pub(crate) c_p_m: Vector3<f64>,
+    /// Rotational inertia that turns with the platform, in {M}: the cabin about its mass
+    /// centre plus the three upper sliders (which rotate with R).
+    pub(crate) i_rot_m: Matrix3<f64>,
+    pub(crate) lower_kg: f64,
+    pub(crate) r1_m: f64,
+    pub(crate) upper_kg: f64,
+    pub(crate) r2_m: f64,
+    /// `I_xx` (about u_i) of lower plus upper link: the only link inertia that works,
+    /// since links turn about u_i, a principal axis of {K_i}.
+    pub(crate) i_links_axis_kgm2: f64,
+    pub(crate) slider_kg: f64,
+    pub(crate) central_kg: f64,
+    pub(crate) bounds: Bounds,
+}
+
+/// Relative tolerance on the platform inertia's asymmetry: TOML decimals round-trip
+/// exactly, so anything larger than rounding is a typo.
+const SYMMETRY_REL_TOL: f64 = 1e-9;
+
+impl Platform {
+    /// The paper's platform with the spec's defaults and no limits.
+    pub fn default_paper() -> Self {
+        // The defaults are valid by construction (tested).
+        Self::from_config(PlatformConfig::default()).expect("the default platform is valid")
+    }
+
+    /// Validates a configuration.
+    ///
+    /// # Errors
+    /// [`PlatformError::InvalidParameter`] naming the key, value and what is valid:
+    /// non-positive radius or home height, negative mass or gravity, a non-symmetric or
+    /// non-positive-definite platform inertia, a negative or non-physical principal
+    /// inertia, inconsistent limits, or a home pose that is singular.
+    pub fn from_config(config: PlatformConfig) -> Result<Self> {
+        Self::validate(config, Path::new("<config>"))
+    }
+
+    /// Parses and validates a platform file's text; `path` only names it in errors.
+    ///
+    /// # Errors
+    /// [`PlatformError::ConfigParse`] for a missing, unknown or mistyped key;
+    /// otherwise as [`Platform::from_config`].
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self> {
+        let config: PlatformConfig =
+            toml::from_str(text).map_err(|err| PlatformError::ConfigParse {
+                path: path.to_path_buf(),
+                message: err.message().to_string(),
+            })?;
+        Self::validate(config, path)
+    }
+
+    /// Reads, parses and validates a platform file.
+    ///
+    /// # Errors
+    /// [`PlatformError::Io`], then as [`Platform::from_toml_str`].
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| PlatformError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// The configuration this platform was built from.
+    pub fn config(&self) -> &PlatformConfig {
+        &self.config
+    }
+
+    /// Home height `h0` of P, m.
+    pub fn home_height_m(&self) -> f64 {
+        self.h0_m
+    }
+
+    /// Whether the platform file has a `[limits]` table.
+    pub fn has_limits(&self) -> bool {
+        self.config.limits.is_some()
+    }
+
+    fn validate(config: PlatformConfig, path: &Path) -> Result<Self> {
+        let bad = |key: &str, value: String, hint: &str| PlatformError::InvalidParameter {
+            path: PathBuf::from(path),
+            key: key.to_string(),
+            value,
+            hint: hint.to_string(),
+        };
+        let c = &config;
+        for (i, &a) in c.base_radius_m.iter().enumerate() {
+            if !(a.is_finite() && a > 0.0) {
+                return Err(bad(
+                    &format!("base_radius_m[{i}]"),
+                    a.to_string(),
+                    "a revolute radius must be a positive length in m",
+                ));
+            }
+        }
+        for (key, angles) in [
+            ("base_angles_deg", &c.base_angles_deg),
+            ("platform_angles_deg", &c.platform_angles_deg),
+        ] {
+            if let Some((i, x)) = angles.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(bad(&format!("{key}[{i}]"), x.to_string(), "must be finite"));
+            }
+        }
+        if !(c.home_height_m.is_finite() && c.home_height_m > 0.0) {
+            return Err(bad(
+                "home_height_m",
+                c.home_height_m.to_string(),
+                "the home height of P must be positive, m",
+            ));
+        }
+        if !(c.gravity_mps2.is_finite() && c.gravity_mps2 >= 0.0) {
+            return Err(bad(
+                "gravity_mps2",
+                c.gravity_mps2.to_string(),
+                "gravity must be finite and >= 0 (9.81 on Earth)",
+            ));
+        }
+        for (key, m) in [
+            ("platform_kg", c.platform_kg),
+            ("lower_link_kg", c.lower_link_kg),
+            ("upper_link_kg", c.upper_link_kg),
+            ("slider_kg", c.slider_kg),
+            ("central_kg", c.central_kg),
+        ] {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(bad(key, m.to_string(), "a mass must be finite and >= 0 kg"));
+            }
+        }
+        for (key, r) in [
+            ("lower_link_com_m", c.lower_link_com_m),
+            ("upper_link_com_m", c.upper_link_com_m),
+        ] {
+            if !r.is_finite() {
+                return Err(bad(key, r.to_string(), "must be finite, m"));
+            }
+        }
+        if let Some((i, x)) = c
+            .platform_com_m
+            .iter()
+            .enumerate()
+            .find(|(_, x)| !x.is_finite())
+        {
+            return Err(bad(
+                &format!("platform_com_m[{i}]"),
+                x.to_string(),
+                "must be finite, m",
+            ));
+        }
+        let i_p = Matrix3::from_fn(|r, k| c.platform_inertia_kgm2[r][k]);
+        check_full_inertia(&i_p).map_err(|hint| {
+            bad(
+                "platform_inertia_kgm2",
+                format!("{:?}", c.platform_inertia_kgm2),
+                &hint,
+            )
+        })?;
+        for (key, d) in [
+            ("lower_link_inertia_kgm2", c.lower_link_inertia_kgm2),
+            ("upper_link_inertia_kgm2", c.upper_link_inertia_kgm2),
+            ("slider_inertia_kgm2", c.slider_inertia_kgm2),
+        ] {
+            check_principal_inertia(&d).map_err(|hint| bad(key, format!("{d:?}"), &hint))?;
+        }
+        let bounds = bounds_of(c.limits.as_ref(), path)?;
+
+        let dir = |deg: f64| Vector3::new(deg.to_radians().cos(), deg.to_radians().sin(), 0.0);
+        let slider_i = Matrix3::from_diagonal(&Vector3::from(c.slider_inertia_kgm2));
+        let platform = Platform {
+            a_m: c.base_radius_m,
+            u: c.base_angles_deg.map(dir),
+            v_m: c.platform_angles_deg.map(dir),
+            h0_m: c.home_height_m,
+            g_mps2: c.gravity_mps2,
+            platform_kg: c.platform_kg,
+            c_p_m: Vector3::from(c.platform_com_m),
+            i_rot_m: i_p + 3.0 * slider_i,
+            lower_kg: c.lower_link_kg,
+            r1_m: c.lower_link_com_m,
+            upper_kg: c.upper_link_kg,
+            r2_m: c.upper_link_com_m,
+            i_links_axis_kgm2: c.lower_link_inertia_kgm2[0] + c.upper_link_inertia_kgm2[0],
+            slider_kg: c.slider_kg,
+            central_kg: c.central_kg,
+            bounds,
+            config,
+        };
+        // The home pose must assemble: u_i · v_i = cos(α_i - λ_i) > 0 there.
+        platform
+            .inverse_kinematics(&platform.home_pose())
+            .map_err(|err| {
+                bad(
+                    "platform_angles_deg",
+                    format!("{:?}", platform.config.platform_angles_deg),
+                    &format!("the home pose does not assemble ({err}); |α_i - λ_i| must be < 90°"),
+                )
+            })?;
+        Ok(platform)
+    }
+}
+
+/// A full inertia matrix must be symmetric and positive definite.
+fn check_full_inertia(i: &Matrix3<f64>) -> std::result::Result<(), String> {
+    if i.iter().any(|x| !x.is_finite()) {
+        return Err("all entries must be finite, kg m²".into());
+    }
+    let asym = (i - i.transpose()).abs().max();
+    if asym > SYMMETRY_REL_TOL * i.abs().max().max(f64::MIN_POSITIVE) {
+        return Err(format!(
+            "an inertia matrix must be symmetric (largest |I_jk - I_kj| = {asym:.3e} kg m²)"
+        ));
+    }
+    if i.cholesky().is_none() {
+        return Err(
+            "an inertia matrix must be positive definite (all principal moments > 0)".into(),
+        );
+    }
+    Ok(())
+}
+
+/// Principal moments must be >= 0 and obey the triangle inequality `I_a <= I_b + I_c`.
+fn check_principal_inertia(d: &[f64; 3]) -> std::result::Result<(), String> {
+    if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+        return Err("principal moments must be finite and >= 0, kg m²".into());
+    }
+    let tol = 1e-12 * (d[0] + d[1] + d[2]);
+    for k in 0..3 {
+        if d[k] > d[(k + 1) % 3] + d[(k + 2) % 3] + tol {
+            return Err(format!(
+                "principal moment {k} exceeds the sum of the other two: no rigid body has this inertia"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Turns the optional `[limits]` table into bounds, checking each range.
+fn bounds_of(limits: Option<&Limits>, path: &Path) -> Result<Bounds> {
+    let inf = f64::INFINITY;
+    let mut b = Bounds {
+        stroke_m: (-inf, inf),
+        velocity_max_mps: inf,
+        force_n: (-inf, inf),
+        theta_rad: (-inf, inf),
+        slider_m: (-inf, inf),
+    };
+    let Some(l) = limits else { return Ok(b) };
+    let bad = |key: &str, value: String, hint: &str| PlatformError::InvalidParameter {
+        path: PathBuf::from(path),
+        key: format!("limits.{key}"),
+        value,
+        hint: hint.to_string(),
+    };
+    let pair = |lo_key: &str, lo: Option<f64>, hi_key: &str, hi: Option<f64>| {
+        for (key, x) in [(lo_key, lo), (hi_key, hi)] {
+            if let Some(x) = x
+                && !x.is_finite()
+            {
+                return Err(bad(key, x.to_string(), "must be finite"));
+            }
+        }
+        let (lo, hi) = (lo.unwrap_or(-inf), hi.unwrap_or(inf));
+        if lo >= hi {
+            return Err(bad(
+                lo_key,
+                lo.to_string(),
+                &format!("must be below {hi_key} = {hi}"),
+            ));
+        }
+        Ok((lo, hi))
+    };
+    b.stroke_m = pair(
+        "stroke_min_m",
+        l.stroke_min_m,
+        "stroke_max_m",
+        l.stroke_max_m,
+    )?;
+    b.force_n = pair("force_min_n", l.force_min_n, "force_max_n", l.force_max_n)?;
+    let theta = pair(
+        "theta_min_deg",
+        l.theta_min_deg,
+        "theta_max_deg",
+        l.theta_max_deg,
+    )?;
+    b.theta_rad = (theta.0.to_radians(), theta.1.to_radians());
+    b.slider_m = pair(
+        "slider_min_m",
+        l.slider_min_m,
+        "slider_max_m",
+        l.slider_max_m,
+    )?;
+    if let Some(v) = l.velocity_max_mps {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(
+                "velocity_max_mps",
+                v.to_string(),
+                "must be a positive speed, m/s",
+            ));
+        }
+        b.velocity_max_mps = v;
+    }
+    match (l.lower_link_length_m, l.upper_link_length_m) {
+        (Some(l1), Some(l2)) => {
+            for (key, x) in [("lower_link_length_m", l1), ("upper_link_length_m", l2)] {
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(bad(key, x.to_string(), "a link length must be positive, m"));
+                }
+            }
+            // Rod fully retracted: l >= longer link; rod at its end: l <= L1 + L2.
+            b.stroke_m.0 = b.stroke_m.0.max(l1.max(l2));
+            b.stroke_m.1 = b.stroke_m.1.min(l1 + l2);
+            if b.stroke_m.0 >= b.stroke_m.1 {
+                return Err(bad(
+                    "lower_link_length_m",
+                    l1.to_string(),
+                    &format!(
+                        "with upper_link_length_m = {l2} the links allow lengths [{}, {}] m, which leaves no stroke inside stroke_min_m/stroke_max_m",
+                        l1.max(l2),
+                        l1 + l2
+                    ),
+                ));
+            }
+        }
+        (None, None) => {}
+        (Some(x), None) | (None, Some(x)) => {
+            return Err(bad(
+                "lower_link_length_m",
+                x.to_string(),
+                "give both lower_link_length_m and upper_link_length_m, or neither",
+            ));
+        }
+    }
+    Ok(b)
+}

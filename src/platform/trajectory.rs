@@ -1,0 +1,537 @@
+//! Trajectories: reading `t_s, heave_m, roll_rad, pitch_rad[, derivatives]` CSV files,
+//! deriving missing rates and accelerations with a smoothing differentiator, running the
+//! inverse dynamics along them, the workspace needs they add up to, and the output CSV.
+//! The mechanics are `kinematics`'s and `dynamics`'s; deciding whether the needs are met
+//! by a requirement set is `checks`'s job.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{SMatrix, SVector, Vector3};
+use serde::Serialize;
+
+use super::config::Platform;
+use super::dynamics::{Dynamics, Wrench};
+use super::kinematics::Pose;
+use super::workspace::Violation;
+use super::{PlatformError, Result};
+
+/// Default half-width of the smoothing differentiator's window, samples: a quartic
+/// fitted to 11 samples. At 50-100 Hz (trial logs after resampling) that spans 0.1-0.2 s, short
+/// against a wave period of 2-10 s, long enough to average sample noise.
+pub const DEFAULT_SMOOTHING_HALF_WINDOW: usize = 5;
+
+const POSE_COLUMNS: [&str; 4] = ["t_s", "heave_m", "roll_rad", "pitch_rad"];
+const RATE_COLUMNS: [&str; 6] = [
+    "heave_dot_mps",
+    "roll_dot_radps",
+    "pitch_dot_radps",
+    "heave_ddot_mps2",
+    "roll_ddot_radps2",
+    "pitch_ddot_radps2",
+];
+
+/// Where a trajectory's rates and accelerations come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(tag = "source", rename_all = "snake_case")]
+pub enum DerivativeSource {
+    /// The file's derivative columns.
+    Given,
+    /// Derived from the pose columns: a quartic least-squares fit over `2 half_window + 1`
+    /// samples around each one (Savitzky–Golay on the actual time stamps; the window is
+    /// shifted inwards at the ends).
+    Derived {
+        /// Samples each side of the centre.
+        half_window: usize,
+    },
+}
+
+/// One sample of a trajectory: heave is `h - h0`; rates are time derivatives of heave and
+/// of the Euler angles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrajectoryRow {
+    /// CSV line, 1-based, the header being line 1 (0 when not from a file).
+    pub line: u64,
+    /// Time, s.
+    pub t_s: f64,
+    /// Heave `h - h0`, m.
+    pub heave_m: f64,
+    /// Roll, rad.
+    pub roll_rad: f64,
+    /// Pitch, rad.
+    pub pitch_rad: f64,
+    /// `(heavė, roll̇, pitcḣ)`, (m/s, rad/s, rad/s).
+    pub q_dot: Vector3<f64>,
+    /// `(heavë, roll̈, pitcḧ)`, (m/s², rad/s², rad/s²).
+    pub q_ddot: Vector3<f64>,
+}
+
+/// A trajectory of the platform.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trajectory {
+    /// The file it came from (empty when built in memory).
+    pub path: PathBuf,
+    /// Samples, strictly increasing in time.
+    pub rows: Vec<TrajectoryRow>,
+    /// Where the derivatives come from.
+    pub derivatives: DerivativeSource,
+}
+
+/// The dynamics at one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// The input row.
+    pub row: TrajectoryRow,
+    /// Lengths, rates, forces, powers.
+    pub dynamics: Dynamics,
+    /// Condition number of the homogenised actuator Jacobian.
+    pub condition_number: f64,
+    /// The first limit this sample exceeds, if any.
+    pub violation: Option<Violation>,
+}
+
+/// What one actuator needs over a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LegNeeds {
+    /// Shortest length, m.
+    pub stroke_min_m: f64,
+    /// Longest length, m.
+    pub stroke_max_m: f64,
+    /// Peak `|l̇|`, m/s.
+    pub velocity_peak_mps: f64,
+    /// Peak `|l̈|`, m/s².
+    pub accel_peak_mps2: f64,
+    /// Most negative force, N.
+    pub force_min_n: f64,
+    /// Largest force, N.
+    pub force_max_n: f64,
+    /// Largest power delivered `F l̇`, W.
+    pub power_max_w: f64,
+    /// Most negative power (absorbed), W.
+    pub power_min_w: f64,
+    /// Revolute angle range, rad.
+    pub theta_min_rad: f64,
+    /// Revolute angle range, rad.
+    pub theta_max_rad: f64,
+    /// Slider range, m.
+    pub slider_min_m: f64,
+    /// Slider range, m.
+    pub slider_max_m: f64,
+}
+
+/// One exceeded limit at one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SampleViolation {
+    /// CSV line of the sample.
+    pub line: u64,
+    /// Time, s.
+    pub t_s: f64,
+    /// What is exceeded.
+    pub violation: Violation,
+}
+
+/// The workspace needs and actuator force envelopes of a trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Needs {
+    /// Samples.
+    pub samples: usize,
+    /// Per actuator.
+    pub legs: [LegNeeds; 3],
+    /// Largest condition number met.
+    pub condition_max: f64,
+    /// Every exceeded limit, in time order.
+    pub violations: Vec<SampleViolation>,
+}
+
+/// Reads a trajectory CSV. Required columns: `t_s, heave_m, roll_rad, pitch_rad`; the six
+/// derivative columns are all present or all absent (then derived with a
+/// `half_window`-sample smoothing differentiator, see [`DerivativeSource::Derived`]).
+///
+/// # Errors
+/// [`PlatformError::TrajectoryRead`] (I/O, CSV syntax), [`PlatformError::MissingColumn`]
+/// (also when only some derivative columns are given), [`PlatformError::BadValue`] (row,
+/// column, text), [`PlatformError::NonMonotonicTime`], [`PlatformError::TooShort`].
+pub fn read_trajectory_csv(path: &Path, half_window: usize) -> Result<Trajectory> {
+    let read_err = |message: String| PlatformError::TrajectoryRead {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| read_err(format!("cannot read trajectory: {e}")))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| read_err(e.to_string()))?
+        .clone();
+    let find = |name: &str| headers.iter().position(|h| h == name);
+    let missing = |column: &str, hint: &str| PlatformError::MissingColumn {
+        path: path.to_path_buf(),
+        column: column.to_string(),
+        hint: hint.to_string(),
+    };
+    let mut pose_idx = [0; 4];
+    for (slot, name) in pose_idx.iter_mut().zip(POSE_COLUMNS) {
+        *slot = find(name).ok_or_else(|| {
+            missing(
+                name,
+                "a trajectory needs t_s, heave_m, roll_rad and pitch_rad",
+            )
+        })?;
+    }
+    let rate_idx: Vec<Option<usize>> = RATE_COLUMNS.iter().map(|n| find(n)).collect();
+    let given = rate_idx.iter().all(Option::is_some);
+    if !given
+        && let Some(k) = rate_idx.iter().position(Option::is_none)
+        && rate_idx.iter().any(Option::is_some)
+    {
+        return Err(missing(
+            RATE_COLUMNS[k],
+            "give all six derivative columns or none (then they are derived)",
+        ));
+    }
+    let mut rows = Vec::new();
+    let mut record = csv::StringRecord::new();
+    loop {
+        match reader.read_record(&mut record) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => return Err(read_err(e.to_string())),
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        let value = |idx: usize, column: &str| -> Result<f64> {
+            let text = record.get(idx).unwrap_or("");
+            match text.parse::<f64>() {
+                Ok(x) if x.is_finite() => Ok(x),
+                _ => Err(PlatformError::BadValue {
+                    path: path.to_path_buf(),
+                    line,
+                    column: column.to_string(),
+                    value: text.to_string(),
+                }),
+            }
+        };
+        let mut pose = [0.0; 4];
+        for (k, name) in POSE_COLUMNS.iter().enumerate() {
+            pose[k] = value(pose_idx[k], name)?;
+        }
+        let mut rates = [0.0; 6];
+        if given {
+            for (k, name) in RATE_COLUMNS.iter().enumerate() {
+                rates[k] = value(rate_idx[k].unwrap_or_default(), name)?;
+            }
+        }
+        if let Some(prev) = rows.last().map(|r: &TrajectoryRow| r.t_s)
+            && pose[0] <= prev
+        {
+            return Err(PlatformError::NonMonotonicTime {
+                path: path.to_path_buf(),
+                line,
+                t_s: pose[0],
+                previous_s: prev,
+            });
+        }
+        rows.push(TrajectoryRow {
+            line,
+            t_s: pose[0],
+            heave_m: pose[1],
+            roll_rad: pose[2],
+            pitch_rad: pose[3],
+            q_dot: Vector3::new(rates[0], rates[1], rates[2]),
+            q_ddot: Vector3::new(rates[3], rates[4], rates[5]),
+        });
+    }
+    if rows.is_empty() {
+        return Err(PlatformError::TooShort {
+            path: path.to_path_buf(),
+            rows: 0,
+            needed: 1,
+        });
+    }
+    let mut trajectory = Trajectory {
+        path: path.to_path_buf(),
+        rows,
+        derivatives: DerivativeSource::Given,
+    };
+    if !given {
+        trajectory.derive(half_window)?;
+    }
+    Ok(trajectory)
+}
+
+impl Trajectory {
+    /// Overwrites every row's `q_dot` and `q_ddot` with derivatives of the pose columns by
+    /// a local quartic least-squares fit over `2 half_window + 1` samples (at the ends the
+    /// window is shifted inwards), and records it in `derivatives`. A quartic rather than
+    /// the usual quadratic keeps the second derivative's bias at `O(T⁴)` for a window of
+    /// length `T`: for a 0.5 Hz sine at 50 Hz with 11 samples the error is 1.5e-5 of the
+    /// amplitude inside and 8e-4 at the ends (a cubic gives 8e-3 and 4e-2).
+    ///
+    /// With `τ = (t - t_k)/s` and the fit `p(τ) = c0 + c1 τ + … + c4 τ⁴`:
+    /// `ẋ(t_k) = c1/s`, `ẍ(t_k) = 2 c2/s²` (Savitzky & Golay, Anal. Chem. 36, 1964, on
+    /// the actual time stamps, so uneven sampling is handled).
+    ///
+    /// # Errors
+    /// [`PlatformError::TooShort`] with fewer than `max(2 half_window + 1, 5)` rows, or
+    /// `half_window < 2`.
+    pub fn derive(&mut self, half_window: usize) -> Result<()> {
+        let needed = (2 * half_window + 1).max(5);
+        if self.rows.len() < needed || half_window < 2 {
+            return Err(PlatformError::TooShort {
+                path: self.path.clone(),
+                rows: self.rows.len(),
+                needed,
+            });
+        }
+        let n = self.rows.len();
+        let mut derived = Vec::with_capacity(n);
+        for k in 0..n {
+            let lo = k.saturating_sub(half_window).min(n - needed);
+            let window = &self.rows[lo..lo + needed];
+            derived.push(local_quartic(window, self.rows[k].t_s));
+        }
+        for (row, (q_dot, q_ddot)) in self.rows.iter_mut().zip(derived) {
+            row.q_dot = q_dot;
+            row.q_ddot = q_ddot;
+        }
+        self.derivatives = DerivativeSource::Derived { half_window };
+        Ok(())
+    }
+}
+
+/// First and second derivatives at `t0` of quartics fitted to the window's heave, roll and
+/// pitch.
+fn local_quartic(window: &[TrajectoryRow], t0: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let first = window.first().map_or(t0, |r| r.t_s);
+    let last = window.last().map_or(t0, |r| r.t_s);
+    // Scale time to about [-1, 1] so the normal equations stay well conditioned.
+    let s = (0.5 * (last - first)).max(f64::MIN_POSITIVE);
+    let mut ata = SMatrix::<f64, 5, 5>::zeros();
+    let mut aty = [SVector::<f64, 5>::zeros(); 3];
+    for r in window {
+        let tau = (r.t_s - t0) / s;
+        let tau2 = tau * tau;
+        let basis = SVector::<f64, 5>::from([1.0, tau, tau2, tau2 * tau, tau2 * tau2]);
+        ata += basis * basis.transpose();
+        for (acc, y) in aty.iter_mut().zip([r.heave_m, r.roll_rad, r.pitch_rad]) {
+            *acc += basis * y;
+        }
+    }
+    // Distinct times (checked at reading) make the Gram matrix positive definite.
+    let chol = ata.cholesky();
+    let mut q_dot = Vector3::zeros();
+    let mut q_ddot = Vector3::zeros();
+    if let Some(chol) = chol {
+        for (k, rhs) in aty.iter().enumerate() {
+            let c = chol.solve(rhs);
+            q_dot[k] = c[1] / s;
+            q_ddot[k] = 2.0 * c[2] / (s * s);
+        }
+    }
+    (q_dot, q_ddot)
+}
+
+impl Platform {
+    /// Runs the inverse dynamics along a trajectory, overwriting `out` (its allocation is
+    /// reused) with one [`Sample`] per row.
+    ///
+    /// # Errors
+    /// [`PlatformError::AtSample`] naming the file, line and time of the first sample whose
+    /// pose is singular or impossible.
+    pub fn run_trajectory(
+        &self,
+        trajectory: &Trajectory,
+        wrench: Option<&Wrench>,
+        out: &mut Vec<Sample>,
+    ) -> Result<()> {
+        out.clear();
+        out.reserve(trajectory.rows.len());
+        let mut violations = Vec::new();
+        for row in &trajectory.rows {
+            let at_sample = |source: PlatformError| PlatformError::AtSample {
+                path: trajectory.path.clone(),
+                line: row.line,
+                t_s: row.t_s,
+                source: Box::new(source),
+            };
+            let pose = self.pose_from_heave(row.heave_m, row.roll_rad, row.pitch_rad);
+            let ik = self.inverse_kinematics(&pose).map_err(at_sample)?;
+            let dynamics = self
+                .inverse_dynamics_at(&ik, &row.q_dot, &row.q_ddot, wrench)
+                .map_err(at_sample)?;
+            violations.clear();
+            self.dynamics_violations(&dynamics.legs, &mut violations);
+            out.push(Sample {
+                row: *row,
+                dynamics,
+                condition_number: self.condition_number(&ik),
+                violation: violations.first().copied(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The workspace needs of samples from [`Platform::run_trajectory`]: per actuator the
+    /// ranges and peaks, and every exceeded limit per sample.
+    pub fn needs(&self, samples: &[Sample]) -> Needs {
+        let inf = f64::INFINITY;
+        let mut legs = [LegNeeds {
+            stroke_min_m: inf,
+            stroke_max_m: -inf,
+            velocity_peak_mps: 0.0,
+            accel_peak_mps2: 0.0,
+            force_min_n: inf,
+            force_max_n: -inf,
+            power_max_w: -inf,
+            power_min_w: inf,
+            theta_min_rad: inf,
+            theta_max_rad: -inf,
+            slider_min_m: inf,
+            slider_max_m: -inf,
+        }; 3];
+        let mut condition_max: f64 = 0.0;
+        let mut violations = Vec::new();
+        let mut buffer = Vec::new();
+        for s in samples {
+            for (n, d) in legs.iter_mut().zip(&s.dynamics.legs) {
+                n.stroke_min_m = n.stroke_min_m.min(d.length_m);
+                n.stroke_max_m = n.stroke_max_m.max(d.length_m);
+                n.velocity_peak_mps = n.velocity_peak_mps.max(d.velocity_mps.abs());
+                n.accel_peak_mps2 = n.accel_peak_mps2.max(d.accel_mps2.abs());
+                n.force_min_n = n.force_min_n.min(d.force_n);
+                n.force_max_n = n.force_max_n.max(d.force_n);
+                n.power_max_w = n.power_max_w.max(d.power_w);
+                n.power_min_w = n.power_min_w.min(d.power_w);
+                n.theta_min_rad = n.theta_min_rad.min(d.theta_rad);
+                n.theta_max_rad = n.theta_max_rad.max(d.theta_rad);
+                n.slider_min_m = n.slider_min_m.min(d.slider_m);
+                n.slider_max_m = n.slider_max_m.max(d.slider_m);
+            }
+            condition_max = condition_max.max(s.condition_number);
+            buffer.clear();
+            self.dynamics_violations(&s.dynamics.legs, &mut buffer);
+            violations.extend(buffer.iter().map(|&violation| SampleViolation {
+                line: s.row.line,
+                t_s: s.row.t_s,
+                violation,
+            }));
+        }
+        Needs {
+            samples: samples.len(),
+            legs,
+            condition_max,
+            violations,
+        }
+    }
+}
+
+/// Writes samples as CSV: `t_s, heave_m, roll_rad, pitch_rad`, then per leg i = 1..3
+/// `length{i}_m, velocity{i}_mps, accel{i}_mps2, force{i}_n, power{i}_w, theta{i}_rad,
+/// slider{i}_m`, then `condition_number, violation` (the first exceeded limit, or empty).
+///
+/// # Errors
+/// [`PlatformError::TrajectoryRead`] naming the output file when it cannot be written.
+pub fn write_samples_csv(path: &Path, samples: &[Sample]) -> Result<()> {
+    let err = |e: csv::Error| PlatformError::TrajectoryRead {
+        path: path.to_path_buf(),
+        message: format!("cannot write output: {e}"),
+    };
+    let mut writer = csv::Writer::from_path(path).map_err(err)?;
+    let mut header: Vec<String> = POSE_COLUMNS.iter().map(|s| s.to_string()).collect();
+    for group in [
+        "length", "velocity", "accel", "force", "power", "theta", "slider",
+    ] {
+        let unit = match group {
+            "length" | "slider" => "m",
+            "velocity" => "mps",
+            "accel" => "mps2",
+            "force" => "n",
+            "power" => "w",
+            _ => "rad",
+        };
+        header.extend((1..=3).map(|i| format!("{group}{i}_{unit}")));
+    }
+    header.extend(["condition_number".to_string(), "violation".to_string()]);
+    writer.write_record(&header).map_err(err)?;
+    let mut fields: Vec<String> = Vec::with_capacity(header.len());
+    for s in samples {
+        fields.clear();
+        let r = &s.row;
+        fields.extend([r.t_s, r.heave_m, r.roll_rad, r.pitch_rad].map(|x| x.to_string()));
+        let legs = &s.dynamics.legs;
+        type Field = fn(&super::dynamics::LegDynamics) -> f64;
+        let groups: [Field; 7] = [
+            |d| d.length_m,
+            |d| d.velocity_mps,
+            |d| d.accel_mps2,
+            |d| d.force_n,
+            |d| d.power_w,
+            |d| d.theta_rad,
+            |d| d.slider_m,
+        ];
+        for get in groups {
+            fields.extend(legs.iter().map(|d| get(d).to_string()));
+        }
+        fields.push(s.condition_number.to_string());
+        fields.push(s.violation.map_or(String::new(), |v| v.to_string()));
+        writer.write_record(&fields).map_err(err)?;
+    }
+    writer.flush().map_err(|e| PlatformError::TrajectoryRead {
+        path: path.to_path_buf(),
+        message: format!("cannot write output: {e}"),
+    })
+}
+
+/// Builds an in-memory trajectory (no file) from rows, for callers that compute poses.
+impl From<Vec<TrajectoryRow>> for Trajectory {
+    fn from(rows: Vec<TrajectoryRow>) -> Self {
+        Trajectory {
+            path: PathBuf::new(),
+            rows,
+            derivatives: DerivativeSource::Given,
+        }
+    }
+}
+
+/// The pose of a row on `platform`.
+impl TrajectoryRow {
+    /// The row's pose (`h = h0 + heave`).
+    pub fn pose(&self, platform: &Platform) -> Pose {
+        platform.pose_from_heave(self.heave_m, self.roll_rad, self.pitch_rad)
+    }
+}
+
+impl fmt::Display for Needs {
+    /// Per-actuator needs, then the number of exceeded limits and the first ten.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "{} samples; largest condition number {:.3}",
+            self.samples, self.condition_max
+        )?;
+        writeln!(
+            f,
+            "leg  stroke_min_m stroke_max_m  |v|max_mps |a|max_mps2  force_min_n  force_max_n  power_max_w  power_min_w"
+        )?;
+        for (i, n) in self.legs.iter().enumerate() {
+            writeln!(
+                f,
+                "{:>3} {:>13.4} {:>12.4} {:>11.4} {:>11.4} {:>12.1} {:>12.1} {:>12.1} {:>12.1}",
+                i + 1,
+                n.stroke_min_m,
+                n.stroke_max_m,
+                n.velocity_peak_mps,
+                n.accel_peak_mps2,
+                n.force_min_n,
+                n.force_max_n,
+                n.power_max_w,
+                n.power_min_w
+            )?;
+        }
+        write!(f, "{} limit violations", self.violations.len())?;
+        for v in self.violations.iter().take(10) {
+            write!(f, "\n  line {} (t = {} s): {}", v.line, v.t_s, v.violation)?;
+        }
+        Ok(())
+    }
+}
