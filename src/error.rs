@@ -10,6 +10,9 @@ pub enum Error {
     /// A filter design, filtering, integration or spectrum error.
     #[error(transparent)]
     Dsp(#[from] crate::dsp::DspError),
+    /// A motion reconstruction error.
+    #[error(transparent)]
+    Motion(#[from] crate::motion::MotionError),
     /// A platform file, pose, trajectory or platform mechanics error.
     #[error(transparent)]
     Platform(#[from] crate::platform::PlatformError),

@@ -194,14 +194,35 @@ impl FftIntegrator {
     /// An invalid band (not `0 < low < high < fs/2`), a taper outside `[0, 1)`, a Tukey
     /// fraction outside `[0, 1]`, an order above 4, an empty or non-finite signal.
     pub fn integrate(&self, x: &[f64], fs_hz: f64, order: u32) -> Result<Vec<f64>, DspError> {
-        check_signal(x)?;
-        check_rate(fs_hz)?;
-        self.validate(fs_hz)?;
         if order > 4 {
             return Err(DspError::invalid(format!(
                 "integration order {order} is above 4"
             )));
         }
+        self.transform(x, fs_hz, -(order as i32))
+    }
+
+    /// Differentiates `x` `order` times inside the band, the inverse of
+    /// [`FftIntegrator::integrate`] on band-limited signals: multiplies by `(j 2π f)^order`
+    /// with the same detrend, window and band edges, so derivatives of the integrator's
+    /// outputs are consistent with them and carry no noise from outside the band.
+    ///
+    /// # Errors
+    /// As [`FftIntegrator::integrate`].
+    pub fn differentiate(&self, x: &[f64], fs_hz: f64, order: u32) -> Result<Vec<f64>, DspError> {
+        if order > 4 {
+            return Err(DspError::invalid(format!(
+                "differentiation order {order} is above 4"
+            )));
+        }
+        self.transform(x, fs_hz, order as i32)
+    }
+
+    /// Multiplies the band-weighted spectrum of `x` by `(j 2π f)^power`.
+    fn transform(&self, x: &[f64], fs_hz: f64, power: i32) -> Result<Vec<f64>, DspError> {
+        check_signal(x)?;
+        check_rate(fs_hz)?;
+        self.validate(fs_hz)?;
         let n = x.len();
         let n_fft = fast_len(n);
         let mut buf = vec![0.0; n_fft];
@@ -223,7 +244,7 @@ impl FftIntegrator {
             *c = if g == 0.0 || (k == last && n_fft.is_multiple_of(2)) {
                 C64::new(0.0, 0.0)
             } else {
-                *c * g / C64::new(0.0, 2.0 * PI * f).powu(order)
+                *c * g * C64::new(0.0, 2.0 * PI * f).powi(power)
             };
         }
         inv.process(&mut spec, &mut buf)

@@ -1,0 +1,275 @@
+//! Roll and pitch from the gyro and the accelerometer.
+//!
+//! Two estimators, both offline and zero-phase:
+//! - **gyro integration** (the paper's way): Euler rates `φ̇ = p + (q sin φ + r cos φ) tan θ`,
+//!   `θ̇ = q cos φ − r sin φ` integrated by the trapezoid rule and high-passed to remove the
+//!   drift of gyro bias. The kinematics use the angles of a first small-angle pass, so
+//!   large angles are not distorted by the shortcut `φ̇ ≈ p`.
+//! - **complementary fusion** (the default): the accelerometer's gravity direction gives
+//!   the slow attitude (mean trim and heel included), the gyro the fast one:
+//!   `angle = tilt + HP(gyro_angle − tilt)`, with a Butterworth high-pass at the crossover
+//!   — exactly complementary, since LP = 1 − HP. Samples where the specific force's
+//!   magnitude is more than `gate_g` from 1 g (slams, hard manoeuvres) do not inform the
+//!   tilt: it is interpolated across them.
+//!
+//! References: T. I. Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*,
+//! 2nd ed. (2021), eq. 2.29 (Euler-angle rates); R. Mahony, T. Hamel, J.-M. Pflimlin,
+//! "Nonlinear complementary filters on the special orthogonal group", IEEE TAC 53 (2008).
+
+use crate::dsp::DspError;
+use crate::dsp::design::{BandType, butter};
+use crate::dsp::integrate::{cumulative_trapezoid, detrend_linear};
+use crate::dsp::sos::{Sos, sosfiltfilt};
+
+/// Roll and pitch series, rad.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Attitude {
+    /// Roll φ, rad, positive starboard-down.
+    pub roll_rad: Vec<f64>,
+    /// Pitch θ, rad, positive bow-down.
+    pub pitch_rad: Vec<f64>,
+}
+
+/// Roll and pitch of the gravity direction in a specific-force sample (FLU body axes):
+/// at rest `f = g [−sin θ, sin φ cos θ, cos φ cos θ]`.
+pub fn tilt_from_specific_force(f: [f64; 3]) -> (f64, f64) {
+    let roll = f[1].atan2(f[2]);
+    let pitch = (-f[0]).atan2(f[1].hypot(f[2]));
+    (roll, pitch)
+}
+
+/// Euler-angle rates from body rates at the given attitude (zero yaw dependence).
+pub fn euler_rates(p: f64, q: f64, r: f64, roll: f64, pitch: f64) -> (f64, f64) {
+    let (s, c) = roll.sin_cos();
+    let roll_dot = p + (q * s + r * c) * pitch.tan();
+    let pitch_dot = q * c - r * s;
+    (roll_dot, pitch_dot)
+}
+
+/// Integrates the Euler rates of `gyro` at attitude `prior` (or the small-angle rates
+/// `p`, `q` without it), with no drift removal: the raw, drifting angles.
+fn integrate_rates(gyro: [&[f64]; 3], prior: Option<&Attitude>, dt: f64) -> (Vec<f64>, Vec<f64>) {
+    let (rd, pd): (Vec<f64>, Vec<f64>) = (0..gyro[0].len())
+        .map(|i| {
+            let (p, q, r) = (gyro[0][i], gyro[1][i], gyro[2][i]);
+            match prior {
+                Some(att) => euler_rates(p, q, r, att.roll_rad[i], att.pitch_rad[i]),
+                None => (p, q),
+            }
+        })
+        .unzip();
+    (cumulative_trapezoid(&rd, dt), cumulative_trapezoid(&pd, dt))
+}
+
+/// Removes the drift of an integrated angle: linear detrend, then the zero-phase high-pass.
+fn remove_drift(x: &mut Vec<f64>, hp: &Sos) -> Result<(), DspError> {
+    detrend_linear(x);
+    *x = sosfiltfilt(hp, x)?;
+    Ok(())
+}
+
+/// The paper's way: gyro rates integrated to roll and pitch, drift removed by the
+/// zero-phase high-pass `drift` (e.g. `filters/angle-highpass.toml`). Two passes: small
+/// angles, then the Euler-rate kinematics at the first pass's angles.
+///
+/// # Errors
+/// Signals shorter than the high-pass's padding, or non-finite samples.
+pub fn gyro_integration(gyro: [&[f64]; 3], fs_hz: f64, drift: &Sos) -> Result<Attitude, DspError> {
+    let dt = 1.0 / fs_hz;
+    let mut prior = None;
+    for _ in 0..2 {
+        let (mut roll, mut pitch) = integrate_rates(gyro, prior.as_ref(), dt);
+        remove_drift(&mut roll, drift)?;
+        remove_drift(&mut pitch, drift)?;
+        prior = Some(Attitude {
+            roll_rad: roll,
+            pitch_rad: pitch,
+        });
+    }
+    Ok(prior.expect("two passes ran"))
+}
+
+/// Options of [`complementary`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Complementary {
+    /// Crossover between accelerometer tilt (below) and gyro (above), Hz.
+    pub crossover_hz: f64,
+    /// Samples whose specific-force magnitude differs from 1 g by more than this (in g),
+    /// or whose body-z component is not positive, are not used for the tilt.
+    pub gate_g: f64,
+}
+
+impl Default for Complementary {
+    /// Crossover 0.05 Hz (a 20 s period: a planing boat's wave-frequency accelerations,
+    /// 0.5 Hz and up, are attenuated 10⁴ times in the tilt, and a MEMS gyro's bias drifts
+    /// little in 20 s); gate 0.8 g, which keeps the tilt of vertical accelerations (their
+    /// direction is exact) and drops slams and free fall.
+    fn default() -> Self {
+        Complementary {
+            crossover_hz: 0.05,
+            gate_g: 0.8,
+        }
+    }
+}
+
+/// Complementary fusion of accelerometer tilt and gyro-integrated angles (see the module
+/// docs). `accel` is specific force in body axes, m/s²; `g_mps2` the local gravity.
+///
+/// # Errors
+/// A crossover at or above Nyquist, signals shorter than the filter's padding, no sample
+/// passing the gate.
+pub fn complementary(
+    accel: [&[f64]; 3],
+    gyro: [&[f64]; 3],
+    fs_hz: f64,
+    g_mps2: f64,
+    opts: &Complementary,
+) -> Result<Attitude, DspError> {
+    let n = accel[0].len();
+    let hp = butter(2, &[opts.crossover_hz], BandType::Highpass, fs_hz)?;
+    let (mut tilt_roll, mut tilt_pitch) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+    for i in 0..n {
+        let f = [accel[0][i], accel[1][i], accel[2][i]];
+        let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        // f_z > 0: a boat upright; below -1 g of heave acceleration f turns over.
+        if f[2] > 0.0 && ((mag - g_mps2) / g_mps2).abs() <= opts.gate_g {
+            let (r, p) = tilt_from_specific_force(f);
+            tilt_roll[i] = r;
+            tilt_pitch[i] = p;
+        }
+    }
+    fill_gaps(&mut tilt_roll)?;
+    fill_gaps(&mut tilt_pitch)?;
+    let dt = 1.0 / fs_hz;
+    let mut prior: Option<Attitude> = None;
+    for _ in 0..2 {
+        let (gr, gp) = integrate_rates(gyro, prior.as_ref(), dt);
+        let fuse = |g: Vec<f64>, tilt: &[f64]| -> Result<Vec<f64>, DspError> {
+            let mut d: Vec<f64> = g.iter().zip(tilt).map(|(g, t)| g - t).collect();
+            remove_drift(&mut d, &hp)?;
+            Ok(d.iter().zip(tilt).map(|(d, t)| d + t).collect())
+        };
+        prior = Some(Attitude {
+            roll_rad: fuse(gr, &tilt_roll)?,
+            pitch_rad: fuse(gp, &tilt_pitch)?,
+        });
+    }
+    Ok(prior.expect("two passes ran"))
+}
+
+/// Replaces NaN runs by linear interpolation between their neighbours (held at the ends).
+///
+/// # Errors
+/// Every sample is NaN.
+pub fn fill_gaps(x: &mut [f64]) -> Result<usize, DspError> {
+    let valid: Vec<usize> = (0..x.len()).filter(|&i| x[i].is_finite()).collect();
+    let (Some(&first), Some(&last)) = (valid.first(), valid.last()) else {
+        return Err(DspError::Invalid(
+            "no sample is usable (all are missing or gated out)".into(),
+        ));
+    };
+    let filled = x.len() - valid.len();
+    let (a, b) = (x[first], x[last]);
+    x[..first].iter_mut().for_each(|v| *v = a);
+    x[last + 1..].iter_mut().for_each(|v| *v = b);
+    for w in valid.windows(2) {
+        let (i, j) = (w[0], w[1]);
+        for k in i + 1..j {
+            let u = (k - i) as f64 / (j - i) as f64;
+            x[k] = x[i] + u * (x[j] - x[i]);
+        }
+    }
+    Ok(filled)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn tilt_of_a_static_pose() {
+        let (roll, pitch) = (0.3f64, -0.2f64);
+        let g = 9.81;
+        let f = [
+            -g * pitch.sin(),
+            g * roll.sin() * pitch.cos(),
+            g * roll.cos() * pitch.cos(),
+        ];
+        let (r, p) = tilt_from_specific_force(f);
+        assert!((r - roll).abs() < 1e-12 && (p - pitch).abs() < 1e-12);
+    }
+
+    /// A large roll oscillation with a pitch bias: gyro rates from the exact inverse of
+    /// the Euler-rate kinematics; both estimators recover the angles.
+    #[test]
+    fn both_estimators_recover_a_large_angle_motion() {
+        let fs = 100.0;
+        let n = 30_000;
+        let t = |i: usize| i as f64 / fs;
+        let roll = |t: f64| 0.4 * (2.0 * PI * 0.3 * t).sin();
+        let pitch = |t: f64| 0.05 + 0.2 * (2.0 * PI * 0.45 * t + 1.0).sin();
+        let droll = |t: f64| 0.4 * 2.0 * PI * 0.3 * (2.0 * PI * 0.3 * t).cos();
+        let dpitch = |t: f64| 0.2 * 2.0 * PI * 0.45 * (2.0 * PI * 0.45 * t + 1.0).cos();
+        // Body rates with zero yaw rate: p = φ̇ − ψ̇ sin θ = φ̇, q = θ̇ cos φ, r = −θ̇ sin φ.
+        let (mut p, mut q, mut r) = (vec![], vec![], vec![]);
+        let (mut ax, mut ay, mut az) = (vec![], vec![], vec![]);
+        let g = 9.81;
+        for i in 0..n {
+            let (ph, th) = (roll(t(i)), pitch(t(i)));
+            p.push(droll(t(i)));
+            q.push(dpitch(t(i)) * ph.cos());
+            r.push(-dpitch(t(i)) * ph.sin());
+            ax.push(-g * th.sin());
+            ay.push(g * ph.sin() * th.cos());
+            az.push(g * ph.cos() * th.cos());
+        }
+        let gyro = [&p[..], &q[..], &r[..]];
+        let hp = butter(2, &[0.05], BandType::Highpass, fs).unwrap();
+        let gi = gyro_integration(gyro, fs, &hp).unwrap();
+        let cf = complementary(
+            [&ax[..], &ay[..], &az[..]],
+            gyro,
+            fs,
+            g,
+            &Complementary::default(),
+        )
+        .unwrap();
+        let mid = n / 5..4 * n / 5;
+        let err = |est: &[f64], truth: &dyn Fn(f64) -> f64, remove_mean: bool| {
+            let m = if remove_mean { 0.05 } else { 0.0 };
+            mid.clone()
+                .map(|i| (est[i] - (truth(t(i)) - m)).abs())
+                .fold(0.0, f64::max)
+        };
+        // Gyro integration loses the mean pitch (high-pass) but keeps the oscillation.
+        assert!(
+            err(&gi.roll_rad, &roll, false) < 0.01,
+            "{}",
+            err(&gi.roll_rad, &roll, false)
+        );
+        assert!(
+            err(&gi.pitch_rad, &pitch, true) < 0.01,
+            "{}",
+            err(&gi.pitch_rad, &pitch, true)
+        );
+        // Fusion keeps the mean too.
+        assert!(
+            err(&cf.roll_rad, &roll, false) < 1e-3,
+            "{}",
+            err(&cf.roll_rad, &roll, false)
+        );
+        assert!(
+            err(&cf.pitch_rad, &pitch, false) < 1e-3,
+            "{}",
+            err(&cf.pitch_rad, &pitch, false)
+        );
+    }
+
+    #[test]
+    fn gaps_are_interpolated() {
+        let mut x = [f64::NAN, 1.0, f64::NAN, f64::NAN, 4.0, f64::NAN];
+        assert_eq!(fill_gaps(&mut x).unwrap(), 4);
+        assert_eq!(x, [1.0, 1.0, 2.0, 3.0, 4.0, 4.0]);
+    }
+}

@@ -1,0 +1,445 @@
+//! Motion reconstruction: from an IMU's specific force and body rates to the heave, roll
+//! and pitch of the trial's reference point, with the velocities and accelerations the
+//! platform's inverse dynamics needs.
+//!
+//! This module owns the estimation: attitude ([`attitude`]), the lever-arm transfer and the
+//! world-vertical acceleration ([`vertical`]), heave integration and its band ([`heave`]).
+//! It works on plain slices: reading logs is `ingest`'s job, filter maths is `dsp`'s,
+//! judging the motion is `checks`'s, and the platform is `platform`'s.
+//!
+//! The default chain, per sample rate `fs`:
+//! 1. `α = dω/dt` in the frequency domain below [`MotionOptions::rate_band_hi_hz`];
+//! 2. the accelerometer's specific force moved to the reference point;
+//! 3. roll and pitch by complementary fusion (or the paper's gyro integration);
+//! 4. world-vertical acceleration `a_up = R₃·f − g`;
+//! 5. heave, its velocity and acceleration by band-limited integration of `a_up` (band from
+//!    the trial, or [`heave::auto_band`]), or by the paper's chain;
+//! 6. roll and pitch rates and accelerations as spectral derivatives of the angles, so they
+//!    are consistent with them and carry no differentiated noise above the band.
+
+pub mod attitude;
+pub mod heave;
+pub mod vertical;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dsp::DspError;
+use crate::dsp::design::{BandType, Family, IirSpec};
+use crate::dsp::integrate::{FftIntegrator, Phase};
+
+pub use attitude::{Attitude, Complementary};
+pub use heave::{AutoBand, ChainFilters, Heave, HeaveMethod};
+
+/// Standard gravity, m/s².
+pub const STANDARD_GRAVITY: f64 = 9.806_65;
+
+/// Errors of motion reconstruction.
+#[derive(Debug, thiserror::Error)]
+pub enum MotionError {
+    /// The input series are inconsistent (lengths, rate, too short).
+    #[error("motion input: {0}")]
+    Input(String),
+    /// A channel has no usable sample.
+    #[error("channel {channel}: {message}")]
+    Channel {
+        /// Canonical channel name.
+        channel: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A filtering or integration step failed.
+    #[error("{stage}: {source}")]
+    Dsp {
+        /// Which step.
+        stage: &'static str,
+        /// The DSP error.
+        #[source]
+        source: DspError,
+    },
+}
+
+fn at(stage: &'static str) -> impl Fn(DspError) -> MotionError {
+    move |source| MotionError::Dsp { stage, source }
+}
+
+/// The IMU series of one trial on one uniform time base, canonical units and FLU axes.
+#[derive(Debug, Clone, Copy)]
+pub struct ImuInput<'a> {
+    /// Sample rate, Hz.
+    pub fs_hz: f64,
+    /// Specific force at the accelerometer, m/s² (`accel_x`, `accel_y`, `accel_z`).
+    pub accel: [&'a [f64]; 3],
+    /// Body rates, rad/s (`gyro_x`, `gyro_y`, `gyro_z`).
+    pub gyro: [&'a [f64]; 3],
+    /// Accelerometer position from the reference point, body FLU, m.
+    pub accel_position_m: [f64; 3],
+    /// Roll and pitch reported by the sensor, rad, when the log has them.
+    pub measured_attitude: Option<[&'a [f64]; 2]>,
+}
+
+/// How roll and pitch are estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "kebab-case")]
+pub enum AttitudeMethod {
+    /// Accelerometer tilt fused with the gyro ([`attitude::complementary`]).
+    Complementary(Complementary),
+    /// The paper's way: gyro rates integrated, drift high-passed
+    /// ([`attitude::gyro_integration`]) with the angle high-pass of the options.
+    Gyro,
+}
+
+/// Where the heave integration band comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Band {
+    /// From the spectrum ([`heave::auto_band`]).
+    Auto,
+    /// Given `[low, high]`, Hz.
+    Fixed([f64; 2]),
+}
+
+/// Choices of the reconstruction. [`MotionOptions::default`] is the paper's filters with
+/// seakeep's default methods.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionOptions {
+    /// Attitude estimator.
+    pub attitude: AttitudeMethod,
+    /// Heave integration.
+    pub heave: HeaveMethod,
+    /// Band of the frequency-domain integration.
+    pub band: Band,
+    /// The chain's filters (used by the chain methods).
+    pub chain: ChainFilters,
+    /// High-pass removing the drift of gyro-integrated angles ([`AttitudeMethod::Gyro`]).
+    pub angle_drift: IirSpec,
+    /// Upper edge of the band of rate and angular-acceleration derivatives, Hz (clamped to
+    /// 0.4 `fs`).
+    pub rate_band_hi_hz: f64,
+    /// Gravity, m/s².
+    pub g_mps2: f64,
+}
+
+impl MotionOptions {
+    /// The paper's filters (Chebyshev I, order 2, 0.5 dB ripple, as in `filters/`):
+    /// high-pass 0.5 Hz and low-pass 5 Hz before integration, high-pass 0.5 Hz after each.
+    pub fn paper_chain() -> ChainFilters {
+        let ch = Family::Cheby1 { ripple_db: 0.5 };
+        ChainFilters {
+            prefilters: vec![
+                IirSpec::new(ch, 2, BandType::Highpass, &[0.5]),
+                IirSpec::new(ch, 2, BandType::Lowpass, &[5.0]),
+            ],
+            drift: IirSpec::new(ch, 2, BandType::Highpass, &[0.5]),
+        }
+    }
+}
+
+impl Default for MotionOptions {
+    fn default() -> Self {
+        MotionOptions {
+            attitude: AttitudeMethod::Complementary(Complementary::default()),
+            heave: HeaveMethod::Fft,
+            band: Band::Fixed([0.5, 5.0]),
+            chain: Self::paper_chain(),
+            angle_drift: IirSpec::new(
+                Family::Cheby1 { ripple_db: 0.5 },
+                2,
+                BandType::Highpass,
+                &[0.05],
+            ),
+            rate_band_hi_hz: 10.0,
+            g_mps2: STANDARD_GRAVITY,
+        }
+    }
+}
+
+/// How the measured attitude compares with the estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AttitudeComparison {
+    /// RMS of (estimate − measured) roll, rad.
+    pub roll_rms_diff_rad: f64,
+    /// RMS of (estimate − measured) pitch, rad.
+    pub pitch_rms_diff_rad: f64,
+    /// Correlation of estimated and measured roll.
+    pub roll_correlation: f64,
+    /// Correlation of estimated and measured pitch.
+    pub pitch_correlation: f64,
+}
+
+/// What the reconstruction did, for the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MotionInfo {
+    /// Attitude method and options.
+    pub attitude: AttitudeMethod,
+    /// Heave method.
+    pub heave: HeaveMethod,
+    /// Integration band used, Hz (`None` for the chain methods, whose band is their filters').
+    pub band_hz: Option<[f64; 2]>,
+    /// The automatic band's details when it was used.
+    pub auto_band: Option<AutoBand>,
+    /// Band of the rate derivatives, Hz.
+    pub rate_band_hz: [f64; 2],
+    /// Samples per channel that were missing (NaN) and interpolated, in channel order
+    /// `accel_x..z, gyro_x..z`.
+    pub filled_samples: [usize; 6],
+    /// RMS difference between the paper's plain `f_z − g` and the world-vertical
+    /// acceleration, m/s² (what the tilt coupling of the plain version costs).
+    pub plain_vs_world_rms_mps2: f64,
+    /// The sensor's own attitude against the estimate, when the log has it.
+    pub attitude_vs_measured: Option<AttitudeComparison>,
+}
+
+/// The motion of the reference point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motion {
+    /// Sample rate, Hz.
+    pub fs_hz: f64,
+    /// Heave position, velocity, acceleration.
+    pub heave: Heave,
+    /// Roll, pitch, rad.
+    pub attitude: Attitude,
+    /// Roll rate, rad/s.
+    pub roll_rate_radps: Vec<f64>,
+    /// Pitch rate, rad/s.
+    pub pitch_rate_radps: Vec<f64>,
+    /// Roll acceleration, rad/s².
+    pub roll_accel_radps2: Vec<f64>,
+    /// Pitch acceleration, rad/s².
+    pub pitch_accel_radps2: Vec<f64>,
+    /// World-vertical acceleration before integration, m/s².
+    pub a_up_mps2: Vec<f64>,
+    /// How it was computed.
+    pub info: MotionInfo,
+}
+
+impl Motion {
+    /// The named series (`heave`, `heave_velocity`, `heave_accel`, `roll`, `roll_rate`,
+    /// `roll_accel`, `pitch`, `pitch_rate`, `pitch_accel`) in SI units, as requirement
+    /// checks name them.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        Some(match name {
+            "heave" => &self.heave.position_m,
+            "heave_velocity" => &self.heave.velocity_mps,
+            "heave_accel" => &self.heave.accel_mps2,
+            "roll" => &self.attitude.roll_rad,
+            "roll_rate" => &self.roll_rate_radps,
+            "roll_accel" => &self.roll_accel_radps2,
+            "pitch" => &self.attitude.pitch_rad,
+            "pitch_rate" => &self.pitch_rate_radps,
+            "pitch_accel" => &self.pitch_accel_radps2,
+            _ => return None,
+        })
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.a_up_mps2.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.a_up_mps2.is_empty()
+    }
+}
+
+const CHANNELS: [&str; 6] = [
+    "accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z",
+];
+
+/// Reconstructs the reference point's motion from one IMU (see the module docs).
+///
+/// # Errors
+/// Series of different lengths, a bad rate, a channel with no finite sample, a record too
+/// short for the filters, a band the rate cannot carry.
+pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion, MotionError> {
+    let fs = input.fs_hz;
+    if !(fs > 0.0 && fs.is_finite()) {
+        return Err(MotionError::Input(format!(
+            "sample rate {fs} Hz must be finite and above 0"
+        )));
+    }
+    let n = input.accel[0].len();
+    let series = input.accel.iter().chain(input.gyro.iter());
+    if let Some((name, s)) = CHANNELS.iter().zip(series).find(|(_, s)| s.len() != n) {
+        return Err(MotionError::Input(format!(
+            "channel {name} has {} samples, accel_x has {n}",
+            s.len()
+        )));
+    }
+    if n < 64 {
+        return Err(MotionError::Input(format!(
+            "{n} samples are too few (at least 64)"
+        )));
+    }
+    let (raw, filled_samples) = filled(input)?;
+    let [ax, ay, az, gx, gy, gz] = &raw;
+    let gyro = [&gx[..], &gy[..], &gz[..]];
+    let rate_hi = opts.rate_band_hi_hz.min(0.4 * fs);
+    let alpha =
+        vertical::angular_acceleration(gyro, fs, rate_hi).map_err(at("angular acceleration"))?;
+    let f = vertical::transfer_to_reference(
+        [&ax[..], &ay[..], &az[..]],
+        gyro,
+        [&alpha[0], &alpha[1], &alpha[2]],
+        input.accel_position_m,
+    );
+    let f_ref = [&f[0][..], &f[1][..], &f[2][..]];
+    let (mut attitude, mut a_up) = attitude_and_vertical(f_ref, gyro, fs, opts, &opts.attitude)?;
+    // With an automatic band, a slow vessel's motion may sit below the default crossover:
+    // move the crossover under the band and estimate again.
+    let mut auto = None;
+    let mut attitude_used = opts.attitude;
+    if opts.band == Band::Auto && opts.heave == HeaveMethod::Fft {
+        let mut b = heave::auto_band(&a_up, fs).map_err(at("automatic band"))?;
+        if let AttitudeMethod::Complementary(c) = opts.attitude {
+            let limit = b.band_hz[0] / 4.0;
+            if limit < c.crossover_hz {
+                let slower = AttitudeMethod::Complementary(Complementary {
+                    crossover_hz: limit,
+                    ..c
+                });
+                (attitude, a_up) = attitude_and_vertical(f_ref, gyro, fs, opts, &slower)?;
+                attitude_used = slower;
+                b = heave::auto_band(&a_up, fs).map_err(at("automatic band"))?;
+            }
+        }
+        auto = Some(b);
+    }
+    let plain = vertical::plain_vertical(&f[2], opts.g_mps2);
+    let plain_vs_world_rms_mps2 = rms_diff(&plain, &a_up);
+
+    let (heave, band_hz, auto_band) = match opts.heave {
+        HeaveMethod::Fft => {
+            let band = match (opts.band, auto) {
+                (Band::Fixed(b), _) => b,
+                (Band::Auto, Some(b)) => b.band_hz,
+                (Band::Auto, None) => unreachable!("the automatic band is found above"),
+            };
+            let h = heave::heave_fft(&a_up, fs, band).map_err(at("heave integration"))?;
+            (h, Some(band), auto)
+        }
+        HeaveMethod::Chain | HeaveMethod::ChainCausal => {
+            let phase = if opts.heave == HeaveMethod::Chain {
+                Phase::ZeroPhase
+            } else {
+                Phase::Causal
+            };
+            let h = heave::heave_chain(&a_up, fs, &opts.chain, phase).map_err(at("heave chain"))?;
+            (h, None, None)
+        }
+    };
+
+    let rate_lo = (fs / n as f64).min(rate_hi / 10.0);
+    let rate_band_hz = [rate_lo, rate_hi];
+    let d = FftIntegrator::new(rate_band_hz);
+    let deriv = |x: &[f64], k: u32| d.differentiate(x, fs, k).map_err(at("angle derivatives"));
+    let roll_rate_radps = deriv(&attitude.roll_rad, 1)?;
+    let pitch_rate_radps = deriv(&attitude.pitch_rad, 1)?;
+    let roll_accel_radps2 = deriv(&attitude.roll_rad, 2)?;
+    let pitch_accel_radps2 = deriv(&attitude.pitch_rad, 2)?;
+    let attitude_vs_measured = input
+        .measured_attitude
+        .map(|[r, p]| compare(&attitude, r, p));
+    Ok(Motion {
+        fs_hz: fs,
+        heave,
+        roll_rate_radps,
+        pitch_rate_radps,
+        roll_accel_radps2,
+        pitch_accel_radps2,
+        a_up_mps2: a_up,
+        info: MotionInfo {
+            attitude: attitude_used,
+            heave: opts.heave,
+            band_hz,
+            auto_band,
+            rate_band_hz,
+            filled_samples,
+            plain_vs_world_rms_mps2,
+            attitude_vs_measured,
+        },
+        attitude,
+    })
+}
+
+/// Roll and pitch by `method`, and the world-vertical acceleration they give.
+fn attitude_and_vertical(
+    f_ref: [&[f64]; 3],
+    gyro: [&[f64]; 3],
+    fs: f64,
+    opts: &MotionOptions,
+    method: &AttitudeMethod,
+) -> Result<(Attitude, Vec<f64>), MotionError> {
+    let attitude = match method {
+        AttitudeMethod::Complementary(c) => {
+            attitude::complementary(f_ref, gyro, fs, opts.g_mps2, c)
+        }
+        AttitudeMethod::Gyro => opts
+            .angle_drift
+            .digital_sos(fs)
+            .and_then(|hp| attitude::gyro_integration(gyro, fs, &hp)),
+    }
+    .map_err(at("attitude"))?;
+    let a_up = vertical::world_vertical(f_ref, &attitude, opts.g_mps2);
+    Ok((attitude, a_up))
+}
+
+/// Copies the six IMU series with NaN runs interpolated, counting what was filled.
+fn filled(input: &ImuInput<'_>) -> Result<([Vec<f64>; 6], [usize; 6]), MotionError> {
+    let mut counts = [0; 6];
+    let mut out: [Vec<f64>; 6] = Default::default();
+    let series = input.accel.iter().chain(input.gyro.iter());
+    for (k, s) in series.enumerate() {
+        let mut v = s.to_vec();
+        counts[k] = attitude::fill_gaps(&mut v).map_err(|e| MotionError::Channel {
+            channel: CHANNELS[k].to_string(),
+            message: e.to_string(),
+        })?;
+        out[k] = v;
+    }
+    Ok((out, counts))
+}
+
+fn rms_diff(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().max(1) as f64;
+    (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n).sqrt()
+}
+
+/// Pearson correlation over the samples where both are finite.
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let pairs: Vec<(f64, f64)> = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (*x, *y))
+        .collect();
+    let n = pairs.len() as f64;
+    let (ma, mb) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(sa, sb), (x, y)| (sa + x / n, sb + y / n));
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in &pairs {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+fn compare(est: &Attitude, roll: &[f64], pitch: &[f64]) -> AttitudeComparison {
+    let finite_rms = |a: &[f64], b: &[f64]| {
+        let d: Vec<f64> = a
+            .iter()
+            .zip(b)
+            .filter(|(_, y)| y.is_finite())
+            .map(|(x, y)| x - y)
+            .collect();
+        (d.iter().map(|x| x * x).sum::<f64>() / d.len().max(1) as f64).sqrt()
+    };
+    AttitudeComparison {
+        roll_rms_diff_rad: finite_rms(&est.roll_rad, roll),
+        pitch_rms_diff_rad: finite_rms(&est.pitch_rad, pitch),
+        roll_correlation: correlation(&est.roll_rad, roll),
+        pitch_correlation: correlation(&est.pitch_rad, pitch),
+    }
+}
