@@ -30,6 +30,7 @@
 mod config;
 mod dynamics;
 mod kinematics;
+mod spans;
 mod trajectory;
 mod workspace;
 
@@ -41,6 +42,7 @@ pub use kinematics::{
     angular_velocity,
 };
 pub use nalgebra::{Matrix3, Matrix3x6, Matrix6x3, Vector3};
+pub use spans::{Unreachable, ViolationSpan, trajectory_from_columns, violation_spans};
 pub use trajectory::{
     DEFAULT_SMOOTHING_HALF_WINDOW, DerivativeSource, LegNeeds, Needs, Sample, SampleViolation,
     Trajectory, TrajectoryRow, read_trajectory_csv, write_samples_csv,
