@@ -10,6 +10,9 @@ pub enum Error {
     /// A filter design, filtering, integration or spectrum error.
     #[error(transparent)]
     Dsp(#[from] crate::dsp::DspError),
+    /// A synthetic-campaign parameter or output error.
+    #[error(transparent)]
+    Synth(#[from] crate::synth::SynthError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

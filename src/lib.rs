@@ -7,5 +7,6 @@
 
 pub mod dsp;
 pub mod error;
+pub mod synth;
 
 pub use error::{Error, Result};

@@ -1,5 +1,7 @@
 //! Subcommands: each file maps arguments onto library calls and prints; no maths here.
 
+mod synth;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -13,10 +15,15 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Generate the built-in synthetic campaign (40 runs with truth) or one run.
+    Synth(synth::SynthArgs),
+}
 
 /// Parses the command line and runs the subcommand.
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Synth(args) => synth::run(args).map(|()| ExitCode::SUCCESS),
+    }
 }

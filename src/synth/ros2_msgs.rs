@@ -1,0 +1,176 @@
+//! ROS 2 message types written to MCAP: `sensor_msgs/msg/Imu` and
+//! `sensor_msgs/msg/NavSatFix` as serde structs in field order (CDR is positional),
+//! with the `ros2msg` schema text an MCAP reader needs. Writing the file is
+//! [`super::write`]'s job. (Ingest may later share these definitions.)
+//!
+//! ```
+//! use seakeep::synth::ros2_msgs::{Time, encode_cdr};
+//! let bytes = encode_cdr(&Time { sec: 1, nanosec: 2 }).unwrap();
+//! // 4-byte encapsulation header (CDR little endian), then int32 and uint32
+//! assert_eq!(bytes, [0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0]);
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use super::SynthError;
+
+/// `builtin_interfaces/msg/Time`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    /// Seconds since the Unix epoch.
+    pub sec: i32,
+    /// Nanoseconds, 0..1e9.
+    pub nanosec: u32,
+}
+
+/// `std_msgs/msg/Header`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Acquisition time.
+    pub stamp: Time,
+    /// Frame of the data (`base_link`-like, FLU by REP 103).
+    pub frame_id: String,
+}
+
+/// `geometry_msgs/msg/Quaternion`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+    /// w.
+    pub w: f64,
+}
+
+/// `geometry_msgs/msg/Vector3`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+}
+
+/// `sensor_msgs/msg/Imu`: rates in rad/s, specific force in m/s², FLU.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Imu {
+    /// Header.
+    pub header: Header,
+    /// Orientation (unknown here: covariance[0] = -1 by the message's convention).
+    pub orientation: Quaternion,
+    /// Row-major 3×3 covariance.
+    pub orientation_covariance: [f64; 9],
+    /// Angular velocity, rad/s.
+    pub angular_velocity: Vector3,
+    /// Row-major 3×3 covariance.
+    pub angular_velocity_covariance: [f64; 9],
+    /// Linear acceleration (specific force), m/s².
+    pub linear_acceleration: Vector3,
+    /// Row-major 3×3 covariance.
+    pub linear_acceleration_covariance: [f64; 9],
+}
+
+/// `sensor_msgs/msg/NavSatStatus`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NavSatStatus {
+    /// -1 no fix, 0 fix, 1 SBAS, 2 GBAS.
+    pub status: i8,
+    /// Bit mask: 1 GPS, 2 GLONASS, 4 COMPASS, 8 GALILEO.
+    pub service: u16,
+}
+
+/// `sensor_msgs/msg/NavSatFix`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NavSatFix {
+    /// Header.
+    pub header: Header,
+    /// Fix status.
+    pub status: NavSatStatus,
+    /// Latitude, degrees north.
+    pub latitude: f64,
+    /// Longitude, degrees east.
+    pub longitude: f64,
+    /// Altitude above the WGS 84 ellipsoid, m.
+    pub altitude: f64,
+    /// Row-major 3×3 ENU covariance, m².
+    pub position_covariance: [f64; 9],
+    /// 0 unknown, 1 approximated, 2 diagonal known, 3 known.
+    pub position_covariance_type: u8,
+}
+
+/// Schema name of [`Imu`] in MCAP.
+pub const IMU_SCHEMA_NAME: &str = "sensor_msgs/msg/Imu";
+/// Schema name of [`NavSatFix`] in MCAP.
+pub const NAVSATFIX_SCHEMA_NAME: &str = "sensor_msgs/msg/NavSatFix";
+
+const SEP: &str =
+    "================================================================================\n";
+
+const HEADER_MSG: &str = "builtin_interfaces/Time stamp\nstring frame_id\n";
+const TIME_MSG: &str = "int32 sec\nuint32 nanosec\n";
+
+/// The `ros2msg` schema text of [`Imu`]: the message definition followed by those of
+/// the types it uses, each after a separator line and `MSG: pkg/Type` (the layout
+/// `ros2 bag record` writes into MCAP).
+pub fn imu_schema() -> String {
+    format!(
+        "std_msgs/Header header\n\
+         geometry_msgs/Quaternion orientation\n\
+         float64[9] orientation_covariance\n\
+         geometry_msgs/Vector3 angular_velocity\n\
+         float64[9] angular_velocity_covariance\n\
+         geometry_msgs/Vector3 linear_acceleration\n\
+         float64[9] linear_acceleration_covariance\n\
+         {SEP}MSG: std_msgs/Header\n{HEADER_MSG}\
+         {SEP}MSG: builtin_interfaces/Time\n{TIME_MSG}\
+         {SEP}MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n\
+         {SEP}MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n"
+    )
+}
+
+/// The `ros2msg` schema text of [`NavSatFix`] (see [`imu_schema`]).
+pub fn navsatfix_schema() -> String {
+    format!(
+        "std_msgs/Header header\n\
+         NavSatStatus status\n\
+         float64 latitude\n\
+         float64 longitude\n\
+         float64 altitude\n\
+         float64[9] position_covariance\n\
+         uint8 COVARIANCE_TYPE_UNKNOWN = 0\n\
+         uint8 COVARIANCE_TYPE_APPROXIMATED = 1\n\
+         uint8 COVARIANCE_TYPE_DIAGONAL_KNOWN = 2\n\
+         uint8 COVARIANCE_TYPE_KNOWN = 3\n\
+         uint8 position_covariance_type\n\
+         {SEP}MSG: std_msgs/Header\n{HEADER_MSG}\
+         {SEP}MSG: builtin_interfaces/Time\n{TIME_MSG}\
+         {SEP}MSG: sensor_msgs/NavSatStatus\n\
+         int8 STATUS_NO_FIX = -1\nint8 STATUS_FIX = 0\nint8 STATUS_SBAS_FIX = 1\nint8 STATUS_GBAS_FIX = 2\n\
+         int8 status\n\
+         uint16 SERVICE_GPS = 1\nuint16 SERVICE_GLONASS = 2\nuint16 SERVICE_COMPASS = 4\nuint16 SERVICE_GALILEO = 8\n\
+         uint16 service\n"
+    )
+}
+
+/// Serialises a message as ROS 2 CDR: little-endian encapsulation header
+/// `00 01 00 00`, then the fields with their natural alignment (OMG DDS-XTypes CDR).
+///
+/// # Errors
+/// [`SynthError::Encode`] if serde fails (it does not for these types).
+pub fn encode_cdr<T: Serialize>(msg: &T) -> Result<Vec<u8>, SynthError> {
+    cdr::serialize::<_, _, cdr::CdrLe>(msg, cdr::Infinite)
+        .map_err(|e| SynthError::Encode(e.to_string()))
+}
+
+/// Deserialises a ROS 2 CDR message (with its 4-byte header).
+///
+/// # Errors
+/// [`SynthError::Encode`] naming what the decoder said.
+pub fn decode_cdr<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, SynthError> {
+    cdr::deserialize(bytes).map_err(|e| SynthError::Encode(e.to_string()))
+}
