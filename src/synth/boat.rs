@@ -399,7 +399,7 @@ pub fn synthesise_motion(
     rng: &mut SynthRng,
 ) -> Result<Motion, SynthError> {
     boat.validate()?;
-    if !(fs_hz >= 1.0 && fs_hz <= 10_000.0) {
+    if !(1.0..=10_000.0).contains(&fs_hz) {
         return Err(SynthError::invalid(
             "fs_hz",
             fs_hz,
@@ -461,7 +461,7 @@ pub fn synthesise_motion(
             .map(|(j, v)| v * Complex64::new(0.0, 2.0 * PI * j as f64 / t_rec_s).powi(order))
             .collect();
         buf[0].im = 0.0;
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             buf[half].im = 0.0;
         }
         let mut out = vec![0.0; n];

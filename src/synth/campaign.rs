@@ -474,12 +474,12 @@ pub fn simulate_run(spec: &RunSpec, boat: &BoatParams) -> Result<RunData, SynthE
 /// Truth at the point `r_cg_ref_m` (body FLU, m, from the CG).
 fn truth_at(motion: &Motion, r_cg_ref_m: [f64; 3]) -> Truth {
     let n = motion.len();
-    let mut heave = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut heave = [Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n)];
     for k in 0..n {
         let p = motion.point(k, r_cg_ref_m);
-        heave[0][k] = p.pos_m[2];
-        heave[1][k] = p.vel_m_s[2];
-        heave[2][k] = p.acc_m_s2[2];
+        heave[0].push(p.pos_m[2]);
+        heave[1].push(p.vel_m_s[2]);
+        heave[2].push(p.acc_m_s2[2]);
     }
     Truth {
         heave,

@@ -707,7 +707,7 @@ fn civil_from_days(z: i64) -> (i64, u32, u32) {
 pub fn push_fixed(out: &mut Vec<u8>, x: f64, dec: u32) {
     let scale = 10f64.powi(dec as i32);
     let v = (x * scale).round();
-    if !(v.abs() < 9.0e15) {
+    if !v.is_finite() || v.abs() >= 9.0e15 {
         let _ = write!(out, "{x:.*}", dec as usize);
         return;
     }
