@@ -103,10 +103,10 @@ pub struct BoatParams {
 }
 
 impl Default for BoatParams {
-    /// A 12 m, 10 t planing patrol boat with 20° deadrise, 4° trim. Natural
-    /// frequencies and damping follow the ranges of Faltinsen (2005) §7.2 and of
-    /// full-scale HSB trials (Garme & Kuttenkeuler 2005): heave/pitch 0.7–1.2 Hz with
-    /// ζ 0.2–0.35 at planing speed, roll about 0.4 Hz with ζ 0.1–0.2 (dynamic lift damps roll at speed).
+    /// A 12 m, 10 t planing patrol boat with 20° deadrise, 4° trim: heave/pitch
+    /// 0.7–1.2 Hz with ζ 0.2–0.35, stiffened and damped by dynamic lift as speed grows
+    /// (Faltinsen 2005, ch. 7 and 9; a hydrostatic estimate gives 0.56 Hz at rest), roll
+    /// about 0.4 Hz with ζ 0.1–0.2. How these were chosen: `src/synth/PHYSICS.md` §3.
     fn default() -> Self {
         BoatParams {
             length_m: 12.0,
@@ -379,8 +379,8 @@ impl Motion {
 /// * `rng`: the random stream of the slams.
 ///
 /// Each wave component of amplitude A, phase φ, direction μ meets the boat at
-/// `ωe = ω - k U cos μ` and excites (Faltinsen 1990, Sea Loads, ch. 3, strip averaging
-/// over an L × b footprint, `F = sinc(kL cos μ / 2) sinc(kb sin μ / 2)`):
+/// `ωe = ω - k U cos μ` and excites (a long-wave, Froude–Krylov-type averaging over the
+/// L × b planing footprint, `F = sinc(kL cos μ / 2) sinc(kb sin μ / 2)`; PHYSICS.md §3):
 /// heave by the mean elevation `F A`, pitch (bow down) by minus the mean slope along x
 /// `i k cos μ F A`, roll (starboard down) by the mean slope along y `-i k sin μ F A`;
 /// each passes through its mode's [`SecondOrder`]. The complex amplitudes are placed

@@ -11,18 +11,13 @@
 
 use std::fmt;
 
+use crate::checks::RequirementSet;
+
 use super::boat::{BoatParams, Motion, SeaConditions, synthesise_motion};
 use super::encounter::Heading;
 use super::sea::{DEFAULT_GAMMA, Spectrum, SpectrumKind, uniform01};
 use super::sensors::{GnssFix, GnssModel, Measured, Triad, TriadModel, gnss_fixes};
 use super::{SynthError, seeded_rng};
-
-/// The paper's requirement: roll ±15°, pitch ±15°, heave ±250 mm at the reference point.
-pub const REQUIRED_ROLL_RAD: f64 = 15.0 * std::f64::consts::PI / 180.0;
-/// See [`REQUIRED_ROLL_RAD`].
-pub const REQUIRED_PITCH_RAD: f64 = REQUIRED_ROLL_RAD;
-/// See [`REQUIRED_ROLL_RAD`].
-pub const REQUIRED_HEAVE_M: f64 = 0.25;
 
 /// Accelerometer A1 from the reference point (pilot seat), body FLU, m (forward, low).
 pub const R_REF_ACCEL_M: [f64; 3] = [2.0, 0.0, -0.6];
@@ -39,8 +34,10 @@ pub const WAVES_FROM_DEG: f64 = 315.0;
 /// Accelerometer range of a normal run, g; the saturation run uses ±2 g.
 const ACCEL_RANGE_G: f64 = 16.0;
 const SATURATION_RANGE_G: f64 = 2.0;
-/// Duration of an injected dropout, s.
-const DROPOUT_S: f64 = 0.5;
+/// IMU samples lost in an injected dropout: fewer than the 10 of a gap (trials/FORMAT.md).
+const DROPOUT_SAMPLES: usize = 6;
+/// Duration of an injected gap (logger stall), s.
+const GAP_S: f64 = 0.5;
 /// Duration of an injected stuck GNSS, s (or a fifth of the run if shorter).
 const STUCK_GPS_S: f64 = 15.0;
 /// Size of an injected spike on gyro_x, rad/s (about 170 °/s, within range).
@@ -73,8 +70,10 @@ pub enum GpsFormat {
 /// A sensor fault injected into a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Fault {
-    /// Half a second of IMU samples missing.
+    /// A few IMU samples missing (fewer than ten: a dropout, not a gap).
     Dropout,
+    /// Half a second of IMU samples missing (the logger stalled).
+    Gap,
     /// Accelerometer clipping at a ±2 g range during slams.
     Saturation,
     /// One gyro_x sample off by 3 rad/s.
@@ -88,6 +87,7 @@ impl Fault {
     pub fn as_str(self) -> &'static str {
         match self {
             Fault::Dropout => "dropout",
+            Fault::Gap => "gap",
             Fault::Saturation => "saturation",
             Fault::Spike => "spike",
             Fault::StuckGps => "stuck_gps",
@@ -162,6 +162,13 @@ impl RunSpec {
     /// [`SynthError::InvalidParameter`] naming the value.
     pub fn validate(&self) -> Result<(), SynthError> {
         self.spectrum.validate()?;
+        if self.sea_state > 7 {
+            return Err(SynthError::invalid(
+                "sea_state",
+                f64::from(self.sea_state),
+                "WMO sea states 0..7 are modelled",
+            ));
+        }
         if !(self.duration_s >= 10.0 && self.duration_s <= 86_400.0) {
             return Err(SynthError::invalid(
                 "duration_s",
@@ -262,7 +269,8 @@ pub const MATRIX: [(u8, f64, Heading); 40] = {
 /// Faults injected by plan position (0-based), a few per campaign.
 fn planned_faults(index: usize) -> Vec<Fault> {
     match index % 40 {
-        6 | 33 => vec![Fault::Dropout],
+        6 => vec![Fault::Dropout],
+        33 => vec![Fault::Gap],
         8 | 27 => vec![Fault::Spike],
         9 | 30 => vec![Fault::StuckGps],
         26 => vec![Fault::Saturation],
@@ -360,18 +368,45 @@ impl Truth {
         [pk(&self.heave[0]), pk(&self.roll[0]), pk(&self.pitch[0])]
     }
 
-    /// Requirement channels whose peak exceeds the paper's requirement, in the order
-    /// heave, roll, pitch.
-    pub fn exceeds(&self) -> Vec<&'static str> {
-        let [h, r, p] = self.peaks();
-        [
-            (h > REQUIRED_HEAVE_M, "heave"),
-            (r > REQUIRED_ROLL_RAD, "roll"),
-            (p > REQUIRED_PITCH_RAD, "pitch"),
-        ]
-        .into_iter()
-        .filter_map(|(e, n)| e.then_some(n))
-        .collect()
+    /// The truth series named as in a requirement set (`heave`, `roll_rate`,
+    /// `pitch_accel`, ...; SI units), or `None` for another name.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        let (dof, order) = name.split_once('_').unwrap_or((name, ""));
+        let d = match dof {
+            "heave" => &self.heave,
+            "roll" => &self.roll,
+            "pitch" => &self.pitch,
+            _ => return None,
+        };
+        let k = match (dof, order) {
+            (_, "") => 0,
+            ("heave", "velocity") | ("roll" | "pitch", "rate") => 1,
+            (_, "accel") => 2,
+            _ => return None,
+        };
+        Some(&d[k])
+    }
+
+    /// Channels of `requirements` whose limit the truth exceeds, in the set's order
+    /// (for the paper's set: roll ±15°, pitch ±15°, heave ±250 mm at the reference point).
+    ///
+    /// # Errors
+    /// [`SynthError::Requirements`] when the set is invalid or limits a channel the
+    /// truth does not have.
+    pub fn exceeds(
+        &self,
+        requirements: &RequirementSet,
+        fs_hz: f64,
+    ) -> Result<Vec<String>, SynthError> {
+        let t_s: Vec<f64> = (0..self.wave_m.len()).map(|k| k as f64 / fs_hz).collect();
+        let results = requirements
+            .check(&t_s, |c| self.channel(c))
+            .map_err(SynthError::Requirements)?;
+        Ok(results
+            .into_iter()
+            .filter(|r| !r.pass)
+            .map(|r| r.channel)
+            .collect())
     }
 }
 
@@ -386,8 +421,12 @@ pub struct RunData {
     pub truth: Truth,
     /// Accelerometer A1 readings, FLU, m/s².
     pub accel: Measured,
+    /// The accelerometer: its drawn bias, scale factor and misalignment.
+    pub accel_sensor: Triad,
     /// Gyro readings, FLU, rad/s.
     pub gyro: Measured,
+    /// The gyro: its drawn bias, scale factor and misalignment.
+    pub gyro_sensor: Triad,
     /// GNSS fixes.
     pub gnss: Vec<GnssFix>,
     /// IMU samples `[start, end)` missing from the log (a dropout).
@@ -439,11 +478,11 @@ pub fn simulate_run(spec: &RunSpec, boat: &BoatParams) -> Result<RunData, SynthE
         ACCEL_RANGE_G
     };
     let mut rng_a = seeded_rng(seed, i, STREAM_ACCEL);
-    let accel = Triad::new(TriadModel::mems_accelerometer(range_g), &mut rng_a)
-        .measure(&f_true, spec.fs_hz, &mut rng_a);
+    let accel_sensor = Triad::new(TriadModel::mems_accelerometer(range_g), &mut rng_a);
+    let accel = accel_sensor.measure(&f_true, spec.fs_hz, &mut rng_a);
     let mut rng_g = seeded_rng(seed, i, STREAM_GYRO);
-    let gyro =
-        Triad::new(TriadModel::mems_gyro(), &mut rng_g).measure(&w_true, spec.fs_hz, &mut rng_g);
+    let gyro_sensor = Triad::new(TriadModel::mems_gyro(), &mut rng_g);
+    let gyro = gyro_sensor.measure(&w_true, spec.fs_hz, &mut rng_g);
     let model = GnssModel {
         rate_hz: spec.gnss_hz,
         ..GnssModel::default()
@@ -462,7 +501,9 @@ pub fn simulate_run(spec: &RunSpec, boat: &BoatParams) -> Result<RunData, SynthE
         motion,
         truth,
         accel,
+        accel_sensor,
         gyro,
+        gyro_sensor,
         gnss,
         imu_gap: None,
         faults: Vec::new(),
@@ -474,7 +515,11 @@ pub fn simulate_run(spec: &RunSpec, boat: &BoatParams) -> Result<RunData, SynthE
 /// Truth at the point `r_cg_ref_m` (body FLU, m, from the CG).
 fn truth_at(motion: &Motion, r_cg_ref_m: [f64; 3]) -> Truth {
     let n = motion.len();
-    let mut heave = [Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n)];
+    let mut heave = [
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    ];
     for k in 0..n {
         let p = motion.point(k, r_cg_ref_m);
         heave[0].push(p.pos_m[2]);
@@ -498,9 +543,14 @@ fn inject_faults(run: &mut RunData) {
     faults.sort();
     for fault in faults {
         match fault {
-            Fault::Dropout => {
+            Fault::Dropout | Fault::Gap => {
                 let k0 = (0.4 * dur * fs) as usize;
-                let k1 = (k0 + (DROPOUT_S * fs) as usize).min(n - 1);
+                let lost = if fault == Fault::Gap {
+                    (GAP_S * fs) as usize
+                } else {
+                    DROPOUT_SAMPLES
+                };
+                let k1 = (k0 + lost).min(n - 1);
                 run.imu_gap = Some((k0, k1));
                 run.faults.push(FaultRecord {
                     fault,

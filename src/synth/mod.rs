@@ -1,9 +1,9 @@
 //! Synthetic seakeeping trials with known truth: `seakeep synth`. Owns the sea
 //! ([`sea`]), the encounter ([`encounter`]), the boat's response ([`boat`]), the
 //! sensors ([`sensors`]), the 40-run campaign ([`campaign`]) and writing it in the
-//! trial format of `docs/trial-format.md` ([`write`], [`ros2_msgs`]). It does not
+//! trial format of `trials/FORMAT.md` ([`write`], [`ros2_msgs`]). It does not
 //! read logs back (that is `ingest`'s job) nor process them (`dsp`, `motion`).
-//! The physics and its references are in `docs/synth.md`.
+//! The physics and its references are in `src/synth/PHYSICS.md`.
 //!
 //! ```
 //! use seakeep::synth::{campaign, boat::BoatParams};
@@ -75,6 +75,9 @@ pub enum SynthError {
         /// What the writer said.
         message: String,
     },
+    /// The requirement set cannot be checked against the truth.
+    #[error("requirement set: {0}")]
+    Requirements(String),
     /// A message could not be encoded or decoded.
     #[error("CDR encoding: {0}")]
     Encode(String),

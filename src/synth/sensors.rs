@@ -9,7 +9,7 @@
 //! use seakeep::synth::seeded_rng;
 //! // an ideal accelerometer at rest reads +g on z (FLU)
 //! let mut rng = seeded_rng(1, 0, 0);
-//! let mut acc = Triad::new(TriadModel::ideal(), &mut rng);
+//! let acc = Triad::new(TriadModel::ideal(), &mut rng);
 //! let out = acc.measure(&[[0.0, 0.0, 9.80665]; 4], 200.0, &mut rng);
 //! assert_eq!(out.values[3], [0.0, 0.0, 9.80665]);
 //! ```
@@ -147,7 +147,7 @@ impl Triad {
     /// started stationary; random walk `b_rw ← b_rw + K √dt ν` started at 0
     /// (IEEE Std 952-1997 Annex C; Groves 2013, Principles of GNSS, Inertial, and
     /// Multisensor Integrated Navigation Systems, §4.4).
-    pub fn measure(&mut self, truth: &[[f64; 3]], fs_hz: f64, rng: &mut SynthRng) -> Measured {
+    pub fn measure(&self, truth: &[[f64; 3]], fs_hz: f64, rng: &mut SynthRng) -> Measured {
         let m = self.model;
         let dt = 1.0 / fs_hz;
         let sigma_w = m.noise_density * (0.5 * fs_hz).sqrt();

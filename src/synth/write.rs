@@ -1,12 +1,14 @@
 //! Writing a simulated run in the formats of a real campaign: the trial TOML of
-//! `docs/trial-format.md`, IMU logs as CSV (three logger styles) or MCAP (ROS 2 CDR),
+//! `trials/FORMAT.md`, IMU logs as CSV (three logger styles) or MCAP (ROS 2 CDR),
 //! GNSS as CSV, NMEA 0183 or MCAP, the truth (`truth.csv`, `truth.json`) and the
 //! campaign manifest. Simulating is [`super::campaign`]'s job; reading back is ingest's.
 //!
 //! ```
 //! use seakeep::synth::write::nmea_sentence;
-//! // the checksum is the XOR of the bytes between `$` and `*`
-//! assert_eq!(nmea_sentence("GPVTG,0.0,T,,M,0.00,N,0.00,K,A"), "$GPVTG,0.0,T,,M,0.00,N,0.00,K,A*3F\r\n");
+//! // the checksum is the XOR of the bytes between `$` and `*`; the textbook GGA example
+//! // (NMEA 0183 references quote it with checksum 47)
+//! let body = "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,";
+//! assert_eq!(nmea_sentence(body), format!("${body}*47\r\n"));
 //! ```
 
 use std::collections::BTreeMap;
@@ -27,6 +29,7 @@ use super::ros2_msgs::{
 };
 use super::sea::G_M_S2;
 use super::sensors::{GnssFix, m_s_to_kn};
+use crate::checks::RequirementSet;
 
 /// Unix time of the first campaign day, 2026-06-01T06:00:00Z, s.
 const CAMPAIGN_START_UNIX_S: i64 = 1_780_293_600;
@@ -43,7 +46,7 @@ pub struct ManifestEntry {
     /// The truth file.
     pub truth: String,
     /// Requirement channels the truth exceeds.
-    pub exceeds: Vec<&'static str>,
+    pub exceeds: Vec<String>,
     /// Kinds of injected fault that occurred, sorted, without repeats.
     pub faults: Vec<&'static str>,
 }
@@ -67,7 +70,9 @@ pub fn write_run(run: &RunData, out_dir: &Path) -> Result<ManifestEntry, SynthEr
         GpsFormat::Mcap => {}
     }
     write_truth_csv(run, &dir.join("truth.csv"))?;
-    let exceeds = run.truth.exceeds();
+    let exceeds = run
+        .truth
+        .exceeds(&RequirementSet::paper(), run.spec.fs_hz)?;
     let mut faults: Vec<&'static str> = run.faults.iter().map(|f| f.fault.as_str()).collect();
     faults.sort_unstable();
     faults.dedup();
@@ -173,14 +178,21 @@ pub fn trial_toml(spec: &RunSpec, start_s: i64) -> String {
     match spec.imu_format {
         ImuFormat::Mcap => {
             source_head(&mut s, "log.mcap", "mcap", "FLU", R_REF_ACCEL_M);
-            let _ = writeln!(s, "topic = \"/imu/data\"\ntime = \"header\"");
+            let _ = writeln!(
+                s,
+                "topic = \"/imu/data\"\n[source.time]\nstamp = \"header\""
+            );
         }
-        style => imu_csv_source(&mut s, style, spec.fs_hz),
+        style => {
+            // NMEA times are UTC: put the IMU's relative clock on the same epoch base
+            let offset = (spec.gps_format == GpsFormat::Nmea).then_some(start_s);
+            imu_csv_source(&mut s, style, spec.fs_hz, offset);
+        }
     }
     match spec.gps_format {
         GpsFormat::Mcap => {
             source_head(&mut s, "log.mcap", "mcap", "FLU", R_REF_GNSS_M);
-            let _ = writeln!(s, "topic = \"/gps/fix\"\ntime = \"header\"");
+            let _ = writeln!(s, "topic = \"/gps/fix\"\n[source.time]\nstamp = \"header\"");
         }
         GpsFormat::Nmea => source_head(&mut s, "gps.nmea", "nmea", "FLU", R_REF_GNSS_M),
         GpsFormat::Csv => {
@@ -257,9 +269,12 @@ fn csv_style(style: ImuFormat) -> CsvStyle {
     }
 }
 
-fn imu_csv_source(s: &mut String, style: ImuFormat, fs_hz: f64) {
+fn imu_csv_source(s: &mut String, style: ImuFormat, fs_hz: f64, offset_s: Option<i64>) {
     let st = csv_style(style);
     source_head(s, "imu.csv", "csv", st.frame, R_REF_ACCEL_M);
+    if let Some(off) = offset_s {
+        let _ = writeln!(s, "time_offset_s = {off}.0");
+    }
     let _ = writeln!(s, "delimiter = \"{}\"\nheader = true", st.delimiter);
     match st.time {
         Some((col, unit)) => {
@@ -575,7 +590,7 @@ struct TruthJson<'a> {
     seed: u64,
     reference: &'static str,
     paper_like: bool,
-    exceeds: &'a [&'static str],
+    exceeds: &'a [String],
     peaks: Peaks,
     slams: usize,
     slam_max_g: f64,
@@ -603,11 +618,7 @@ struct FaultJson {
 
 /// Writes `truth.json`: peaks, exceedances, impacts and the injected faults with
 /// source file, channel, time span and sample range.
-fn write_truth_json(
-    run: &RunData,
-    exceeds: &[&'static str],
-    path: &Path,
-) -> Result<(), SynthError> {
+fn write_truth_json(run: &RunData, exceeds: &[String], path: &Path) -> Result<(), SynthError> {
     let [h, r, p] = run.truth.peaks();
     let imu_file = if run.spec.imu_format == ImuFormat::Mcap {
         "log.mcap"
@@ -766,8 +777,8 @@ fn quote(s: &str) -> String {
     q
 }
 
-fn str_list(items: &[&str]) -> String {
-    let inner: Vec<String> = items.iter().map(|s| quote(s)).collect();
+fn str_list<S: AsRef<str>>(items: &[S]) -> String {
+    let inner: Vec<String> = items.iter().map(|s| quote(s.as_ref())).collect();
     format!("[{}]", inner.join(", "))
 }
 

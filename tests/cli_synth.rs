@@ -1,0 +1,140 @@
+//! The `seakeep synth` command line: a campaign, a single run, and its errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn seakeep(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_seakeep"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("seakeep-cli-synth-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A failing run: exit code 2, one line on stderr naming `needle`, no panic.
+fn assert_fails(args: &[&str], needle: &str) {
+    let out = seakeep(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: '{err}' lacks '{needle}'");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+}
+
+#[test]
+fn campaign_writes_runs_and_manifest() {
+    let dir = tmp("campaign");
+    let d = dir.to_str().unwrap();
+    let out = seakeep(&[
+        "synth",
+        "--out",
+        d,
+        "--runs",
+        "4",
+        "--duration",
+        "12",
+        "--seed",
+        "3",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("wrote 4 run(s)"), "{stdout}");
+    let manifest: toml::Table = std::fs::read_to_string(dir.join("campaign.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(manifest["campaign"]["seed"].as_integer(), Some(3));
+    let runs = manifest["run"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    for r in runs {
+        assert!(dir.join(r["trial"].as_str().unwrap()).is_file());
+        assert!(dir.join(r["expect"]["truth"].as_str().unwrap()).is_file());
+    }
+    // 12 s at the default 200 Hz: 2400 truth rows and a header
+    let truth = dir.join(runs[0]["expect"]["truth"].as_str().unwrap());
+    assert_eq!(
+        std::fs::read_to_string(truth).unwrap().lines().count(),
+        2401
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn one_run_with_chosen_conditions() {
+    let dir = tmp("one");
+    let d = dir.to_str().unwrap();
+    let out = seakeep(&[
+        "synth",
+        "--one",
+        "--out",
+        d,
+        "--sea-state",
+        "4",
+        "--speed",
+        "20",
+        "--heading",
+        "beam",
+        "--duration",
+        "12",
+        "--rate",
+        "100",
+        "--nmea",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run = dir.join("one-ss4-20kn-beam");
+    let trial: toml::Table = std::fs::read_to_string(run.join("trial.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let c = &trial["conditions"];
+    assert_eq!(c["sea_state"].as_integer(), Some(4));
+    assert_eq!(c["speed_kn"].as_float(), Some(20.0));
+    assert_eq!(c["heading"].as_str(), Some("beam"));
+    assert_eq!(c["hs_m"].as_float(), Some(1.6));
+    assert!(run.join("gps.nmea").is_file());
+    let imu = std::fs::read_to_string(run.join("imu.csv")).unwrap();
+    assert_eq!(imu.lines().count(), 1201);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_options_are_one_line_errors_naming_the_option() {
+    let dir = tmp("bad");
+    let d = dir.to_str().unwrap();
+    assert_fails(&["synth", "--out", d, "--rate", "50"], "rate_hz");
+    assert_fails(&["synth", "--out", d, "--duration", "1"], "duration_s");
+    assert_fails(&["synth", "--out", d, "--runs", "0"], "runs");
+    assert_fails(
+        &["synth", "--one", "--out", d, "--heading", "sideways"],
+        "heading",
+    );
+    assert_fails(
+        &["synth", "--one", "--out", d, "--sea-state", "8"],
+        "sea_state",
+    );
+    assert_fails(&["synth", "--one", "--out", d, "--hs=-1"], "hs_m");
+    // an output directory that cannot be created: a file stands in the way
+    std::fs::create_dir_all(&dir).unwrap();
+    let blocker = dir.join("file");
+    std::fs::write(&blocker, b"x").unwrap();
+    let out = blocker.join("sub");
+    assert_fails(
+        &["synth", "--out", out.to_str().unwrap(), "--runs", "1"],
+        "file",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
