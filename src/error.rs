@@ -16,6 +16,9 @@ pub enum Error {
     /// A platform file, pose, trajectory or platform mechanics error.
     #[error(transparent)]
     Platform(#[from] crate::platform::PlatformError),
+    /// A synthetic-campaign parameter or output error.
+    #[error(transparent)]
+    Synth(#[from] crate::synth::SynthError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

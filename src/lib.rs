@@ -10,6 +10,7 @@ pub mod dsp;
 pub mod error;
 pub mod motion;
 pub mod platform;
+pub mod synth;
 pub mod table;
 
 pub use error::{Error, Result};

@@ -2,6 +2,7 @@
 
 mod filter;
 mod platform;
+mod synth;
 
 use std::process::ExitCode;
 
@@ -23,6 +24,8 @@ enum Command {
     /// The motion platform: kinematics, inverse dynamics, workspace.
     #[command(subcommand)]
     Platform(platform::Args),
+    /// Generate the built-in synthetic campaign (40 runs with truth) or one run.
+    Synth(synth::SynthArgs),
 }
 
 /// Parses the command line and runs the subcommand; the exit code is chosen here.
@@ -31,5 +34,6 @@ pub fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
         Command::Platform(args) => platform::run(args),
+        Command::Synth(args) => synth::run(args).map(|()| ExitCode::SUCCESS),
     }
 }
