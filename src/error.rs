@@ -13,6 +13,9 @@ pub enum Error {
     /// A platform file, pose, trajectory or platform mechanics error.
     #[error(transparent)]
     Platform(#[from] crate::platform::PlatformError),
+    /// A washout spec, cueing or fitting error.
+    #[error(transparent)]
+    Washout(#[from] crate::washout::WashoutError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

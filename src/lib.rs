@@ -2,7 +2,8 @@
 //! requirements of the motion simulator that reproduces it.
 //!
 //! Data flows one way, one module per layer:
-//! ingest → [`dsp`] → motion → [`platform`] → [`checks`] → report, with batch on top.
+//! ingest → [`dsp`] → motion → [`platform`] → [`checks`] → report, with batch on top;
+//! [`washout`] (motion cueing) sits on [`platform`].
 //! The `seakeep` binary is a thin shell over this library.
 
 pub mod checks;
@@ -10,5 +11,6 @@ pub mod dsp;
 pub mod error;
 pub mod platform;
 pub mod table;
+pub mod washout;
 
 pub use error::{Error, Result};

@@ -115,7 +115,11 @@ fn every_shipped_filter_file_designs() {
     let mut n = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
+        // washout-*.toml are washout specs (tests/washout_*.rs), not filter designs.
+        let washout = path
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with("washout-"));
+        if path.extension().is_some_and(|e| e == "toml") && !washout {
             let out = seakeep(&[
                 "filter",
                 "design",

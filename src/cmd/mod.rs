@@ -2,6 +2,7 @@
 
 mod filter;
 mod platform;
+mod washout;
 
 use std::process::ExitCode;
 
@@ -23,6 +24,8 @@ enum Command {
     /// The motion platform: kinematics, inverse dynamics, workspace.
     #[command(subcommand)]
     Platform(platform::Args),
+    /// Motion cueing: does a trajectory fit the platform raw, or only washed out?
+    Washout(washout::Args),
 }
 
 /// Parses the command line and runs the subcommand; the exit code is chosen here.
@@ -31,5 +34,6 @@ pub fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
         Command::Platform(args) => platform::run(args),
+        Command::Washout(args) => washout::run(args),
     }
 }

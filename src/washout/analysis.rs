@@ -1,0 +1,292 @@
+//! The per-run answer (does the trial fit the platform raw, or only washed out, with
+//! which parameters, fidelity and margins) and the campaign-level answer (how many runs
+//! need washout, and what stroke would let them all fit raw), serialisable for
+//! `summary.json`. The pieces are [`super::fit`]'s, [`super::cueing`]'s and
+//! [`super::fidelity`]'s.
+
+use serde::Serialize;
+
+use super::cueing::{SimMotion, Washout, WashoutParams};
+use super::cues::{Cues, boat_cues, sim_cues};
+use super::fidelity::{Fidelity, fidelity};
+use super::fit::{GridPoint, LimitSummary, Margins, limit_summaries, margins, search, tightened};
+use super::spec::WashoutSpec;
+use super::{BoatMotion, WashoutError, sample_rate};
+use crate::platform::{LegNeeds, Needs, Platform, Trajectory};
+
+/// The verdict of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// The boat's motion, replayed as it is, keeps every limit with the margin.
+    FitsRaw,
+    /// It does not, but a washout found by the search does.
+    FitsWithWashout,
+    /// Not even the smallest scale of the search fits.
+    DoesNotFit,
+}
+
+/// The raw replay of the boat's heave, roll and pitch.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RawFit {
+    /// Whether it keeps every limit tightened by the margin.
+    pub fits: bool,
+    /// Why not: each limit exceeded (against the tightened bounds), how often, how far.
+    /// A pose that does not assemble is listed as `singularity`.
+    pub exceeded: Vec<LimitSummary>,
+    /// Per-actuator needs (`None` when a pose does not assemble).
+    pub legs: Option<[LegNeeds; 3]>,
+    /// Room left to the untightened limits (negative: exceeded by that much).
+    pub margins: Option<Margins>,
+}
+
+/// The washed-out motion chosen by the search.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WashedOut {
+    /// Scale and cut-offs chosen.
+    pub params: WashoutParams,
+    /// Cue fidelity at the rider's head.
+    pub fidelity: Fidelity,
+    /// Room left to the untightened limits.
+    pub margins: Margins,
+    /// Per-actuator needs.
+    pub legs: [LegNeeds; 3],
+    /// Samples at which the heave limiter clamped the acceleration.
+    pub heave_limited_samples: usize,
+    /// The search grid.
+    pub grid: Vec<GridPoint>,
+    /// Washout-and-platform runs of the search.
+    pub evaluations: usize,
+}
+
+/// The washout analysis of one run, for `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunAnalysis {
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The margin (fraction of each limit's range) kept free.
+    pub margin: f64,
+    /// The spec used (its name).
+    pub spec: Option<String>,
+    /// Sample rate of the run, Hz.
+    pub fs_hz: f64,
+    /// The raw replay.
+    pub raw: RawFit,
+    /// Cue fidelity of the raw replay (the lever arm of the head about P and any
+    /// surge/sway the platform cannot give make it less than perfect).
+    pub raw_fidelity: Fidelity,
+    /// The washout, when the raw motion does not fit and the search found one.
+    pub washout: Option<WashedOut>,
+}
+
+/// Everything a run's analysis produces: the summary and the series behind it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The serialisable summary.
+    pub analysis: RunAnalysis,
+    /// What the platform runs: the boat's motion when it fits raw (or nothing fits), else
+    /// the washed-out motion.
+    pub sim: Trajectory,
+    /// Its workspace needs on the (untightened) platform (`None` if a pose does not
+    /// assemble).
+    pub needs: Option<Needs>,
+    /// The boat's cues at the head.
+    pub boat_cues: Cues,
+    /// The simulator's cues at the head, for `sim`.
+    pub sim_cues: Cues,
+}
+
+/// Analyses one run: the raw replay on `platform`, and, if it does not fit with the
+/// spec's margin, the washout search.
+///
+/// # Errors
+/// Non-uniform or too short sampling, a surge/sway series of the wrong length, a design
+/// error of the spec at this sample rate.
+pub fn analyse(
+    boat: &BoatMotion<'_>,
+    platform: &Platform,
+    spec: &WashoutSpec,
+) -> Result<Outcome, WashoutError> {
+    let fs_hz = sample_rate(boat)?;
+    let g = platform.config().gravity_mps2;
+    let tight = tightened(platform, spec.fit.margin)?;
+    let boat_cue = boat_cues(boat, g);
+    let raw_sim = boat.trajectory.clone();
+    let raw_cue = sim_cues(&raw_sim.rows, &spec.head_position_m, g);
+    let raw_fidelity = fidelity(&boat_cue, &raw_cue, spec.fidelity.band_hz, fs_hz)?;
+    let (raw, raw_needs) = raw_fit(platform, &tight, &raw_sim);
+    let mut analysis = RunAnalysis {
+        verdict: Verdict::FitsRaw,
+        margin: spec.fit.margin,
+        spec: spec.name.clone(),
+        fs_hz,
+        raw,
+        raw_fidelity,
+        washout: None,
+    };
+    if analysis.raw.fits {
+        return Ok(Outcome {
+            analysis,
+            sim: raw_sim,
+            needs: raw_needs,
+            boat_cues: boat_cue,
+            sim_cues: raw_cue,
+        });
+    }
+    let found = search(boat, &tight, spec, fs_hz)?;
+    let (Some(params), Some(fid)) = (found.best, found.fidelity) else {
+        analysis.verdict = Verdict::DoesNotFit;
+        return Ok(Outcome {
+            analysis,
+            sim: raw_sim,
+            needs: raw_needs,
+            boat_cues: boat_cue,
+            sim_cues: raw_cue,
+        });
+    };
+    let SimMotion {
+        trajectory,
+        heave_limited_samples,
+        ..
+    } = Washout::with_params(spec, &params, fs_hz, g)?.run(boat)?;
+    let mut samples = Vec::new();
+    platform.run_trajectory(&trajectory, None, &mut samples)?;
+    let needs = platform.needs(&samples);
+    analysis.verdict = Verdict::FitsWithWashout;
+    analysis.washout = Some(WashedOut {
+        params,
+        fidelity: fid,
+        margins: margins(platform, &needs),
+        legs: needs.legs,
+        heave_limited_samples,
+        grid: found.grid,
+        evaluations: found.evaluations,
+    });
+    let sim_cue = sim_cues(&trajectory.rows, &spec.head_position_m, g);
+    Ok(Outcome {
+        analysis,
+        sim: trajectory,
+        needs: Some(needs),
+        boat_cues: boat_cue,
+        sim_cues: sim_cue,
+    })
+}
+
+/// The raw replay against the tightened limits; needs on the untightened platform.
+fn raw_fit(platform: &Platform, tight: &Platform, raw: &Trajectory) -> (RawFit, Option<Needs>) {
+    let mut samples = Vec::new();
+    match platform.run_trajectory(raw, None, &mut samples) {
+        Ok(()) => {
+            let needs = platform.needs(&samples);
+            let exceeded = limit_summaries(&tight.needs(&samples));
+            let fit = RawFit {
+                fits: exceeded.is_empty(),
+                exceeded,
+                legs: Some(needs.legs),
+                margins: Some(margins(platform, &needs)),
+            };
+            (fit, Some(needs))
+        }
+        Err(_) => {
+            // A pose that does not assemble: count the samples that fail.
+            let failing = raw
+                .rows
+                .iter()
+                .filter(|r| platform.inverse_kinematics(&r.pose(platform)).is_err())
+                .count()
+                .max(1);
+            let fit = RawFit {
+                fits: false,
+                exceeded: vec![LimitSummary {
+                    limit: crate::platform::LimitKind::Singularity,
+                    samples: failing,
+                    time_fraction: failing as f64 / raw.rows.len().max(1) as f64,
+                    worst_leg: 0,
+                    worst_value: f64::NAN,
+                    bound: f64::NAN,
+                    worst_excess: f64::NAN,
+                }],
+                legs: None,
+                margins: None,
+            };
+            (fit, None)
+        }
+    }
+}
+
+/// The campaign-level answer.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CampaignWashout {
+    /// Runs analysed.
+    pub runs: usize,
+    /// Runs that fit raw.
+    pub fit_raw: usize,
+    /// Runs that need washout (and fit with it).
+    pub need_washout: usize,
+    /// Runs that do not fit even washed out.
+    pub do_not_fit: usize,
+    /// Actuator length range every run's raw motion needs, m (`None` when some raw pose
+    /// does not assemble: no stroke helps then).
+    pub stroke_needed_m: Option<[f64; 2]>,
+    /// The stroke limits that would hold `stroke_needed_m` with the margin kept free at
+    /// each end, m: `[lo - m S, hi + m S]` with `S = (hi - lo)/(1 - 2m)`.
+    pub stroke_with_margin_m: Option<[f64; 2]>,
+    /// Peak actuator speed of the raw runs, m/s.
+    pub velocity_needed_mps: f64,
+    /// Force range of the raw runs, N.
+    pub force_needed_n: [f64; 2],
+    /// Limits other than the stroke that some raw run exceeds: a longer stroke alone
+    /// would not make those runs fit.
+    pub other_limits_exceeded: Vec<crate::platform::LimitKind>,
+}
+
+/// Sums per-run analyses into the campaign's answer.
+pub fn campaign(runs: &[RunAnalysis]) -> CampaignWashout {
+    use crate::platform::LimitKind as K;
+    let count = |v: Verdict| runs.iter().filter(|r| r.verdict == v).count();
+    let margin = runs.first().map_or(0.0, |r| r.margin);
+    let (mut lo, mut hi, mut v, mut f_lo, mut f_hi) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        0.0f64,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    let mut all_assemble = true;
+    let mut other = Vec::new();
+    for r in runs {
+        match &r.raw.legs {
+            Some(legs) => {
+                for n in legs {
+                    lo = lo.min(n.stroke_min_m);
+                    hi = hi.max(n.stroke_max_m);
+                    v = v.max(n.velocity_peak_mps);
+                    f_lo = f_lo.min(n.force_min_n);
+                    f_hi = f_hi.max(n.force_max_n);
+                }
+            }
+            None => all_assemble = false,
+        }
+        for s in &r.raw.exceeded {
+            if !matches!(s.limit, K::StrokeMin | K::StrokeMax) && !other.contains(&s.limit) {
+                other.push(s.limit);
+            }
+        }
+    }
+    let stroke = (all_assemble && lo.is_finite()).then_some([lo, hi]);
+    let with_margin = stroke.map(|[a, b]| {
+        let span = (b - a) / (1.0 - 2.0 * margin);
+        [a - margin * span, b + margin * span]
+    });
+    CampaignWashout {
+        runs: runs.len(),
+        fit_raw: count(Verdict::FitsRaw),
+        need_washout: count(Verdict::FitsWithWashout),
+        do_not_fit: count(Verdict::DoesNotFit),
+        stroke_needed_m: stroke,
+        stroke_with_margin_m: with_margin,
+        velocity_needed_mps: v,
+        force_needed_n: [f_lo, f_hi],
+        other_limits_exceeded: other,
+    }
+}
