@@ -201,19 +201,16 @@ impl Washout {
         let heave_pos = filter(self.heave.twice.as_ref().unwrap_or(&self.heave.once), &a);
         let heave_vel = filter(&self.heave.once, &a);
         let heave_acc = filter(&self.heave.highpass, &a);
-        let mut rot = [
-            [Vec::new(), Vec::new(), Vec::new()],
-            [Vec::new(), Vec::new(), Vec::new()],
-        ];
-        for (axis, out) in rot.iter_mut().enumerate() {
-            let rate: Vec<f64> = rows.iter().map(|r| k * r.q_dot[axis + 1]).collect();
-            let acc: Vec<f64> = rows.iter().map(|r| k * r.q_ddot[axis + 1]).collect();
-            *out = [
+        // Per axis (roll, pitch): angle, rate, acceleration.
+        let rot = [1, 2].map(|axis| {
+            let rate: Vec<f64> = rows.iter().map(|r| k * r.q_dot[axis]).collect();
+            let acc: Vec<f64> = rows.iter().map(|r| k * r.q_ddot[axis]).collect();
+            [
                 filter(&self.rotation.once, &rate),
                 filter(&self.rotation.highpass, &rate),
                 filter(&self.rotation.highpass, &acc),
-            ];
-        }
+            ]
+        });
         let tilt = self.tilt(boat.surge_sway_mps2, n);
         let sim_rows = rows
             .iter()

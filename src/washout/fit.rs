@@ -38,7 +38,8 @@ pub struct LimitSummary {
     pub worst_value: f64,
     /// The bound it exceeds (tightened by the margin).
     pub bound: f64,
-    /// `|worst_value - bound|`, SI.
+    /// How far beyond the bound, SI: `|worst_value - bound|` (`|worst_value| - bound` for
+    /// the velocity limit, which bounds the speed).
     pub worst_excess: f64,
 }
 
@@ -166,7 +167,11 @@ pub fn limit_summaries(needs: &Needs) -> Vec<LimitSummary> {
     let mut out: Vec<LimitSummary> = Vec::new();
     let mut last_line: Vec<(LimitKind, u64, f64)> = Vec::new();
     for v in &needs.violations {
-        let excess = (v.violation.value - v.violation.bound).abs();
+        // The velocity limit bounds |l̇|; the others bound the value itself.
+        let excess = match v.violation.limit {
+            LimitKind::Velocity => v.violation.value.abs() - v.violation.bound,
+            _ => (v.violation.value - v.violation.bound).abs(),
+        };
         let idx = match out.iter().position(|s| s.limit == v.violation.limit) {
             Some(i) => i,
             None => {

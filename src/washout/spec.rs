@@ -22,7 +22,8 @@ pub struct WashoutSpec {
     /// What the spec is for and which values are assumptions.
     #[serde(default)]
     pub description: Option<String>,
-    /// Cue scale `k` applied to every channel's input (1 = full motion), in (0, 1].
+    /// Cue scale `k` applied to every channel's input (1 = full motion), in (0, 1]; with
+    /// the two cut-offs, what [`super::run_spec`] uses and [`super::analyse`]'s search replaces.
     pub scale: f64,
     /// The rider's head in the cabin frame {M}, from the universal-joint centre P, m.
     pub head_position_m: [f64; 3],

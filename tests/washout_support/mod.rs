@@ -1,0 +1,94 @@
+//! Shared by the washout tests: the shipped spec and platform, trajectories from
+//! closed-form motion.
+
+#![allow(dead_code)]
+
+use std::f64::consts::TAU;
+use std::path::PathBuf;
+
+use seakeep::platform::{Platform, Trajectory, TrajectoryRow, Vector3};
+use seakeep::washout::WashoutSpec;
+
+pub const G: f64 = 9.81;
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn spec() -> WashoutSpec {
+    WashoutSpec::from_path(&root().join("filters/washout-classical.toml")).unwrap()
+}
+
+pub fn hsb() -> Platform {
+    Platform::from_file(&root().join("trials/hsb-platform.toml")).unwrap()
+}
+
+/// Rows at `fs` over `duration_s`; `f(t)` gives (q, q̇, q̈) as three [heave, roll, pitch].
+pub fn rows(fs: f64, duration_s: f64, f: impl Fn(f64) -> [[f64; 3]; 3]) -> Trajectory {
+    let n = (duration_s * fs).round() as usize;
+    Trajectory::from(
+        (0..n)
+            .map(|k| {
+                let t = k as f64 / fs;
+                let [q, qd, qdd] = f(t);
+                TrajectoryRow {
+                    line: k as u64 + 2,
+                    t_s: t,
+                    heave_m: q[0],
+                    roll_rad: q[1],
+                    pitch_rad: q[2],
+                    q_dot: Vector3::from(qd),
+                    q_ddot: Vector3::from(qdd),
+                }
+            })
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// A sum of sines `Σ a sin(2π f t + φ)` and its two derivatives.
+pub fn multisine(parts: &[(f64, f64, f64)], t: f64) -> [f64; 3] {
+    parts.iter().fold([0.0; 3], |acc, &(a, f, ph)| {
+        let w = TAU * f;
+        let x = w * t + ph;
+        [
+            acc[0] + a * x.sin(),
+            acc[1] + a * w * x.cos(),
+            acc[2] - a * w * w * x.sin(),
+        ]
+    })
+}
+
+pub fn large_trial(fs: f64, duration_s: f64) -> Trajectory {
+    // Heave peaks near 0.5 m, roll near 25 deg, pitch near 10 deg.
+    let heave = [(0.25, 0.2, 0.0), (0.15, 0.35, 1.0), (0.1, 0.6, 2.0)];
+    let roll = [
+        (15f64.to_radians(), 0.15, 0.3),
+        (10f64.to_radians(), 0.3, 0.5),
+    ];
+    let pitch = [
+        (6f64.to_radians(), 0.25, 0.7),
+        (4f64.to_radians(), 0.45, 1.9),
+    ];
+    rows(fs, duration_s, |t| {
+        let (h, r, p) = (
+            multisine(&heave, t),
+            multisine(&roll, t),
+            multisine(&pitch, t),
+        );
+        [[h[0], r[0], p[0]], [h[1], r[1], p[1]], [h[2], r[2], p[2]]]
+    })
+}
+
+pub fn small_trial(fs: f64, duration_s: f64) -> Trajectory {
+    let heave = [(0.03, 0.4, 0.0), (0.02, 0.7, 1.0)];
+    let roll = [(2f64.to_radians(), 0.3, 0.5)];
+    let pitch = [(1.5f64.to_radians(), 0.35, 1.2)];
+    rows(fs, duration_s, |t| {
+        let (h, r, p) = (
+            multisine(&heave, t),
+            multisine(&roll, t),
+            multisine(&pitch, t),
+        );
+        [[h[0], r[0], p[0]], [h[1], r[1], p[1]], [h[2], r[2], p[2]]]
+    })
+}
