@@ -273,3 +273,75 @@ fn fidelity_of_a_scaled_cue_is_its_scale() {
     assert!((fid.channels[0].rms_boat - 0.5f64.sqrt()).abs() < 2e-2);
     assert!((fid.score - k).abs() < 1e-3, "{}", fid.score);
 }
+
+#[test]
+fn channels_equal_scipy_highpass_then_trapezoid_integration() {
+    let path = washout_support::root().join("tests/golden/washout_channels.json");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let fs = doc["fs_hz"].as_f64().unwrap();
+    let series = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let input = series(&doc["input"]);
+    let mut checked = 0;
+    for case in doc["cases"].as_array().unwrap() {
+        let name = case["name"].as_str().unwrap();
+        let mut spec = spec();
+        spec.heave.limit_mps2 = 1e9;
+        let family = case["family"].as_str().unwrap().to_string();
+        let order = case["order"].as_u64().unwrap() as usize;
+        let cutoff_hz = case["cutoff_hz"].as_f64().unwrap();
+        let ripple_db = case["ripple_db"].as_f64();
+        let heave = case["integrations"].as_u64() == Some(2);
+        if heave {
+            (spec.heave.family, spec.heave.order) = (family, order);
+            (spec.heave.cutoff_hz, spec.heave.ripple_db) = (cutoff_hz, ripple_db);
+        } else {
+            (spec.rotation.family, spec.rotation.order) = (family, order);
+            (spec.rotation.cutoff_hz, spec.rotation.ripple_db) = (cutoff_hz, ripple_db);
+        }
+        let traj = rows(fs, input.len() as f64 / fs, |t| {
+            let x = input[(t * fs).round() as usize];
+            if heave {
+                [[0.0; 3], [0.0; 3], [x, 0.0, 0.0]]
+            } else {
+                [[0.0; 3], [0.0, x, 0.0], [0.0; 3]]
+            }
+        });
+        let boat = BoatMotion {
+            trajectory: &traj,
+            surge_sway_mps2: None,
+        };
+        let sim = Washout::new(&spec, fs, G).unwrap().run(&boat).unwrap();
+        let r = &sim.trajectory.rows;
+        let ours: Vec<(&str, Vec<f64>)> = if heave {
+            vec![
+                ("highpass", r.iter().map(|r| r.q_ddot[0]).collect()),
+                ("once", r.iter().map(|r| r.q_dot[0]).collect()),
+                ("twice", r.iter().map(|r| r.heave_m).collect()),
+            ]
+        } else {
+            vec![
+                ("highpass", r.iter().map(|r| r.q_dot[1]).collect()),
+                ("once", r.iter().map(|r| r.roll_rad).collect()),
+            ]
+        };
+        for (key, got) in ours {
+            let want = series(&case[key]);
+            let scale = want.iter().map(|x| x.abs()).fold(0.0, f64::max);
+            let worst = got
+                .iter()
+                .zip(&want)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(worst <= 1e-10 * scale, "{name} {key}: {worst:e} of {scale}");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 10);
+}
