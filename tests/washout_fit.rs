@@ -48,10 +48,24 @@ fn a_large_trial_fits_after_washout_within_every_limit() {
     let platform = hsb();
     let spec = spec();
     let traj = large_trial(50.0, 60.0);
+    // A slow surge and sway (a boat speeding up and turning) for the tilt coordination.
+    let surge_sway: Vec<[f64; 2]> = traj
+        .rows
+        .iter()
+        .map(|r| {
+            let x = std::f64::consts::TAU * 0.02 * r.t_s;
+            [1.5 * x.sin(), 0.8 * (1.0 - x.cos())]
+        })
+        .collect();
     let boat = BoatMotion {
         trajectory: &traj,
-        surge_sway_mps2: None,
+        surge_sway_mps2: Some(&surge_sway),
     };
+    let peak = |f: fn(&seakeep::platform::TrajectoryRow) -> f64| {
+        traj.rows.iter().map(|r| f(r).abs()).fold(0.0, f64::max)
+    };
+    assert!((peak(|r| r.heave_m) - 0.5).abs() < 1e-12);
+    assert!((peak(|r| r.roll_rad) - 25f64.to_radians()).abs() < 1e-12);
     let out = analyse(&boat, &platform, &spec).unwrap();
     let a = &out.analysis;
     assert_eq!(a.verdict, Verdict::FitsWithWashout, "{a}");
@@ -111,6 +125,27 @@ fn a_large_trial_fits_after_washout_within_every_limit() {
         .filter_map(|g| g.score)
         .fold(f64::NEG_INFINITY, f64::max);
     assert_eq!(best, w.fidelity.score);
+    // The tilt coordination took part, within its rate limit.
+    let (outcome_tilt, rate_limit) = (
+        seakeep::washout::Washout::with_params(&spec, &w.params, 50.0, 9.81)
+            .unwrap()
+            .run(&boat)
+            .unwrap(),
+        spec.tilt.rate_limit_deg_s.to_radians(),
+    );
+    let tilt_peak = outcome_tilt
+        .tilt_rad
+        .iter()
+        .map(|t| t[1].abs())
+        .fold(0.0, f64::max);
+    assert!(tilt_peak > 1f64.to_radians(), "{tilt_peak}");
+    assert_eq!(outcome_tilt.trajectory, out.sim);
+    let tilt_rate = outcome_tilt
+        .tilt_rad
+        .windows(2)
+        .map(|p| ((p[1][0] - p[0][0]).abs().max((p[1][1] - p[0][1]).abs())) * 50.0)
+        .fold(0.0, f64::max);
+    assert!(tilt_rate <= rate_limit * (1.0 + 1e-9), "{tilt_rate}");
     // The washed-out motion is smaller than the boat's.
     let peak = |t: &Trajectory| t.rows.iter().map(|r| r.roll_rad.abs()).fold(0.0, f64::max);
     assert!(peak(&out.sim) < peak(&traj));

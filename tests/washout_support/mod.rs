@@ -59,16 +59,24 @@ pub fn multisine(parts: &[(f64, f64, f64)], t: f64) -> [f64; 3] {
 }
 
 pub fn large_trial(fs: f64, duration_s: f64) -> Trajectory {
-    // Heave peaks near 0.5 m, roll near 25 deg, pitch near 10 deg.
+    // Multisines scaled so that over the run heave peaks at exactly 0.5 m, roll at 25 deg
+    // and pitch at 10 deg.
     let heave = [(0.25, 0.2, 0.0), (0.15, 0.35, 1.0), (0.1, 0.6, 2.0)];
-    let roll = [
-        (15f64.to_radians(), 0.15, 0.3),
-        (10f64.to_radians(), 0.3, 0.5),
-    ];
-    let pitch = [
-        (6f64.to_radians(), 0.25, 0.7),
-        (4f64.to_radians(), 0.45, 1.9),
-    ];
+    let roll = [(0.6, 0.15, 0.3), (0.4, 0.3, 0.5)];
+    let pitch = [(0.6, 0.25, 0.7), (0.4, 0.45, 1.9)];
+    let n = (duration_s * fs).round() as usize;
+    let peak = |parts: &[(f64, f64, f64)]| {
+        (0..n)
+            .map(|k| multisine(parts, k as f64 / fs)[0].abs())
+            .fold(0.0, f64::max)
+    };
+    let scaled = |parts: &[(f64, f64, f64)], target: f64| -> Vec<(f64, f64, f64)> {
+        let k = target / peak(parts);
+        parts.iter().map(|&(a, f, ph)| (k * a, f, ph)).collect()
+    };
+    let heave = scaled(&heave, 0.5);
+    let roll = scaled(&roll, 25f64.to_radians());
+    let pitch = scaled(&pitch, 10f64.to_radians());
     rows(fs, duration_s, |t| {
         let (h, r, p) = (
             multisine(&heave, t),
