@@ -19,6 +19,9 @@ pub enum Error {
     /// A synthetic-campaign parameter or output error.
     #[error(transparent)]
     Synth(#[from] crate::synth::SynthError),
+    /// A washout spec, cueing or fitting error.
+    #[error(transparent)]
+    Washout(#[from] crate::washout::WashoutError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
