@@ -70,6 +70,8 @@ pub struct AutoBand {
 /// Below the velocity-spectrum peak the band extends down to where the spectrum falls to
 /// this fraction of the peak.
 const LOW_EDGE_FRACTION: f64 = 1e-2;
+/// The band's low edge is at least the velocity-spectrum peak divided by this.
+const LOW_EDGE_RATIO: f64 = 6.0;
 /// Above the peak, where the spectrum falls to this fraction.
 const HIGH_EDGE_FRACTION: f64 = 1e-3;
 
@@ -105,7 +107,22 @@ pub fn auto_band(a_up: &[f64], fs_hz: f64) -> Result<AutoBand, DspError> {
         .map(|(f, s)| (*f, s / (2.0 * std::f64::consts::PI * f).powi(2)))
         .unzip();
     let sv = smooth_log(&freq, &sv, 2f64.powf(1.0 / 12.0));
-    let Some(i_peak) = (0..sv.len()).max_by(|&a, &b| sv[a].total_cmp(&sv[b])) else {
+    if sv.is_empty() {
+        return Err(DspError::invalid("automatic band: the spectrum is empty"));
+    }
+    // Integrated drift and random walk make the spectrum rise monotonically towards the
+    // lowest frequencies; a real low-frequency peak falls again. Walk up from the bottom
+    // while the spectrum keeps falling: if it fell by more than 2x, that is noise, and
+    // the motion's peak is searched above it.
+    let (mut i, mut i_m) = (0, 0);
+    while i + 1 < sv.len() && sv[i + 1] <= 1.2 * sv[i_m] {
+        i += 1;
+        if sv[i] < sv[i_m] {
+            i_m = i;
+        }
+    }
+    let start = if sv[0] > 2.0 * sv[i_m] { i_m } else { 0 };
+    let Some(i_peak) = (start..sv.len()).max_by(|&a, &b| sv[a].total_cmp(&sv[b])) else {
         return Err(DspError::invalid("automatic band: the spectrum is empty"));
     };
     let peak = sv[i_peak];
@@ -114,18 +131,10 @@ pub fn auto_band(a_up: &[f64], fs_hz: f64) -> Result<AutoBand, DspError> {
             "automatic band: the vertical acceleration has no power",
         ));
     }
-    // Integrated drift and random walk make the spectrum rise monotonically towards the
-    // lowest frequencies; a real low-frequency peak falls again. Walk up from the bottom
-    // while the spectrum keeps falling: if it fell by more than 2x, that is the noise.
-    let (mut i, mut i_m) = (0, 0);
-    while i < i_peak && sv[i + 1] <= 1.2 * sv[i_m] {
-        i += 1;
-        if sv[i] < sv[i_m] {
-            i_m = i;
-        }
-    }
-    let start = if sv[0] > 2.0 * sv[i_m] { i_m } else { 0 };
-    let lo = (start..=i_peak)
+    // Never below a sixth of the peak: integrated sensor noise grows as f^-4 in
+    // displacement, and a record's real motion below that carries little velocity.
+    let floor = freq.partition_point(|&f| f < freq[i_peak] / LOW_EDGE_RATIO);
+    let lo = (start.max(floor)..=i_peak)
         .find(|&i| sv[i] >= LOW_EDGE_FRACTION * peak)
         .unwrap_or(i_peak);
     let hi = (i_peak..sv.len())
