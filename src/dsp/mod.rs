@@ -26,6 +26,7 @@ pub mod design;
 pub mod integrate;
 pub mod response;
 pub mod sos;
+mod sos_block;
 pub mod spec;
 pub mod spectral;
 

@@ -5,7 +5,10 @@
 //! [`super::design`]'s job.
 //!
 //! Each section is the transposed direct form II of scipy's `sosfilt`:
-//! `y = b0 x + z0; z0 = b1 x − a1 y + z1; z1 = b2 x − a2 y`.
+//! `y = b0 x + z0; z0 = b1 x − a1 y + z1; z1 = b2 x − a2 y`. Cascades of up to eight
+//! sections run sixteen samples at a time through the equivalent block state-space form
+//! ([`super::sos_block`]), which equals the direct form up to rounding; the direct form
+//! remains for longer cascades and where the block form would be less accurate.
 //!
 //! ```
 //! use seakeep::dsp::design::{cheby1, BandType};
@@ -23,6 +26,7 @@
 use serde::Serialize;
 
 use super::DspError;
+use super::sos_block::{Backward, BlockSos, BlockState, Forward, L};
 
 /// Second-order sections `[b0, b1, b2, a0, a1, a2]`, normalised so that `a0 = 1`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -102,18 +106,31 @@ pub(crate) fn check_signal(x: &[f64]) -> Result<(), DspError> {
 }
 
 /// A causal SOS filter with its state, for streaming a signal through in chunks.
+///
+/// With the block kernel, blocks are aligned to the sample index since the filter was
+/// made, so any chunking gives the one-pass result exactly; each call costs at least
+/// one block's work, so feed chunks of many samples.
 #[derive(Debug, Clone)]
 pub struct SosFilter {
     sos: Sos,
+    /// The state after the last sample processed.
     zi: Vec<[f64; 2]>,
+    /// The block kernel and where the stream is in its block, if it applies.
+    block: Option<(BlockSos, BlockState)>,
 }
 
 impl SosFilter {
     /// A filter at rest (zero state).
     pub fn new(sos: &Sos) -> Self {
+        Self::starting(sos, vec![[0.0; 2]; sos.n_sections()])
+    }
+
+    fn starting(sos: &Sos, zi: Vec<[f64; 2]>) -> Self {
+        let block = BlockSos::new(sos.sections()).map(|b| (b, BlockState::new(&zi)));
         SosFilter {
             sos: sos.clone(),
-            zi: vec![[0.0; 2]; sos.n_sections()],
+            zi,
+            block,
         }
     }
 
@@ -129,10 +146,7 @@ impl SosFilter {
                 sos.n_sections()
             )));
         }
-        Ok(SosFilter {
-            sos: sos.clone(),
-            zi,
-        })
+        Ok(Self::starting(sos, zi))
     }
 
     /// The current state, one `[z0, z1]` per section.
@@ -144,18 +158,30 @@ impl SosFilter {
     /// Samples are not checked here: a NaN propagates. The checked entry points are
     /// [`sosfilt`] and [`sosfiltfilt`].
     pub fn process(&mut self, x: &mut [f64]) {
-        run(self.sos.sections(), &mut self.zi, x);
+        let sos = self.sos.sections();
+        match &mut self.block {
+            Some((b, st)) => {
+                b.process(st, &mut Forward(x));
+                // The state after the pending part of the block, from its start.
+                st.block_start(&mut self.zi);
+                let mut rest = [0.0; L];
+                let rest = &mut rest[..st.pending().len()];
+                rest.copy_from_slice(st.pending());
+                run(sos, &mut self.zi, rest);
+            }
+            None => run(sos, &mut self.zi, x),
+        }
     }
 }
 
-/// Dispatches to the fastest kernel for this machine and section count.
-fn run(sos: &[[f64; 6]], zi: &mut [[f64; 2]], x: &mut [f64]) {
+/// The direct form: dispatches to the fastest kernel for this machine and section count.
+pub(super) fn run(sos: &[[f64; 6]], zi: &mut [[f64; 2]], x: &mut [f64]) {
     run_dir::<false>(sos, zi, x);
 }
 
 /// As [`run`], from the last sample to the first (the backward pass of [`sosfiltfilt`],
 /// without reversing the buffer twice).
-fn run_backward(sos: &[[f64; 6]], zi: &mut [[f64; 2]], x: &mut [f64]) {
+pub(super) fn run_backward(sos: &[[f64; 6]], zi: &mut [[f64; 2]], x: &mut [f64]) {
     run_dir::<true>(sos, zi, x);
 }
 
@@ -325,19 +351,36 @@ pub fn sosfiltfilt_padded(sos: &Sos, x: &[f64], padlen: usize) -> Result<Vec<f64
             sos.n_sections()
         )));
     }
-    let mut ext = Vec::with_capacity(n + 2 * padlen);
+    // `buf` is the signal and its end extension; only the state after the front
+    // extension matters, and the backward pass need not reach it.
     let (first, last) = (x[0], x[n - 1]);
-    ext.extend((1..=padlen).rev().map(|i| 2.0 * first - x[i]));
-    ext.extend_from_slice(x);
-    ext.extend((1..=padlen).map(|i| 2.0 * last - x[n - 1 - i]));
+    let mut head: Vec<f64> = (1..=padlen).rev().map(|i| 2.0 * first - x[i]).collect();
+    let mut buf = Vec::with_capacity(n + padlen);
+    buf.extend_from_slice(x);
+    buf.extend((1..=padlen).map(|i| 2.0 * last - x[n - 1 - i]));
 
     let zi = sosfilt_zi(sos);
     let scaled = |c: f64| zi.iter().map(|z| [z[0] * c, z[1] * c]).collect::<Vec<_>>();
-    let x0 = ext[0];
-    run(sos.sections(), &mut scaled(x0), &mut ext);
-    let y0 = ext[ext.len() - 1];
-    run_backward(sos.sections(), &mut scaled(y0), &mut ext);
-    Ok(ext[padlen..padlen + n].to_vec())
+    let x0 = head.first().copied().unwrap_or(first);
+    let block = BlockSos::new(sos.sections());
+    match &block {
+        Some(b) => {
+            let mut st = BlockState::new(&scaled(x0));
+            b.process(&mut st, &mut Forward(&mut head));
+            b.process(&mut st, &mut Forward(&mut buf));
+            let y0 = buf[buf.len() - 1];
+            b.process(&mut BlockState::new(&scaled(y0)), &mut Backward(&mut buf));
+        }
+        None => {
+            let mut z = scaled(x0);
+            run(sos.sections(), &mut z, &mut head);
+            run(sos.sections(), &mut z, &mut buf);
+            let y0 = buf[buf.len() - 1];
+            run_backward(sos.sections(), &mut scaled(y0), &mut buf);
+        }
+    }
+    buf.truncate(n);
+    Ok(buf)
 }
 
 #[cfg(test)]
