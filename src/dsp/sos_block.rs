@@ -53,6 +53,8 @@ pub(crate) const L: usize = 16;
 /// Rows per vector: `T` is lower triangular, so whole vectors above its diagonal are
 /// skipped (their entries are zero, skipping them changes no result).
 const W: usize = 8;
+/// Vectors per column of `T` and `O`.
+const H: usize = L / W;
 /// Blocks computed together (register blocking): 4 keeps the accumulators of
 /// `K` blocks in registers while each column load serves `K` blocks.
 const K: usize = 4;
@@ -70,10 +72,10 @@ pub(crate) const MAX_POLE_RADIUS: f64 = 1.0 - 1e-4;
 pub(crate) struct BlockSos {
     /// State order `N = 2S`.
     n: usize,
-    /// Columns of `T`.
-    t: Vec<[f64; L]>,
+    /// Columns of `T`, as vectors of rows.
+    t: Vec<[V; H]>,
     /// Columns of `O` (`N` of them).
-    o: Vec<[f64; L]>,
+    o: Vec<[V; H]>,
     /// Columns of `Q`, `N` values each, column-major.
     q: Vec<f64>,
     /// Columns of `Aᴸ`, `N` values each, column-major: the rounded values and what
@@ -134,7 +136,8 @@ impl BlockSos {
             return None;
         }
         let b = Self::build(sos);
-        let finite = b.t.iter().chain(&b.o).flatten().chain(&b.q).chain(&b.al);
+        let tio = b.t.iter().chain(&b.o).flat_map(|c| c.as_flattened());
+        let finite = tio.chain(&b.q).chain(&b.al);
         finite.into_iter().all(|v| v.is_finite()).then_some(b)
     }
 
@@ -150,7 +153,7 @@ impl BlockSos {
         // T from the impulse response.
         let h: Vec<f64> = (0..L).map(|i| step_dd(sos, &mut z, impulse(i))).collect();
         let t = (0..L)
-            .map(|c| array::from_fn(|i| if i >= c { h[i - c] } else { 0.0 }))
+            .map(|c| columns(|i| if i >= c { h[i - c] } else { 0.0 }))
             .collect();
         // O and Aᴸ from unit states, zero input.
         let mut o = Vec::with_capacity(n);
@@ -159,7 +162,8 @@ impl BlockSos {
             z.iter_mut()
                 .enumerate()
                 .for_each(|(r, v)| *v = Dd::from(f64::from(r == k)));
-            o.push(array::from_fn(|_| step_dd(sos, &mut z, Dd::ZERO)));
+            let col: Vec<f64> = (0..L).map(|_| step_dd(sos, &mut z, Dd::ZERO)).collect();
+            o.push(columns(|i| col[i]));
             al.extend(z.iter().map(|v| v.0));
             al_lo.extend(z.iter().map(|v| v.1));
         }
@@ -206,6 +210,11 @@ impl BlockSos {
             al_lo: self.al_lo.as_chunks::<N>().0.try_into().expect("N columns"),
         }
     }
+}
+
+/// A column of `L` rows as vectors.
+fn columns(f: impl Fn(usize) -> f64) -> [V; H] {
+    array::from_fn(|h| array::from_fn(|i| f(h * W + i)))
 }
 
 /// One sample through the cascade in the state basis of [`BlockSos`] (scipy's order of
@@ -415,8 +424,8 @@ impl Io for Backward<'_> {
 
 /// The matrices as fixed-size arrays.
 struct View<'a, const N: usize> {
-    t: &'a [[f64; L]; L],
-    o: &'a [[f64; L]; N],
+    t: &'a [[V; H]; L],
+    o: &'a [[V; H]; N],
     q: &'a [[f64; N]; L],
     al: &'a [[f64; N]; N],
     al_lo: &'a [[f64; N]; N],
@@ -490,33 +499,53 @@ fn blocks<A: Arith, const N: usize, const KB: usize>(
     outputs::<A, N, KB>(m, &starts, x)
 }
 
-/// `y = T x + O s` for each block: the columns of `T`, then of `O`, in order.
+/// One vector's worth of rows.
+type V = [f64; W];
+
+/// `acc += col · x`, one vector.
+#[inline(always)]
+fn vfma<A: Arith>(col: &V, x: f64, acc: &mut V) {
+    for i in 0..W {
+        acc[i] = A::fma(col[i], x, acc[i]);
+    }
+}
+
+/// `y = T x + O s` for each block: the columns of `T`, then of `O`, in order. The
+/// accumulators are indexed by constants only (blocks, vectors), so they stay in
+/// registers; the column loops need not unroll.
 #[inline(always)]
 fn outputs<A: Arith, const N: usize, const KB: usize>(
     m: &View<'_, N>,
     s: &[[f64; N]; KB],
     x: &[[f64; L]; KB],
 ) -> [[f64; L]; KB] {
-    let mut y = [[0.0; L]; KB];
+    let mut y = [[[0.0; W]; H]; KB];
     for c in 0..L {
-        // Rows above the diagonal's vector are zero in T.
-        let lo = c / W * W;
+        let col = &m.t[c];
         for b in 0..KB {
             let xc = x[b][c];
-            for i in lo..L {
-                y[b][i] = A::fma(m.t[c][i], xc, y[b][i]);
+            for h in 0..H {
+                // Vectors above the diagonal's are zero in T.
+                if h >= c / W {
+                    vfma::<A>(&col[h], xc, &mut y[b][h]);
+                }
             }
         }
     }
     for k in 0..N {
+        let col = &m.o[k];
         for b in 0..KB {
             let sk = s[b][k];
-            for i in 0..L {
-                y[b][i] = A::fma(m.o[k][i], sk, y[b][i]);
+            for h in 0..H {
+                vfma::<A>(&col[h], sk, &mut y[b][h]);
             }
         }
     }
-    y
+    array::from_fn(|b| {
+        let mut out = [0.0; L];
+        out.copy_from_slice(y[b].as_flattened());
+        out
+    })
 }
 
 /// `Q x` for each block, one accumulator per row: `Q`'s columns alternate in sign
@@ -545,10 +574,18 @@ fn inputs_to_state<A: Arith, const N: usize, const KB: usize>(
 fn advance<A: Arith, const N: usize>(m: &View<'_, N>, s: &[f64; N], qx: &[f64; N]) -> [f64; N] {
     let mut acc = [*qx, [0.0; N], [0.0; N], [0.0; N]];
     for al in [m.al_lo, m.al] {
-        for k in 0..N {
-            let a = &mut acc[(k / 2) % 4];
-            for r in 0..N {
-                a[r] = A::fma(al[k][r], s[k], a[r]);
+        // Section p = p0 + g adds into accumulator g: a constant index, so the
+        // accumulators stay in registers.
+        for p0 in (0..N / 2).step_by(4) {
+            for (g, a) in acc.iter_mut().enumerate() {
+                let p = p0 + g;
+                if p < N / 2 {
+                    for k in [2 * p, 2 * p + 1] {
+                        for r in 0..N {
+                            a[r] = A::fma(al[k][r], s[k], a[r]);
+                        }
+                    }
+                }
             }
         }
     }
