@@ -34,8 +34,8 @@
 //! form's error stays within a few times the direct form's (both ~1e-15–1e-10 of the
 //! output's RMS on the golden designs; `tests.rs` checks it against an exact reference).
 //! Closer to the unit circle than [`MAX_POLE_RADIUS`] it degrades faster and
-//! [`BlockSos::new`] declines, as it does above [`MAX_SECTIONS`]: `sos` then keeps the
-//! direct form.
+//! [`BlockSos::new`] declines, as it does outside the section counts where it is faster
+//! ([`FASTER`]): `sos` then keeps the direct form.
 //!
 //! # Why hand-written
 //! No crate filters SOS cascades in blocks (sci-rs and iir_filters run the direct form
@@ -58,8 +58,13 @@ const H: usize = L / W;
 /// Blocks computed together (register blocking): 4 keeps the accumulators of
 /// `K` blocks in registers while each column load serves `K` blocks.
 const K: usize = 4;
-/// Longest cascade the block kernel serves; longer ones keep the direct form.
+/// Longest cascade the block kernel is built for.
 pub(crate) const MAX_SECTIONS: usize = 8;
+/// Section counts where the block kernel is used: where it measured faster than the
+/// direct form (cache-resident, AVX-512, ns per sample: 1 section 2.1 against 1.3;
+/// 2: 2.1 against 2.7; 4: 2.2 against 5.3; 8: 18.9 against 10.6, its accumulators
+/// spill). Elsewhere `sos` keeps the direct form.
+pub(crate) const FASTER: std::ops::RangeInclusive<usize> = 2..=4;
 const NMAX: usize = 2 * MAX_SECTIONS;
 /// The block form is used only for poles inside this radius (time constants below 10⁴
 /// samples; a Butterworth low-pass of order 8 at 0.1 Hz for 1 kHz data is inside). The
@@ -126,19 +131,23 @@ impl BlockState {
 
 impl BlockSos {
     /// The block matrices of `sos` (rows `[b0, b1, b2, 1, a1, a2]`), or `None` where the
-    /// direct form should be kept: more than [`MAX_SECTIONS`] sections, or a pole at or
-    /// beyond [`MAX_POLE_RADIUS`].
+    /// direct form should be kept: a section count outside [`FASTER`], or a pole at or
+    /// beyond [`MAX_POLE_RADIUS`] (see [`BlockSos::accurate`]).
     pub(crate) fn new(sos: &[[f64; 6]]) -> Option<Self> {
-        let slow = sos
-            .iter()
-            .any(|c| pole_radius(c[4], c[5]) >= MAX_POLE_RADIUS);
-        if slow || sos.is_empty() || sos.len() > MAX_SECTIONS {
+        if !FASTER.contains(&sos.len()) || !Self::accurate(sos) {
             return None;
         }
         let b = Self::build(sos);
         let tio = b.t.iter().chain(&b.o).flat_map(|c| c.as_flattened());
         let finite = tio.chain(&b.q).chain(&b.al);
         finite.into_iter().all(|v| v.is_finite()).then_some(b)
+    }
+
+    /// Whether the block form is as accurate as the direct form: every pole inside
+    /// [`MAX_POLE_RADIUS`].
+    pub(crate) fn accurate(sos: &[[f64; 6]]) -> bool {
+        sos.iter()
+            .all(|c| pole_radius(c[4], c[5]) < MAX_POLE_RADIUS)
     }
 
     /// The matrices, without the decision (any 1–[`MAX_SECTIONS`] sections).

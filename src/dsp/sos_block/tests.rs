@@ -111,8 +111,13 @@ fn block_form_is_as_accurate_as_the_direct_form_on_every_golden_design() {
         .collect();
     let (mut worst_ratio, mut worst_diff) = (0.0f64, 0.0f64);
     for (name, sos) in golden_designs() {
-        let b = BlockSos::new(&sos).unwrap_or_else(|| panic!("{name}: block form declined"));
-        let (eb, ed) = errors(&b, &sos, &x);
+        assert!(BlockSos::accurate(&sos), "{name}: block form declined");
+        assert_eq!(
+            BlockSos::new(&sos).is_some(),
+            FASTER.contains(&sos.len()),
+            "{name}"
+        );
+        let (eb, ed) = errors(&BlockSos::build(&sos), &sos, &x);
         assert!(
             eb <= RATIO * ed + FLOOR,
             "{name}: block error {eb:e}, direct {ed:e} of RMS"
@@ -141,7 +146,7 @@ fn portable_kernel_is_nearly_as_accurate() {
         .copied()
         .collect();
     for (name, sos) in golden_designs().into_iter().step_by(3) {
-        let mut b = BlockSos::new(&sos).unwrap();
+        let mut b = BlockSos::build(&sos);
         b.isa = Isa::Portable;
         let (eb, ed) = errors(&b, &sos, &x);
         assert!(
@@ -208,8 +213,8 @@ fn block_form_holds_up_to_the_pole_radius_bound() {
         ("resonator near z = −1", vec![resonator(0.9998, 3.1)]),
     ];
     for (name, sos) in cases {
-        let b = BlockSos::new(&sos).unwrap_or_else(|| panic!("{name}: block form declined"));
-        let (eb, ed) = errors(&b, &sos, &x);
+        assert!(BlockSos::accurate(&sos), "{name}: block form declined");
+        let (eb, ed) = errors(&BlockSos::build(&sos), &sos, &x);
         let r = sos
             .iter()
             .map(|c| pole_radius(c[4], c[5]))
@@ -222,8 +227,8 @@ fn block_form_holds_up_to_the_pole_radius_bound() {
     }
 }
 
-/// Past the bound the block form falls behind the direct form (so it is declined), and
-/// longer cascades and unstable sections keep the direct form too.
+/// Past the bound the block form falls behind the direct form (so it is declined);
+/// unstable sections, and section counts where it is slower, keep the direct form too.
 #[test]
 fn the_direct_form_is_kept_where_the_block_form_would_be_worse() {
     let sos = lowpass(4, 0.01, 1000.0);
@@ -232,7 +237,7 @@ fn the_direct_form_is_kept_where_the_block_form_would_be_worse() {
         .map(|c| pole_radius(c[4], c[5]))
         .fold(0.0, f64::max);
     assert!(r > MAX_POLE_RADIUS && r < 1.0 - 2e-5, "pole radius {r}");
-    assert!(BlockSos::new(&sos).is_none());
+    assert!(!BlockSos::accurate(&sos) && BlockSos::new(&sos).is_none());
     let x: Vec<f64> = golden_signal()
         .iter()
         .cycle()
@@ -245,17 +250,26 @@ fn the_direct_form_is_kept_where_the_block_form_would_be_worse() {
         "block error {eb:e}, direct {ed:e}: the bound could be relaxed"
     );
 
-    let just_inside = [resonator(MAX_POLE_RADIUS - 1e-7, 0.01)];
-    assert!(BlockSos::new(&just_inside).is_some());
-    assert!(BlockSos::new(&[resonator(MAX_POLE_RADIUS + 1e-7, 0.01)]).is_none());
-    assert!(BlockSos::new(&[resonator(1.001, 0.3)]).is_none());
+    let (inside, outside) = (MAX_POLE_RADIUS - 1e-7, MAX_POLE_RADIUS + 1e-7);
+    assert!(BlockSos::new(&[resonator(inside, 0.01), resonator(0.5, 1.0)]).is_some());
+    assert!(BlockSos::new(&[resonator(outside, 0.01), resonator(0.5, 1.0)]).is_none());
+    assert!(BlockSos::new(&[resonator(1.001, 0.3), resonator(0.5, 1.0)]).is_none());
+    // Section counts where the direct form is faster.
     assert!(
-        BlockSos::new(&lowpass(18, 10.0, 100.0)).is_none(),
-        "9 sections"
+        BlockSos::new(&lowpass(2, 10.0, 100.0)).is_none(),
+        "1 section"
     );
     assert!(
-        BlockSos::new(&lowpass(16, 10.0, 100.0)).is_some(),
-        "8 sections"
+        BlockSos::new(&lowpass(4, 10.0, 100.0)).is_some(),
+        "2 sections"
+    );
+    assert!(
+        BlockSos::new(&lowpass(8, 10.0, 100.0)).is_some(),
+        "4 sections"
+    );
+    assert!(
+        BlockSos::new(&lowpass(10, 10.0, 100.0)).is_none(),
+        "5 sections"
     );
 }
 
@@ -268,7 +282,7 @@ fn chunked_and_reversed_runs_are_exact() {
     let cuts = [1, 15, 16, 17, 3, 63, 64, 65, 128, 1, 1, 200, 31, 33, 500, 7];
     for order in [1, 3, 5, 8, 11, 16] {
         let sos = lowpass(order, 7.0, 100.0);
-        let b = BlockSos::new(&sos).unwrap();
+        let b = BlockSos::build(&sos);
         let zi = vec![[0.1, -0.2]; sos.len()];
         let mut one = x.clone();
         b.process(&mut BlockState::new(&zi), &mut Forward(&mut one));
