@@ -13,6 +13,9 @@ pub enum Error {
     /// A platform file, pose, trajectory or platform mechanics error.
     #[error(transparent)]
     Platform(#[from] crate::platform::PlatformError),
+    /// A figure, PDF or HTML report error.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -9,6 +9,7 @@ pub mod checks;
 pub mod dsp;
 pub mod error;
 pub mod platform;
+pub mod report;
 pub mod table;
 
 pub use error::{Error, Result};
