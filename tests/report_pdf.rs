@@ -156,3 +156,30 @@ fn bad_tables_and_svgs_are_errors_naming_them() {
         "{err}"
     );
 }
+
+#[test]
+fn the_demo_report_has_cover_table_and_run_pages() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-demo");
+    let files = common::write_demo(&dir).unwrap();
+    assert_eq!(files.len(), 2 * common::sample_figures().len() + 2);
+    let bytes = std::fs::read(dir.join("report.pdf")).unwrap();
+    // The runs table links each run id to its section; the demo has sections for two.
+    let links = bytes.windows(13).filter(|w| w == b"/Subtype/Link").count();
+    assert_eq!(links, 2, "one link per run section");
+    // Cover and 40-row table: 2 pages; two runs of 6 figures, one to three a page.
+    let pages = pdf::count_pages(&bytes);
+    assert!((2 + 2 * 2..=2 + 2 * 6).contains(&pages), "{pages} pages");
+    if tool("pdfinfo") {
+        let info = Command::new("pdfinfo")
+            .arg(dir.join("report.pdf"))
+            .output()
+            .unwrap();
+        let info = String::from_utf8_lossy(&info.stdout);
+        assert!(
+            info.lines().any(|l| l
+                .split_whitespace()
+                .eq(["Pages:".to_owned(), pages.to_string()])),
+            "{info}"
+        );
+    }
+}

@@ -41,6 +41,8 @@ pub struct BarGroup {
 
 /// The share of a category's width the bars fill; the rest separates categories.
 const FILL: f64 = 0.8;
+/// Space above the tallest bar, as a share of the value span, for the legend.
+const HEADROOM: f64 = 0.4;
 /// Above this many categories, their names are written vertically.
 const MAX_FLAT_LABELS: usize = 10;
 
@@ -72,7 +74,14 @@ pub(crate) fn draw<DB: DrawingBackend>(
     let values = f.groups.iter().flat_map(|g| &g.values);
     let y_ext = style::union(style::extent(values), Some((0.0, 0.0)));
     let y_ext = style::union(y_ext, style::extent(f.limits.iter().map(|l| &l.y)));
-    let y_range = style::padded(y_ext, 0.06);
+    // Bars grow from zero: the axis starts there when no value is negative, and the top
+    // leaves room for the legend above the tallest bar.
+    let (lo, hi) = style::padded(y_ext, 0.06);
+    let (lo, hi) = match y_ext {
+        Some((a, b)) if a >= 0.0 => (0.0, b + (b - a).max(f64::EPSILON) * HEADROOM),
+        _ => (lo, hi),
+    };
+    let y_range = (lo, hi);
     let vertical = f.categories.len() > MAX_FLAT_LABELS;
     let longest = f
         .categories

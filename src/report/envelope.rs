@@ -45,6 +45,8 @@ pub struct Requirement {
 
 /// Radius of a trial point, px.
 const DOT_PX: i32 = 2;
+/// One dot per cell of this many px: cells narrower than a dot leave no visible gap.
+const CELL_PX: i32 = 3;
 
 type R<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
@@ -110,10 +112,10 @@ pub(crate) fn draw<DB: DrawingBackend>(
     let area = chart.plotting_area().clone();
     for (i, s) in f.points.iter().enumerate() {
         let c = style::color(s.color, i);
-        // One dot per DOT_PX cell is enough (the dots are wider): a long trial has 1e5
-        // samples on a few 1e4 cells, and the SVG stays small.
+        // One dot per cell is enough (the dots are wider): a long trial has 1e5 samples
+        // on a few 1e3 cells, and the SVG stays small.
         let mut seen = HashSet::new();
-        let cell = |(x, y): (i32, i32)| (x / DOT_PX, y / DOT_PX);
+        let cell = |(x, y): (i32, i32)| (x / CELL_PX, y / CELL_PX);
         let dots: Vec<(f64, f64)> =
             s.x.iter()
                 .zip(&s.y)

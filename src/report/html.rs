@@ -201,6 +201,7 @@ h2{font-size:1.3em;margin-top:1.6em}h3{font-size:1.1em}
 figure{margin:1em 0}figcaption{color:#5a5a5a;font-size:.9em;margin:.3em 0}
 figure.table figcaption{font-weight:bold;color:#141414}
 figure.plot svg,figure.plot img{max-width:100%;height:auto;display:block;margin:0 auto}
+figure.plot svg text{font-family:"DejaVu Sans",Verdana,Arial,sans-serif}
 table{border-collapse:collapse;font-size:.85em}
 th,td{padding:3px 8px;border-bottom:1px solid #e2e2e2;text-align:left}
 th{background:#dee4ee;position:sticky;top:0}

@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use super::super::doc::{Block, Cell, Document, Table, Tone};
+use super::super::doc::{Block, Document, Tone};
 use super::super::fonts::Metrics;
 
 /// A4 portrait, pt.
@@ -13,30 +13,32 @@ pub(crate) const PAGE_H: f32 = 841.89;
 /// 20 mm margins; the footer sits in the bottom one.
 pub(crate) const MARGIN: f32 = 56.7;
 pub(crate) const CONTENT_W: f32 = PAGE_W - 2.0 * MARGIN;
-const BOTTOM: f32 = PAGE_H - MARGIN;
+pub(super) const BOTTOM: f32 = PAGE_H - MARGIN;
 
 /// Type sizes, pt: legible in print at A4.
 const TITLE_PT: f32 = 20.0;
 const H1_PT: f32 = 15.0;
 const H2_PT: f32 = 12.0;
 const BODY_PT: f32 = 10.0;
-const TABLE_PT: f32 = 8.5;
-const CAPTION_PT: f32 = 9.0;
+pub(super) const TABLE_PT: f32 = 8.5;
+pub(super) const CAPTION_PT: f32 = 9.0;
 pub(crate) const FOOTER_PT: f32 = 8.0;
 /// Line height as a multiple of the type size.
-const LEADING: f32 = 1.35;
+pub(super) const LEADING: f32 = 1.35;
 /// Cell padding, pt.
-const PAD_X: f32 = 4.0;
-const PAD_Y: f32 = 2.5;
+pub(super) const PAD_X: f32 = 4.0;
+pub(super) const PAD_Y: f32 = 2.5;
+/// A figure may be drawn down to this share of its full width to fit a page's rest.
+const MIN_FIGURE_SHRINK: f32 = 0.8;
 /// Space a heading needs below it before the page end, so it is not left orphaned.
 const KEEP_WITH_NEXT: f32 = 120.0;
 
 pub(crate) type Rgb = (u8, u8, u8);
 pub(crate) const INK: Rgb = (20, 20, 20);
 pub(crate) const GREY: Rgb = (90, 90, 90);
-const RULE: Rgb = (170, 170, 170);
-const HEADER_FILL: Rgb = (222, 228, 238);
-const STRIPE: Rgb = (244, 245, 247);
+pub(super) const RULE: Rgb = (170, 170, 170);
+pub(super) const HEADER_FILL: Rgb = (222, 228, 238);
+pub(super) const STRIPE: Rgb = (244, 245, 247);
 
 /// One drawing operation.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,10 +112,10 @@ pub(crate) fn layout(doc: &Document, figure_sizes: &[(f32, f32)]) -> Layout {
     l.out
 }
 
-struct Layouter {
-    out: Layout,
-    y: f32,
-    m: &'static Metrics,
+pub(super) struct Layouter {
+    pub(super) out: Layout,
+    pub(super) y: f32,
+    pub(super) m: &'static Metrics,
 }
 
 impl Layouter {
@@ -128,12 +130,12 @@ impl Layouter {
         }
     }
 
-    fn page(&mut self) -> &mut Vec<Op> {
+    pub(super) fn page(&mut self) -> &mut Vec<Op> {
         let n = self.out.pages.len();
         &mut self.out.pages[n - 1]
     }
 
-    fn new_page(&mut self) {
+    pub(super) fn new_page(&mut self) {
         if !self.page().is_empty() {
             self.out.pages.push(Vec::new());
         }
@@ -141,13 +143,21 @@ impl Layouter {
     }
 
     /// Starts a new page unless `h` points still fit on this one.
-    fn ensure(&mut self, h: f32) {
+    pub(super) fn ensure(&mut self, h: f32) {
         if self.y + h > BOTTOM && self.y > MARGIN {
             self.new_page();
         }
     }
 
-    fn text(&mut self, x: f32, baseline: f32, size: f32, bold: bool, color: Rgb, text: &str) {
+    pub(super) fn text(
+        &mut self,
+        x: f32,
+        baseline: f32,
+        size: f32,
+        bold: bool,
+        color: Rgb,
+        text: &str,
+    ) {
         self.page().push(Op::Text {
             x,
             y: baseline,
@@ -159,11 +169,11 @@ impl Layouter {
     }
 
     /// Lines of `text` broken to fit `width` at `size`.
-    fn wrap(&self, text: &str, size: f32, bold: bool, width: f32) -> Vec<String> {
+    pub(super) fn wrap(&self, text: &str, size: f32, bold: bool, width: f32) -> Vec<String> {
         wrap(self.m, text, size, bold, width)
     }
 
-    fn lines(&mut self, lines: &[String], x: f32, size: f32, bold: bool, color: Rgb) {
+    pub(super) fn lines(&mut self, lines: &[String], x: f32, size: f32, bold: bool, color: Rgb) {
         let step = size * LEADING;
         for line in lines {
             self.ensure(step);
@@ -236,11 +246,16 @@ impl Layouter {
 
     fn figure(&mut self, index: usize, (w, h): (f32, f32), caption: &str) {
         let max_h = BOTTOM - MARGIN - 40.0;
-        let scale = (CONTENT_W / w.max(1.0)).min(max_h / h.max(1.0));
-        let (fw, fh) = (w * scale, h * scale);
+        let mut scale = (CONTENT_W / w.max(1.0)).min(max_h / h.max(1.0));
         let caption_lines = self.wrap(caption, CAPTION_PT, false, CONTENT_W);
-        let caption_h = caption_lines.len() as f32 * CAPTION_PT * LEADING;
-        self.ensure(fh + caption_h + 6.0);
+        let caption_h = caption_lines.len() as f32 * CAPTION_PT * LEADING + 6.0;
+        // Shrink a little rather than leave most of a page empty.
+        let room = (BOTTOM - self.y - caption_h) / h.max(1.0);
+        if room < scale && room >= MIN_FIGURE_SHRINK * scale {
+            scale = room;
+        }
+        let (fw, fh) = (w * scale, h * scale);
+        self.ensure(fh + caption_h);
         let (x, y) = (MARGIN + (CONTENT_W - fw) / 2.0, self.y);
         self.page().push(Op::Svg {
             x,
@@ -253,105 +268,9 @@ impl Layouter {
         self.lines(&caption_lines, MARGIN, CAPTION_PT, false, GREY);
         self.y += 10.0;
     }
-
-    fn table(&mut self, t: &Table) {
-        if !t.caption.is_empty() {
-            let lines = self.wrap(&t.caption, CAPTION_PT + 0.5, true, CONTENT_W);
-            self.ensure(lines.len() as f32 * 14.0 + 40.0);
-            self.lines(&lines, MARGIN, CAPTION_PT + 0.5, true, INK);
-            self.y += 2.0;
-        }
-        let widths = column_widths(self.m, t);
-        let numeric: Vec<bool> = (0..t.header.len()).map(|c| t.numeric_column(c)).collect();
-        let header: Vec<Cell> = t.header.iter().map(|h| Cell::new(h.clone())).collect();
-        self.row(&header, &widths, &numeric, true, HEADER_FILL);
-        for (i, r) in t.rows.iter().enumerate() {
-            let h = self.row_height(r, &widths, false);
-            if self.y + h > BOTTOM {
-                self.new_page();
-                self.row(&header, &widths, &numeric, true, HEADER_FILL);
-            }
-            let fill = if i % 2 == 1 { STRIPE } else { (255, 255, 255) };
-            self.row(r, &widths, &numeric, false, fill);
-        }
-        let y = self.y;
-        let w = widths.iter().sum();
-        self.page().push(Op::Rule {
-            x: MARGIN,
-            y,
-            w,
-            color: RULE,
-        });
-        self.y += 12.0;
-    }
-
-    fn row_height(&self, cells: &[Cell], widths: &[f32], bold: bool) -> f32 {
-        let n = cells
-            .iter()
-            .zip(widths)
-            .map(|(c, w)| self.wrap(&c.text, TABLE_PT, bold, w - 2.0 * PAD_X).len())
-            .max()
-            .unwrap_or(1)
-            .max(1);
-        n as f32 * TABLE_PT * LEADING + 2.0 * PAD_Y
-    }
-
-    fn row(&mut self, cells: &[Cell], widths: &[f32], numeric: &[bool], bold: bool, fill: Rgb) {
-        let h = self.row_height(cells, widths, bold);
-        self.ensure(h);
-        let (y, total) = (self.y, widths.iter().sum());
-        self.page().push(Op::Rect {
-            x: MARGIN,
-            y,
-            w: total,
-            h,
-            fill,
-        });
-        let mut x = MARGIN;
-        for ((c, &w), &num) in cells.iter().zip(widths).zip(numeric) {
-            if let Some(f) = fill_of(c.tone) {
-                self.page().push(Op::Rect {
-                    x,
-                    y,
-                    w,
-                    h,
-                    fill: f,
-                });
-            }
-            let color = if c.tone == Tone::Neutral {
-                INK
-            } else {
-                ink_of(c.tone)
-            };
-            let lines = self.wrap(&c.text, TABLE_PT, bold, w - 2.0 * PAD_X);
-            for (k, line) in lines.iter().enumerate() {
-                let lw = self.m.width_pt(line, TABLE_PT, bold);
-                let lx = if num && !bold {
-                    x + w - PAD_X - lw
-                } else {
-                    x + PAD_X
-                };
-                let base = y + PAD_Y + TABLE_PT * 0.95 + k as f32 * TABLE_PT * LEADING;
-                self.text(
-                    lx,
-                    base,
-                    TABLE_PT,
-                    bold || c.tone != Tone::Neutral,
-                    color,
-                    line,
-                );
-            }
-            if let Some(target) = c.link.as_ref().filter(|l| l.starts_with('#')) {
-                let target = target[1..].to_owned();
-                self.page().push(Op::Link { x, y, w, h, target });
-            }
-            x += w;
-        }
-        self.y += h;
-    }
 }
 
-fn fill_of(tone: Tone) -> Option<Rgb> {
+pub(super) fn fill_of(tone: Tone) -> Option<Rgb> {
     match tone {
         Tone::Neutral => None,
         Tone::Pass => Some((220, 242, 226)),
@@ -360,67 +279,13 @@ fn fill_of(tone: Tone) -> Option<Rgb> {
     }
 }
 
-fn ink_of(tone: Tone) -> Rgb {
+pub(super) fn ink_of(tone: Tone) -> Rgb {
     match tone {
         Tone::Neutral => INK,
         Tone::Pass => (0, 110, 50),
         Tone::Warn => (150, 90, 0),
         Tone::Fail => (170, 20, 20),
     }
-}
-
-/// Column widths: natural widths when they fit, else narrow columns keep theirs and
-/// the wide ones share what is left in proportion (their text then wraps).
-fn column_widths(m: &Metrics, t: &Table) -> Vec<f32> {
-    let natural: Vec<f32> = (0..t.header.len())
-        .map(|c| {
-            let cells = t
-                .rows
-                .iter()
-                .filter_map(|r| r.get(c))
-                .map(|cell| m.width_pt(&cell.text, TABLE_PT, cell.tone != Tone::Neutral));
-            let head = m.width_pt(&t.header[c], TABLE_PT, true);
-            cells.fold(head, f32::max) + 2.0 * PAD_X + 0.5
-        })
-        .collect();
-    let mut widths = natural.clone();
-    let mut fixed = vec![false; widths.len()];
-    // A few rounds settle it: each fixes the columns narrower than their fair share.
-    for _ in 0..widths.len() {
-        let free: f32 = CONTENT_W
-            - widths
-                .iter()
-                .zip(&fixed)
-                .filter(|(_, f)| **f)
-                .map(|(w, _)| w)
-                .sum::<f32>();
-        let wide: f32 = natural
-            .iter()
-            .zip(&fixed)
-            .filter(|(_, f)| !**f)
-            .map(|(w, _)| w)
-            .sum();
-        if wide <= free {
-            break;
-        }
-        let open = fixed.iter().filter(|f| !**f).count().max(1) as f32;
-        let mut changed = false;
-        for (c, w) in natural.iter().enumerate() {
-            if !fixed[c] && *w <= free / open {
-                fixed[c] = true;
-                changed = true;
-            }
-        }
-        if !changed {
-            for (c, w) in natural.iter().enumerate() {
-                if !fixed[c] {
-                    widths[c] = w / wide * free;
-                }
-            }
-            break;
-        }
-    }
-    widths
 }
 
 /// Greedy word wrap; a word longer than the line is broken between characters.

@@ -17,6 +17,7 @@
 //! ```
 
 mod layout;
+mod table;
 
 use std::path::Path;
 
