@@ -41,8 +41,24 @@ fn bench(c: &mut Criterion) {
     g.bench_function("figure_png", |b| {
         b.iter(|| fig.to_png(black_box(SIZE)).unwrap())
     });
+    g.bench_function("figure_rgb", |b| {
+        b.iter(|| fig.to_rgb(black_box(SIZE)).unwrap())
+    });
     g.bench_function("figure_svg", |b| {
         b.iter(|| fig.to_svg(black_box(SIZE)).unwrap())
+    });
+    // The fixed cost: the same figure with 4000 samples (nothing to decimate).
+    let small = Figure::TimeSeries(TimeSeries::single(
+        "4000 samples",
+        Axis::new("heave accel.", "m/s²"),
+        vec![Series::new(
+            "signal",
+            t[..4000].to_vec(),
+            y[..4000].to_vec(),
+        )],
+    ));
+    g.bench_function("figure_rgb_4000_samples", |b| {
+        b.iter(|| small.to_rgb(black_box(SIZE)).unwrap())
     });
     g.bench_function("plotters_undecimated_rgb", |b| {
         b.iter(|| {

@@ -48,10 +48,50 @@ pub fn min_max_per_column(
         0.0
     };
     let column_of = |xi: f64| (((xi - x0) * scale).floor().max(0.0) as usize).min(columns - 1);
+    let kept = if x[..n].is_sorted() && x[0].is_finite() && x[n - 1].is_finite() {
+        sorted_runs(&x[..n], &y[..n], columns, column_of)
+    } else {
+        sequential_runs(&x[..n], &y[..n], column_of)
+    };
+    kept.iter().map(|&i| (x[i], y[i])).unzip()
+}
 
+/// Increasing, finite x: each column is one slice, found by bisection, then scanned
+/// for its extremes without computing any column index (several times faster).
+fn sorted_runs(
+    x: &[f64],
+    y: &[f64],
+    columns: usize,
+    column_of: impl Fn(f64) -> usize,
+) -> Vec<usize> {
     let mut kept = Vec::with_capacity(4 * columns + 4);
+    let mut start = 0;
+    while start < x.len() {
+        let c = column_of(x[start]);
+        let end = start + x[start..].partition_point(|&v| column_of(v) <= c);
+        let mut run: Option<Run> = None;
+        for (i, &v) in y.iter().enumerate().take(end).skip(start) {
+            if !v.is_finite() {
+                continue;
+            }
+            match &mut run {
+                Some(r) => r.push(i, v),
+                None => run = Some(Run::new(c, i, v)),
+            }
+        }
+        if let Some(r) = run {
+            r.flush(&mut kept);
+        }
+        start = end;
+    }
+    kept
+}
+
+/// Any x: runs of consecutive samples in the same column, non-finite samples skipped.
+fn sequential_runs(x: &[f64], y: &[f64], column_of: impl Fn(f64) -> usize) -> Vec<usize> {
+    let mut kept = Vec::new();
     let mut run: Option<Run> = None;
-    for i in (0..n).filter(finite) {
+    for i in (0..x.len()).filter(|&i| x[i].is_finite() && y[i].is_finite()) {
         let c = column_of(x[i]);
         match &mut run {
             Some(r) if r.column == c => r.push(i, y[i]),
@@ -66,7 +106,7 @@ pub fn min_max_per_column(
     if let Some(r) = run {
         r.flush(&mut kept);
     }
-    kept.iter().map(|&i| (x[i], y[i])).unzip()
+    kept
 }
 
 /// The indices of the first, minimum, maximum and last sample of one column's run.
@@ -184,6 +224,22 @@ mod tests {
         let (xd, yd) = min_max_per_column(&x, &y, (0.0, 3.0), 10);
         assert_eq!(xd, vec![0.0, 2.0, 3.0]);
         assert_eq!(yd, vec![1.0, 3.0, -1.0]);
+    }
+
+    #[test]
+    fn sorted_and_sequential_paths_agree_and_skip_nan() {
+        let (x, mut y) = signal(50_000);
+        y[20_000] = f64::NAN;
+        let range = (x[0], x[x.len() - 1]);
+        let sorted = min_max_per_column(&x, &y, range, 300);
+        // One non-finite x forces the sequential path over the same samples.
+        let mut x2 = x.clone();
+        x2.push(f64::NAN);
+        let mut y2 = y.clone();
+        y2.push(0.0);
+        let sequential = min_max_per_column(&x2, &y2, range, 300);
+        assert_eq!(sorted, sequential);
+        assert!(sorted.1.iter().all(|v| v.is_finite()));
     }
 
     #[test]
