@@ -22,6 +22,9 @@ pub enum Error {
     /// A washout spec, cueing or fitting error.
     #[error(transparent)]
     Washout(#[from] crate::washout::WashoutError),
+    /// A figure, PDF or HTML report error.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -12,6 +12,7 @@ pub mod error;
 pub mod motion;
 pub mod platform;
 pub mod synth;
+pub mod report;
 pub mod table;
 pub mod washout;
 
