@@ -10,6 +10,9 @@ pub enum Error {
     /// A filter design, filtering, integration or spectrum error.
     #[error(transparent)]
     Dsp(#[from] crate::dsp::DspError),
+    /// A trial file, log file or output of the ingest layer.
+    #[error(transparent)]
+    Ingest(#[from] crate::ingest::IngestError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

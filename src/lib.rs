@@ -2,10 +2,11 @@
 //! requirements of the motion simulator that reproduces it.
 //!
 //! Data flows one way, one module per layer:
-//! ingest → [`dsp`] → motion → platform → checks → report, with batch on top.
+//! [`ingest`] → [`dsp`] → motion → platform → checks → report, with batch on top.
 //! The `seakeep` binary is a thin shell over this library.
 
 pub mod dsp;
 pub mod error;
+pub mod ingest;
 
 pub use error::{Error, Result};

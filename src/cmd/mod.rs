@@ -1,5 +1,8 @@
 //! Subcommands: each file maps arguments onto library calls and prints; no maths here.
 
+mod ingest;
+mod inspect;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -13,10 +16,18 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// List what a log file holds: columns or topics, schemas, counts, rates, spans, gaps.
+    Inspect(inspect::Args),
+    /// Read a trial's logs into the canonical frame and write it (Parquet or CSV).
+    Ingest(ingest::Args),
+}
 
 /// Parses the command line and runs the subcommand.
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Inspect(args) => inspect::run(args),
+        Command::Ingest(args) => ingest::run(args),
+    }
 }

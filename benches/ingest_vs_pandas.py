@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Ingest of a >= 500 MB CSV log by seakeep beside pandas.read_csv on the same file.
+
+    python3 benches/ingest_vs_pandas.py [--mb 520] [--repeats 3] [--profile release]
+
+Writes (once) a 200 Hz IMU log of 7 float columns to $TMPDIR/seakeep-bench/imu_big.csv,
+a trial for it, then times
+  * pandas.read_csv(path) (default C engine, all columns), best of --repeats;
+  * seakeep's full `ingest::load` of the trial (polars read of the 7 columns, unit and
+    frame conversion, every quality check, time-base fit, frame build), best of --repeats,
+    through `cargo run --example ingest_csv` built with --profile;
+and prints both and the ratio pandas / seakeep. Target: >= 3.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def write_log(path: Path, mb: int) -> None:
+    rows_per_chunk = 500_000
+    rng = np.random.default_rng(1)
+    written = 0
+    k0 = 0
+    with open(path, "w") as f:
+        f.write("time_s,ax,ay,az,gx,gy,gz\n")
+        while written < mb * 1_000_000:
+            k = np.arange(k0, k0 + rows_per_chunk)
+            t = k / 200.0
+            df = pd.DataFrame(
+                {
+                    "time_s": t,
+                    "ax": 0.3 * np.sin(2 * np.pi * 0.7 * t) + 0.02 * rng.standard_normal(len(k)),
+                    "ay": 0.2 * np.sin(2 * np.pi * 1.1 * t) + 0.02 * rng.standard_normal(len(k)),
+                    "az": 9.80665 + 1.5 * np.sin(2 * np.pi * 1.5 * t) + 0.02 * rng.standard_normal(len(k)),
+                    "gx": 0.2 * np.sin(2 * np.pi * 0.4 * t) + 0.002 * rng.standard_normal(len(k)),
+                    "gy": 0.1 * np.cos(2 * np.pi * 0.6 * t) + 0.002 * rng.standard_normal(len(k)),
+                    "gz": 0.05 * np.sin(2 * np.pi * 0.2 * t) + 0.002 * rng.standard_normal(len(k)),
+                }
+            )
+            text = df.to_csv(header=False, index=False, float_format="%.9f")
+            f.write(text)
+            written += len(text)
+            k0 += rows_per_chunk
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--mb", type=int, default=520)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--profile", default="release")
+    args = ap.parse_args()
+
+    work = Path(os.environ.get("TMPDIR", tempfile.gettempdir())) / "seakeep-bench"
+    work.mkdir(parents=True, exist_ok=True)
+    log = work / "imu_big.csv"
+    if not log.exists() or log.stat().st_size < args.mb * 1_000_000:
+        print(f"writing {log} ({args.mb} MB) ...", file=sys.stderr)
+        write_log(log, args.mb)
+    size_mb = log.stat().st_size / 1e6
+    trial = work / "trial.toml"
+    channels = "\n".join(f'{c} = {{ column = "{s}", unit = "{u}" }}' for c, s, u in [
+        ("accel_x", "ax", "m/s^2"), ("accel_y", "ay", "m/s^2"), ("accel_z", "az", "m/s^2"),
+        ("gyro_x", "gx", "rad/s"), ("gyro_y", "gy", "rad/s"), ("gyro_z", "gz", "rad/s")])
+    trial.write_text(f'id = "bench"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FRD"\n'
+                     f'time = {{ column = "time_s", unit = "s" }}\n[source.channels]\n{channels}\n')
+
+    subprocess.run(["cargo", "build", "--quiet", "--profile", args.profile, "--example", "ingest_csv"], cwd=ROOT, check=True)
+    target = "debug" if args.profile == "dev" else args.profile
+    exe = ROOT / "target" / target / "examples" / "ingest_csv"
+    out = subprocess.run([str(exe), str(trial), str(args.repeats)], capture_output=True, text=True, check=True)
+    ours = json.loads(out.stdout)
+
+    best_pd = float("inf")
+    for _ in range(args.repeats):
+        start = time.perf_counter()
+        df = pd.read_csv(log)
+        best_pd = min(best_pd, time.perf_counter() - start)
+        rows = len(df)
+        del df
+
+    print(f"file: {log} ({size_mb:.0f} MB, {rows} rows, 7 columns)")
+    print(f"pandas.read_csv        : {best_pd:8.3f} s  (best of {args.repeats}, pandas {pd.__version__})")
+    print(f"seakeep ingest::load   : {ours['seconds']:8.3f} s  (best of {args.repeats}, profile {args.profile}, "
+          f"{ours['rows']} rows, {ours['findings']} findings)")
+    print(f"ratio pandas / seakeep : {best_pd / ours['seconds']:8.2f} x  (target >= 3)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

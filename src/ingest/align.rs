@@ -1,0 +1,186 @@
+//! One time base per trial: the uniform grid of the IMU source, fitted to its stamps, and
+//! linear interpolation of slower channels onto it inside their coverage only. Checking the
+//! stamps (gaps, duplicates) is `quality`'s job, done before.
+
+/// The time base of a trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeBase {
+    /// Source time of grid point 0, s.
+    pub origin_s: f64,
+    /// Grid period, s.
+    pub dt_s: f64,
+    /// Grid points.
+    pub len: usize,
+    /// RMS deviation of the stamps from the fitted grid, s.
+    pub jitter_rms_s: f64,
+    /// Largest deviation, s.
+    pub jitter_max_s: f64,
+    /// Whether the source was interpolated (jitter above tolerance) rather than placed.
+    pub resampled: bool,
+}
+
+impl TimeBase {
+    /// Grid times since the origin, s.
+    pub fn times(&self) -> Vec<f64> {
+        (0..self.len).map(|k| k as f64 * self.dt_s).collect()
+    }
+}
+
+/// Fits a uniform grid to strictly increasing stamps `t_s` with nominal interval
+/// `dt_nominal_s` (their median interval), and decides how samples go onto it.
+///
+/// Each stamp gets a grid index `n_i = round((t_i - t_0) / dt)`; the grid is the least-squares
+/// line `t ≈ a + b n` (so a logger whose clock runs 10⁻⁵ fast does not drift by a sample an
+/// hour), and the residuals are the jitter. With `max |residual| <= tolerance * b` and no two
+/// stamps on one index, samples are *placed* at their index (no value changes; indices no
+/// stamp reached are NaN). Otherwise the source is *resampled*: interpolated linearly onto
+/// the grid by [`interpolate`] (the caller bridges no gap).
+///
+/// Returns the time base and the grid index of each stamp (meaningful when placed).
+pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBase, Vec<usize>) {
+    debug_assert!(t_s.len() >= 2 && dt_nominal_s > 0.0);
+    let t0 = t_s[0];
+    let span = t_s[t_s.len() - 1] - t0;
+    // First estimate: the span over a whole number of nominal periods, exact when gaps are
+    // whole numbers of samples, as they are when a logger drops records.
+    let periods = (span / dt_nominal_s).round().max(1.0);
+    let mut b = span / periods;
+    let mut a = 0.0;
+    let mut idx: Vec<usize> = Vec::new();
+    for _ in 0..2 {
+        idx = t_s.iter().map(|t| ((t - t0 - a) / b).round().max(0.0) as usize).collect();
+        // Least squares t - t0 = a + b n, centred for accuracy.
+        let n = t_s.len() as f64;
+        let mean_n = idx.iter().map(|&k| k as f64).sum::<f64>() / n;
+        let mean_t = t_s.iter().map(|t| t - t0).sum::<f64>() / n;
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for (&k, t) in idx.iter().zip(t_s) {
+            let dx = k as f64 - mean_n;
+            sxy += dx * (t - t0 - mean_t);
+            sxx += dx * dx;
+        }
+        if sxx > 0.0 {
+            b = sxy / sxx;
+            a = mean_t - b * mean_n;
+        }
+    }
+    let mut sq = 0.0;
+    let mut max = 0.0_f64;
+    for (&k, t) in idx.iter().zip(t_s) {
+        let e = t - t0 - (a + b * k as f64);
+        sq += e * e;
+        max = max.max(e.abs());
+    }
+    let jitter_rms_s = (sq / t_s.len() as f64).sqrt();
+    let collide = idx.windows(2).any(|w| w[1] <= w[0]);
+    let resampled = collide || max > tolerance * b;
+    let (origin_s, len) = if resampled {
+        (t0, (span / b).floor() as usize + 1)
+    } else {
+        (t0 + a, idx.last().map_or(1, |k| k + 1))
+    };
+    (
+        TimeBase {
+            origin_s,
+            dt_s: b,
+            len,
+            jitter_rms_s,
+            jitter_max_s: max,
+            resampled,
+        },
+        idx,
+    )
+}
+
+/// Places `values` at grid indices `idx`; grid points no sample reached are NaN.
+pub fn place(values: &[f64], idx: &[usize], len: usize) -> Vec<f64> {
+    let mut out = vec![f64::NAN; len];
+    for (&k, &v) in idx.iter().zip(values) {
+        if let Some(o) = out.get_mut(k) {
+            *o = v;
+        }
+    }
+    out
+}
+
+/// Linear interpolation of samples `(t_s, values)` (strictly increasing times, in the same
+/// time base as `grid_s`) at increasing `grid_s`. A grid point outside `[t_0, t_last]` is NaN
+/// (never extrapolated), and so is one inside an interval longer than `max_interval_s` (a
+/// gap is not bridged). With `wrap = Some(period)` the values are angles: they are unwrapped
+/// before interpolating and wrapped back into `[lo, lo + period)` after, `lo = wrap_lo`.
+pub fn interpolate(t_s: &[f64], values: &[f64], grid_s: &[f64], max_interval_s: f64, wrap: Option<(f64, f64)>) -> Vec<f64> {
+    let mut out = vec![f64::NAN; grid_s.len()];
+    if t_s.is_empty() {
+        return out;
+    }
+    let unwrapped;
+    let v: &[f64] = match wrap {
+        Some((_, period)) => {
+            unwrapped = unwrap(values, period);
+            &unwrapped
+        }
+        None => values,
+    };
+    let mut j = 0;
+    for (o, &g) in out.iter_mut().zip(grid_s) {
+        if g < t_s[0] || g > t_s[t_s.len() - 1] {
+            continue;
+        }
+        while j + 1 < t_s.len() && t_s[j + 1] < g {
+            j += 1;
+        }
+        if t_s[j] == g || j + 1 == t_s.len() {
+            *o = v[j];
+            continue;
+        }
+        let (ta, tb) = (t_s[j], t_s[j + 1]);
+        if tb - ta > max_interval_s {
+            continue;
+        }
+        let w = (g - ta) / (tb - ta);
+        *o = v[j] + w * (v[j + 1] - v[j]);
+    }
+    if let Some((lo, period)) = wrap {
+        for o in out.iter_mut().filter(|o| o.is_finite()) {
+            *o = lo + (*o - lo).rem_euclid(period);
+        }
+    }
+    out
+}
+
+/// Removes jumps larger than half a period between consecutive finite angles.
+fn unwrap(values: &[f64], period: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(values.len());
+    let mut offset = 0.0;
+    let mut prev: Option<f64> = None;
+    for &v in values {
+        if !v.is_finite() {
+            out.push(v);
+            continue;
+        }
+        if let Some(p) = prev {
+            let d = v - p;
+            offset -= period * (d / period).round();
+        }
+        prev = Some(v);
+        out.push(v + offset);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unwrap_crosses_north() {
+        let two_pi = std::f64::consts::TAU;
+        let v = [6.2, 0.05, 0.1];
+        let u = unwrap(&v, two_pi);
+        assert!((u[1] - (0.05 + two_pi)).abs() < 1e-12);
+        // Midway between 6.2 and 0.05+2π, wrapped into [0, 2π).
+        let out = interpolate(&[0.0, 1.0], &v[..2], &[0.5], 2.0, Some((0.0, two_pi)));
+        let expect = (6.2 + 0.05 + two_pi) / 2.0 - two_pi;
+        assert!((out[0] - expect).abs() < 1e-12, "{} vs {expect}", out[0]);
+    }
+}

@@ -1,0 +1,255 @@
+//! CSV sources, read with polars' multi-threaded reader: any one-byte delimiter, with or
+//! without a header, time in s/ms/us/ns or ISO 8601, or no time column and a declared rate.
+//! Units and frames are applied by `load`; checks are `quality`'s.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+
+use polars::prelude::{
+    CsvParseOptions, CsvReadOptions, DataFrame, DataType, Field, PlSmallStr, Schema, SerReader,
+};
+
+use super::quality::{FindingKind, Findings, Severity};
+use super::trial::{SourceSpec, TimeUnit};
+use super::units::Unit;
+use super::{IngestError, RawChannel, RawSource, RowLabel};
+
+/// Column names of a CSV file: its header, or `column_1..column_N` without one.
+///
+/// # Errors
+/// [`IngestError::Io`] when the file cannot be read; [`IngestError::Read`] when it is empty.
+pub fn column_names(path: &Path, delimiter: u8, header: bool) -> Result<Vec<String>, IngestError> {
+    let file = std::fs::File::open(path).map_err(|source| IngestError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut line = String::new();
+    BufReader::new(file)
+        .read_line(&mut line)
+        .map_err(|source| IngestError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    let line = line.trim_end_matches(['\r', '\n']);
+    if line.is_empty() {
+        return Err(IngestError::Read {
+            path: path.to_path_buf(),
+            message: "the file is empty or its first line is blank".into(),
+            hint: "a CSV log starts with its header (or its first record with header = false)".into(),
+        });
+    }
+    let fields = line.split(delimiter as char);
+    Ok(if header {
+        fields.map(|f| f.trim().trim_matches('"').to_string()).collect()
+    } else {
+        (1..=fields.count()).map(|i| format!("column_{i}")).collect()
+    })
+}
+
+fn polars_error(path: &Path, e: impl std::fmt::Display) -> IngestError {
+    IngestError::Read {
+        path: path.to_path_buf(),
+        message: format!("not readable as CSV: {e}"),
+        hint: "check delimiter and header in the trial file".into(),
+    }
+}
+
+fn read_frame(path: &Path, spec: &SourceSpec, fields: Vec<Field>) -> Result<DataFrame, IngestError> {
+    let names: Vec<PlSmallStr> = fields.iter().map(|f| f.name().clone()).collect();
+    let schema = Schema::from_iter(fields);
+    CsvReadOptions::default()
+        .with_has_header(spec.header.unwrap_or(true))
+        .with_columns(Some(names.into()))
+        .with_schema_overwrite(Some(schema.into()))
+        .with_ignore_errors(true)
+        .with_rechunk(true)
+        .with_parse_options(
+            CsvParseOptions::default()
+                .with_separator(spec.delimiter_byte())
+                .with_truncate_ragged_lines(true),
+        )
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))
+        .and_then(|r| r.finish())
+        .map_err(|e| polars_error(path, e))
+}
+
+/// A float column as values (NaN for nulls) and the indices of the nulls.
+fn floats(df: &DataFrame, name: &str, path: &Path) -> Result<(Vec<f64>, Vec<usize>), IngestError> {
+    let ca = df
+        .column(name)
+        .and_then(|c| c.f64())
+        .map_err(|e| polars_error(path, e))?;
+    if ca.null_count() == 0
+        && let Ok(s) = ca.cont_slice()
+    {
+        return Ok((s.to_vec(), Vec::new()));
+    }
+    let mut nulls = Vec::new();
+    let values = ca
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            v.unwrap_or_else(|| {
+                nulls.push(i);
+                f64::NAN
+            })
+        })
+        .collect();
+    Ok((values, nulls))
+}
+
+/// Strings of a column at `rows` (for messages about unparsable values).
+fn texts(path: &Path, spec: &SourceSpec, column: &str, rows: &[usize]) -> Vec<String> {
+    let df = read_frame(path, spec, vec![Field::new(column.into(), DataType::String)]);
+    let Ok(df) = df else {
+        return vec![String::new(); rows.len()];
+    };
+    let col = df.column(column).ok().and_then(|c| c.str().ok().cloned());
+    rows.iter()
+        .map(|&r| {
+            col.as_ref()
+                .and_then(|c| c.get(r))
+                .unwrap_or("")
+                .to_string()
+        })
+        .collect()
+}
+
+/// Epoch seconds of an ISO 8601 / RFC 3339 timestamp; no zone means UTC.
+pub fn parse_iso_s(text: &str) -> Option<f64> {
+    let text = text.trim();
+    let dt = chrono::DateTime::parse_from_rfc3339(text)
+        .map(|d| d.to_utc())
+        .or_else(|_| {
+            ["%Y-%m-%dT%H:%M:%S%.f", "%Y-%m-%d %H:%M:%S%.f"]
+                .iter()
+                .find_map(|f| chrono::NaiveDateTime::parse_from_str(text, f).ok())
+                .map(|n| n.and_utc())
+                .ok_or(())
+        })
+        .ok()?;
+    Some(dt.timestamp() as f64 + f64::from(dt.timestamp_subsec_nanos()) * 1e-9)
+}
+
+/// Reads one CSV source: times in s (as written: relative or epoch) and the mapped channels
+/// in their declared units. A mapped column the file lacks is an error finding and the
+/// channel is absent; a value that is not a number is an error finding and NaN.
+///
+/// # Errors
+/// [`IngestError`] when the file cannot be read as CSV or lacks its time column.
+pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, IngestError> {
+    let path = spec.path.as_path();
+    let header = spec.header.unwrap_or(true);
+    let names = column_names(path, spec.delimiter_byte(), header)?;
+    let has = |c: &str| names.iter().any(|n| n == c);
+    let list = names.join(", ");
+
+    let mut fields = Vec::new();
+    let time = spec.time.as_ref().and_then(|t| Some((t.column.clone()?, t.unit?)));
+    if let Some((column, unit)) = &time {
+        if !has(column) {
+            return Err(IngestError::Read {
+                path: path.to_path_buf(),
+                message: format!("time column `{column}` not in the file"),
+                hint: format!("columns are: {list}"),
+            });
+        }
+        let dtype = if *unit == TimeUnit::Iso8601 { DataType::String } else { DataType::Float64 };
+        fields.push(Field::new(column.as_str().into(), dtype));
+    }
+    let mut mapped = Vec::new();
+    for (channel, ch) in &spec.channels {
+        let column = ch.column.clone().unwrap_or_default();
+        if !has(&column) {
+            out.add(Severity::Error, FindingKind::Missing, path, Some(channel), None, 0, None, None, format!("mapped column `{column}` is not in the file (columns: {list}); channel {channel} absent"));
+            continue;
+        }
+        if !fields.iter().any(|f: &Field| f.name().as_str() == column) {
+            fields.push(Field::new(column.as_str().into(), DataType::Float64));
+        }
+        let unit = Unit::parse(&ch.unit).unwrap_or(Unit::One);
+        mapped.push((channel.clone(), column, unit));
+    }
+    let df = read_frame(path, spec, fields)?;
+    let n = df.height();
+
+    let (t_s, time_source) = match &time {
+        Some((column, TimeUnit::Iso8601)) => {
+            let ca = df.column(column).and_then(|c| c.str()).map_err(|e| polars_error(path, e))?;
+            let t = ca.iter().map(|s| s.and_then(parse_iso_s).unwrap_or(f64::NAN)).collect();
+            (t, format!("column `{column}` [iso8601]"))
+        }
+        Some((column, unit)) => {
+            let (mut t, _) = floats(&df, column, path)?;
+            let k = unit.seconds().unwrap_or(1.0);
+            if k != 1.0 {
+                t.iter_mut().for_each(|x| *x *= k);
+            }
+            let u = serde_json::to_value(unit).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+            (t, format!("column `{column}` [{u}]"))
+        }
+        None => {
+            let rate = spec.rate_hz.unwrap_or(1.0);
+            ((0..n).map(|i| i as f64 / rate).collect(), format!("declared rate_hz = {rate}"))
+        }
+    };
+
+    let mut channels = Vec::with_capacity(mapped.len());
+    for (channel, column, unit) in mapped {
+        let (values, nulls) = floats(&df, &column, path)?;
+        if !nulls.is_empty() {
+            report_unparsable(path, spec, &channel, &column, &nulls, header, &t_s, out);
+        }
+        channels.push(RawChannel {
+            name: channel,
+            source: column,
+            unit,
+            flu: false,
+            values,
+            parse_failed: nulls,
+        });
+    }
+    Ok(RawSource {
+        file: path.to_path_buf(),
+        format: super::Format::Csv,
+        t_s,
+        rows: (0..n as u64).collect(),
+        channels,
+        time_source,
+        row_label: RowLabel::Csv(u64::from(header)),
+        declared_rate_hz: spec.rate_hz,
+    })
+}
+
+/// One error finding per run of unparsable cells, quoting the first cell's text.
+#[allow(clippy::too_many_arguments)]
+fn report_unparsable(path: &Path, spec: &SourceSpec, channel: &str, column: &str, nulls: &[usize], header: bool, t_s: &[f64], out: &mut Findings) {
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for &i in nulls {
+        match runs.last_mut() {
+            Some((s, len)) if *s + *len == i => *len += 1,
+            _ => runs.push((i, 1)),
+        }
+    }
+    let shown = &runs[..runs.len().min(super::quality::MAX_FINDINGS_PER_KIND)];
+    let firsts: Vec<usize> = shown.iter().map(|r| r.0).collect();
+    let text = texts(path, spec, column, &firsts);
+    for (k, &(s, len)) in runs.iter().enumerate() {
+        let what = match text.get(k).map(String::as_str) {
+            Some("") => "an empty cell".to_string(),
+            Some(t) => format!("`{t}`"),
+            None => "not a number".to_string(),
+        };
+        out.add(
+            Severity::Error,
+            FindingKind::ParseError,
+            path,
+            Some(channel),
+            Some(s as u64),
+            len as u64,
+            t_s.get(s).copied().filter(|t| t.is_finite()),
+            None,
+            format!("column `{column}` holds {what} at row {s} (line {}){}; set to NaN, the rest of the record kept", s + 1 + usize::from(header), if len > 1 { format!(" and the next {} rows", len - 1) } else { String::new() }),
+        );
+    }
+}

@@ -1,0 +1,275 @@
+//! NMEA 0183 text logs: GGA, RMC, VTG and HDT sentences (parsed by the `nmea` crate),
+//! checksums verified here first so that a bad one is named by line; sentences of one fix
+//! (same UTC time; VTG and HDT join the fix before them) make one record. Gives `lat`,
+//! `lon` (deg), `sog` (knots), `cog` (deg, clockwise from true north), `yaw` (from HDT:
+//! `-heading`, FLU) and `gps_fix` (GGA quality). Units are applied by `load`.
+
+use std::path::Path;
+
+use chrono::{NaiveDate, Timelike};
+use nmea::ParseResult;
+use nmea::sentences::FixType;
+
+use super::quality::{FindingKind, Findings, Severity};
+use super::units::Unit;
+use super::{Format, IngestError, RawChannel, RawSource, RowLabel};
+
+/// The checksum of a sentence: XOR of the bytes between `$` (or `!`) and `*`.
+///
+/// # Example
+/// ```
+/// use seakeep::ingest::nmea::checksum;
+/// assert_eq!(checksum("GPVTG,360.0,T,348.7,M,000.0,N,000.0,K"), 0x43);
+/// ```
+pub fn checksum(body: &str) -> u8 {
+    body.bytes().fold(0, |a, b| a ^ b)
+}
+
+/// Splits a line into (sentence from `$`, body, stated checksum).
+///
+/// # Errors
+/// A message saying what is missing.
+pub fn split_sentence(line: &str) -> Result<(&str, &str, u8), String> {
+    let start = line.find(['$', '!']).ok_or("no `$` starts a sentence")?;
+    let sentence = line[start..].trim_end();
+    let star = sentence.rfind('*').ok_or("no `*` checksum")?;
+    let hex = sentence.get(star + 1..star + 3).ok_or("checksum shorter than two hex digits")?;
+    let stated = u8::from_str_radix(hex, 16).map_err(|_| format!("checksum `{hex}` is not hex"))?;
+    Ok((&sentence[..star + 3], &sentence[1..star], stated))
+}
+
+#[derive(Debug, Clone)]
+struct Fix {
+    tod_s: f64,
+    date: Option<NaiveDate>,
+    lat: f64,
+    lon: f64,
+    sog_kn: f64,
+    cog_deg: f64,
+    heading_deg: f64,
+    quality: f64,
+    line: u64,
+}
+
+impl Fix {
+    fn new(tod_s: f64, line: u64) -> Fix {
+        Fix {
+            tod_s,
+            date: None,
+            lat: f64::NAN,
+            lon: f64::NAN,
+            sog_kn: f64::NAN,
+            cog_deg: f64::NAN,
+            heading_deg: f64::NAN,
+            quality: f64::NAN,
+            line,
+        }
+    }
+}
+
+fn gga_code(f: FixType) -> f64 {
+    match f {
+        FixType::Invalid => 0.0,
+        FixType::Gps => 1.0,
+        FixType::DGps => 2.0,
+        FixType::Pps => 3.0,
+        FixType::Rtk => 4.0,
+        FixType::FloatRtk => 5.0,
+        FixType::Estimated => 6.0,
+        FixType::Manual => 7.0,
+        FixType::Simulation => 8.0,
+    }
+}
+
+fn tod(t: chrono::NaiveTime) -> f64 {
+    f64::from(t.num_seconds_from_midnight()) + f64::from(t.nanosecond()) * 1e-9
+}
+
+/// Reads an NMEA log. Times are UTC: epoch seconds when a date is known (RMC, else the
+/// trial's `date`), else seconds of the day (a warning says so); midnight rollovers add a day.
+///
+/// # Errors
+/// [`IngestError::Io`] when the file cannot be read.
+pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut Findings) -> Result<RawSource, IngestError> {
+    let path = spec.path.as_path();
+    let bytes = std::fs::read(path).map_err(|source| IngestError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = String::from_utf8_lossy(&bytes);
+    let mut fixes: Vec<Fix> = Vec::new();
+    let mut current: Option<Fix> = None;
+    let mut no_fix_lines: Vec<u64> = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let n = n as u64;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let (sentence, body, stated) = match split_sentence(line) {
+            Ok(s) => s,
+            Err(e) => {
+                out.add(Severity::Error, FindingKind::ParseError, path, None, Some(n), 1, None, None, format!("line {}: {e}: `{}`; dropped", n + 1, line.trim()));
+                continue;
+            }
+        };
+        let computed = checksum(body);
+        if computed != stated {
+            out.add(Severity::Error, FindingKind::BadChecksum, path, None, Some(n), 1, current.as_ref().map(|f| f.tod_s), None, format!("line {}: checksum *{stated:02X} but the sentence gives *{computed:02X}: `{sentence}`; dropped", n + 1));
+            continue;
+        }
+        let parsed = match nmea::parse_str(sentence) {
+            Ok(p) => p,
+            Err(e) => {
+                out.add(Severity::Error, FindingKind::ParseError, path, None, Some(n), 1, None, None, format!("line {}: {e:?}: `{sentence}`; dropped", n + 1));
+                continue;
+            }
+        };
+        let time = match &parsed {
+            ParseResult::GGA(g) => g.fix_time,
+            ParseResult::RMC(r) => r.fix_time,
+            _ => None,
+        };
+        if let Some(t) = time {
+            let t = tod(t);
+            if current.as_ref().is_none_or(|f| f.tod_s != t) {
+                fixes.extend(current.take());
+                current = Some(Fix::new(t, n));
+            }
+        }
+        let fix = current.get_or_insert_with(|| Fix::new(f64::NAN, n));
+        match parsed {
+            ParseResult::GGA(g) => {
+                let q = g.fix_type.map_or(0.0, gga_code);
+                fix.quality = q;
+                if q > 0.0 {
+                    fix.lat = g.latitude.unwrap_or(f64::NAN);
+                    fix.lon = g.longitude.unwrap_or(f64::NAN);
+                } else {
+                    no_fix_lines.push(n);
+                }
+            }
+            ParseResult::RMC(r) => {
+                fix.date = fix.date.or(r.fix_date);
+                if r.status_of_fix == nmea::sentences::rmc::RmcStatusOfFix::Invalid {
+                    no_fix_lines.push(n);
+                } else {
+                    if fix.lat.is_nan() {
+                        fix.lat = r.lat.unwrap_or(f64::NAN);
+                        fix.lon = r.lon.unwrap_or(f64::NAN);
+                    }
+                    fix.sog_kn = r.speed_over_ground.map_or(fix.sog_kn, f64::from);
+                    fix.cog_deg = r.true_course.map_or(fix.cog_deg, f64::from);
+                    if fix.quality.is_nan() {
+                        fix.quality = if r.status_of_fix == nmea::sentences::rmc::RmcStatusOfFix::Differential { 2.0 } else { 1.0 };
+                    }
+                }
+            }
+            ParseResult::VTG(v) => {
+                if let Some(s) = v.speed_over_ground {
+                    fix.sog_kn = f64::from(s);
+                }
+                if let Some(c) = v.true_course {
+                    fix.cog_deg = f64::from(c);
+                }
+            }
+            ParseResult::HDT(h) => {
+                fix.heading_deg = h.heading.map_or(f64::NAN, f64::from);
+            }
+            _ => {}
+        }
+    }
+    fixes.extend(current.take());
+    for (s, last, count) in line_runs(&no_fix_lines) {
+        out.add(Severity::Warning, FindingKind::NoFix, path, Some("lat"), Some(s), count, None, None, format!("{count} sentences without a valid fix on lines {}..={}; their position is NaN", s + 1, last + 1));
+    }
+
+    let trial_date = trial_date.and_then(|d| NaiveDate::parse_from_str(d.get(..10).unwrap_or(d), "%Y-%m-%d").ok());
+    let first_date = fixes.iter().find_map(|f| f.date).or(trial_date);
+    let mut t_s = Vec::with_capacity(fixes.len());
+    let mut date = first_date;
+    let mut day_offset = 0.0;
+    let mut prev_tod = f64::NEG_INFINITY;
+    for f in &fixes {
+        if let Some(d) = f.date
+            && Some(d) != date
+        {
+            date = Some(d);
+            day_offset = 0.0;
+        } else if f.tod_s < prev_tod - 43_200.0 {
+            // Time of day went back by more than half a day without a new date: midnight.
+            day_offset += 86_400.0;
+        }
+        if f.tod_s.is_finite() {
+            prev_tod = f.tod_s;
+        }
+        let midnight = date.and_then(|d| d.and_hms_opt(0, 0, 0)).map_or(0.0, |d| d.and_utc().timestamp() as f64);
+        t_s.push(midnight + day_offset + f.tod_s);
+    }
+    let time_source = if first_date.is_some() {
+        "NMEA UTC time".to_string()
+    } else {
+        if !fixes.is_empty() {
+            out.add(Severity::Warning, FindingKind::TimeSource, path, Some("t"), None, 0, None, None, "no date in the log (no RMC) and no trial date: times are seconds of the UTC day; set the trial's `date`".into());
+        }
+        "NMEA UTC time of day".to_string()
+    };
+
+    let col = |get: fn(&Fix) -> f64| -> Vec<f64> { fixes.iter().map(get).collect() };
+    let mut channels = Vec::new();
+    let mut push = |name: &str, source: &str, unit: Unit, flu: bool, values: Vec<f64>| {
+        if values.iter().any(|v| v.is_finite()) {
+            channels.push(RawChannel {
+                name: name.into(),
+                source: source.into(),
+                unit,
+                flu,
+                values,
+                parse_failed: Vec::new(),
+            });
+        }
+    };
+    push("lat", "GGA/RMC latitude", Unit::Deg, false, col(|f| f.lat));
+    push("lon", "GGA/RMC longitude", Unit::Deg, false, col(|f| f.lon));
+    push("sog", "RMC/VTG speed over ground", Unit::Knot, false, col(|f| f.sog_kn));
+    push("cog", "RMC/VTG true course", Unit::Deg, false, col(|f| f.cog_deg));
+    // HDT heading is clockwise from north (a NED yaw); FLU yaw is its negative.
+    push("yaw", "HDT heading (negated)", Unit::Deg, true, col(|f| if f.heading_deg.is_finite() { -(f.heading_deg + 180.0).rem_euclid(360.0) + 180.0 } else { f64::NAN }));
+    push("gps_fix", "GGA fix quality", Unit::One, false, col(|f| f.quality));
+    Ok(RawSource {
+        file: path.to_path_buf(),
+        format: Format::Nmea,
+        t_s,
+        rows: fixes.iter().map(|f| f.line).collect(),
+        channels,
+        time_source,
+        row_label: RowLabel::Line,
+        declared_rate_hz: None,
+    })
+}
+
+/// Runs of nearby lines as (first, last, count).
+fn line_runs(lines: &[u64]) -> Vec<(u64, u64, u64)> {
+    let mut runs: Vec<(u64, u64, u64)> = Vec::new();
+    for &l in lines {
+        match runs.last_mut() {
+            // Sentences of one fix are a few lines apart; a run continues within 8 lines.
+            Some((_, last, count)) if l <= *last + 8 => {
+                *last = l;
+                *count += 1;
+            }
+            _ => runs.push((l, l, 1)),
+        }
+    }
+    runs
+}
+
+/// Whether a file looks like NMEA (its first non-empty line holds a `$` sentence).
+pub fn sniff(path: &Path) -> bool {
+    std::fs::read(path)
+        .ok()
+        .map(|b| {
+            let head = String::from_utf8_lossy(&b[..b.len().min(4096)]).into_owned();
+            head.lines().find(|l| !l.trim().is_empty()).is_some_and(|l| l.contains("$G") || l.contains("$H") || l.contains("$I"))
+        })
+        .unwrap_or(false)
+}

@@ -1,0 +1,208 @@
+//! CSV ingest: units (g, deg/s, deg), FRD → FLU, ms / ISO / declared-rate time, delimiters,
+//! no header; and corrupt inputs (text in a numeric column, a missing mapped column, time
+//! going backwards). Expected values come from the analytic truth of
+//! `tests/fixtures/ingest/make_fixtures.py` and from `truth.json`, which it wrote.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+use seakeep::ingest::{FindingKind, Ingested, Severity, TrialSpec, load};
+
+const G: f64 = 9.80665;
+
+fn fixture(name: &str) -> String {
+    format!("{}/tests/fixtures/ingest/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn trial(name: &str, body: &str) -> TrialSpec {
+    let dir: PathBuf = std::env::temp_dir().join(format!("seakeep-ingest-csv-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("trial.toml");
+    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
+    TrialSpec::from_path(&p).unwrap()
+}
+
+fn frd_imu(extra: &str) -> String {
+    format!(
+        r#"
+[[source]]
+path = "{}"
+format = "csv"
+delimiter = ";"
+frame = "FRD"
+position_m = [1.2, 0.0, -0.4]
+time = {{ column = "time_ms", unit = "ms" }}
+[source.channels]
+accel_x = {{ column = "ax_g", unit = "g" }}
+accel_y = {{ column = "ay_g", unit = "g" }}
+accel_z = {{ column = "az_g", unit = "g" }}
+gyro_x = {{ column = "p_dps", unit = "deg/s" }}
+gyro_y = {{ column = "q_dps", unit = "deg/s" }}
+gyro_z = {{ column = "r_dps", unit = "deg/s" }}
+roll = {{ column = "roll_deg", unit = "deg" }}
+pitch = {{ column = "pitch_deg", unit = "deg" }}
+yaw = {{ column = "yaw_deg", unit = "deg" }}
+{extra}"#,
+        fixture("imu_frd.csv")
+    )
+}
+
+fn max_err(a: &[f64], b: impl Fn(usize) -> f64) -> f64 {
+    a.iter().enumerate().map(|(i, v)| (v - b(i)).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn frd_accelerometer_at_rest_reads_plus_g_on_z() {
+    let t = load(&trial(
+        "rest",
+        &format!(
+            "[[source]]\npath = \"{}\"\nformat = \"csv\"\nframe = \"FRD\"\ntime = {{ column = \"t_s\", unit = \"s\" }}\nchannels.accel_x = {{ column = \"ax\", unit = \"g\" }}\nchannels.accel_z = {{ column = \"az\", unit = \"g\" }}\n",
+            fixture("imu_rest_frd.csv")
+        ),
+    ))
+    .unwrap();
+    let az = t.channel("accel_z").unwrap();
+    assert_eq!(az.len(), 300);
+    assert!(az.iter().all(|v| *v == G), "FRD -1 g must read +9.80665 m/s² in FLU");
+    assert!(t.channel("accel_x").unwrap().iter().all(|v| *v == 0.0));
+    assert!((t.fs_hz() - 100.0).abs() < 1e-9);
+    assert_eq!(t.quality.errors() + t.quality.warnings(), 0, "{}", t.quality);
+}
+
+/// The analytic truth of make_fixtures.py (FLU, SI) at t.
+fn truth(name: &str, t: f64) -> f64 {
+    let s = |f: f64, ph: f64| (2.0 * PI * f * t + ph).sin();
+    match name {
+        "accel_x" => 0.3 * s(0.7, 0.0),
+        "accel_y" => 0.2 * s(1.1, 0.3),
+        "accel_z" => G + 1.5 * s(1.5, 0.0),
+        "gyro_x" => 0.2 * s(0.4, 0.0),
+        "gyro_y" => 0.1 * (2.0 * PI * 0.6 * t).cos(),
+        "gyro_z" => 0.05 * s(0.2, 0.0),
+        "roll" => 0.15 * s(0.4, 0.0),
+        "pitch" => 0.08 * s(0.6, 0.5),
+        "yaw" => 0.6 + 0.05 * s(0.2, 0.0),
+        _ => unreachable!(),
+    }
+}
+
+#[test]
+fn frd_g_degps_ms_csv_converts_to_si_flu() {
+    let t: Ingested = load(&trial("frd", &frd_imu(""))).unwrap();
+    assert_eq!(t.frame.height(), 2000);
+    assert!((t.fs_hz() - 200.0).abs() < 1e-6, "{}", t.fs_hz());
+    assert!(!t.quality.resampled);
+    let ts = t.t_s();
+    assert!(max_err(ts, |i| i as f64 / 200.0) < 1e-6);
+    for name in ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z", "roll", "pitch", "yaw"] {
+        let v = t.channel(name).unwrap();
+        // 17-digit CSV values of the analytic signal: agreement to rounding.
+        let e = max_err(v, |i| truth(name, i as f64 / 200.0));
+        assert!(e < 1e-12, "{name}: {e}");
+    }
+    let m = &t.meta.channels["accel_y"];
+    assert_eq!((m.scale, m.frame_sign), (G, -1.0));
+    assert_eq!(m.position_m, [1.2, 0.0, -0.4]);
+    assert!((m.original_rate_hz - 200.0).abs() < 1e-6);
+    assert_eq!(t.meta.channels["roll"].frame_sign, 1.0, "roll unchanged FRD → FLU");
+    assert_eq!(t.meta.channels["gyro_x"].scale, PI / 180.0);
+    assert_eq!(t.meta.start_utc.as_deref(), Some("2026-06-01T10:00:00.000000Z"));
+    assert_eq!(t.quality.errors(), 0, "{}", t.quality);
+}
+
+#[test]
+fn no_header_tab_delimited_declared_rate() {
+    let t = load(&trial(
+        "rate",
+        &format!(
+            "[[source]]\npath = \"{}\"\nformat = \"csv\"\ndelimiter = \"\\\\t\"\nheader = false\nrate_hz = 100.0\nchannels.accel_x = {{ column = \"column_1\", unit = \"m/s^2\" }}\nchannels.accel_z = {{ column = \"column_3\", unit = \"m/s^2\" }}\n",
+            fixture("imu_rate_noheader.tsv")
+        ),
+    ))
+    .unwrap();
+    assert_eq!(t.frame.height(), 500);
+    assert!((t.fs_hz() - 100.0).abs() < 1e-9);
+    assert!(max_err(t.t_s(), |i| i as f64 / 100.0) < 1e-12);
+    assert!(max_err(t.channel("accel_x").unwrap(), |i| (2.0 * PI * i as f64 / 100.0).sin()) < 1e-12);
+    assert!(t.channel("accel_z").unwrap().iter().all(|v| *v == G));
+    assert_eq!(t.quality.sources[0].time_source, "declared rate_hz = 100");
+}
+
+#[test]
+fn iso_timestamps() {
+    let t = load(&trial(
+        "iso",
+        &format!(
+            "[[source]]\npath = \"{}\"\nformat = \"csv\"\ntime = {{ column = \"stamp\", unit = \"iso8601\" }}\nchannels.gyro_x = {{ column = \"gx_dps\", unit = \"deg/s\" }}\n",
+            fixture("imu_iso.csv")
+        ),
+    ))
+    .unwrap();
+    assert_eq!(t.frame.height(), 250);
+    assert!((t.fs_hz() - 50.0).abs() < 1e-6);
+    // 90 deg/s amplitude is pi/2 rad/s.
+    let e = max_err(t.channel("gyro_x").unwrap(), |i| PI / 2.0 * (2.0 * PI * 0.5 * i as f64 / 50.0).sin());
+    assert!(e < 1e-12, "{e}");
+    assert_eq!(t.meta.start_utc.as_deref(), Some("2026-06-01T10:00:00.000000Z"));
+}
+
+#[test]
+fn text_in_numeric_column_and_time_backwards_keep_the_good_records() {
+    let t = load(&trial(
+        "text",
+        &format!(
+            "[[source]]\npath = \"{}\"\nformat = \"csv\"\ntime = {{ column = \"t_ms\", unit = \"ms\" }}\nchannels.accel_x = {{ column = \"ax\", unit = \"m/s^2\" }}\nchannels.accel_y = {{ column = \"ay\", unit = \"m/s^2\" }}\nchannels.accel_z = {{ column = \"az\", unit = \"m/s^2\" }}\n",
+            fixture("imu_text_backwards.csv")
+        ),
+    ))
+    .unwrap();
+    let q = &t.quality;
+    let text: Vec<_> = q.of_kind(FindingKind::ParseError).collect();
+    assert_eq!(text.len(), 2, "{q}");
+    let az = text.iter().find(|f| f.channel.as_deref() == Some("accel_z")).unwrap();
+    assert_eq!((az.row, az.rows, az.severity), (Some(100), 1, Severity::Error));
+    assert!(az.message.contains("`abc`") && az.message.contains("line 102"), "{}", az.message);
+    assert!(az.file.ends_with("imu_text_backwards.csv"));
+    let ay = text.iter().find(|f| f.channel.as_deref() == Some("accel_y")).unwrap();
+    assert_eq!(ay.row, Some(200));
+    assert!(ay.message.contains("empty"), "{}", ay.message);
+
+    let back: Vec<_> = q.of_kind(FindingKind::NonMonotonic).collect();
+    assert_eq!(back.len(), 1, "{q}");
+    assert_eq!((back[0].row, back[0].rows, back[0].channel.as_deref()), (Some(500), 20, Some("t")));
+    assert!(back[0].message.contains("backwards"));
+
+    // Neighbours of the bad cell are kept, the bad cell is NaN, the rest of its row kept.
+    let z = t.channel("accel_z").unwrap();
+    let x = t.channel("accel_x").unwrap();
+    assert!(z[100].is_nan());
+    assert!((z[99] - truth("accel_z", 99.0 / 200.0)).abs() < 1e-12);
+    assert!((z[101] - truth("accel_z", 101.0 / 200.0)).abs() < 1e-12);
+    assert!((x[100] - truth("accel_x", 0.5)).abs() < 1e-12);
+    // The 20 records that went back in time are dropped: NaN on the grid, and the records
+    // after them are kept in place.
+    assert_eq!(t.frame.height(), 2000);
+    assert!(x[500..520].iter().all(|v| v.is_nan()));
+    assert!((x[520] - truth("accel_x", 520.0 / 200.0)).abs() < 1e-12);
+    assert!((x[499] - truth("accel_x", 499.0 / 200.0)).abs() < 1e-12);
+}
+
+#[test]
+fn missing_mapped_column_is_an_error_finding_and_the_rest_loads() {
+    let body = frd_imu("").replace("\"az_g\"", "\"az_missing\"");
+    let t = load(&trial("missing", &body)).unwrap();
+    let f: Vec<_> = t.quality.of_kind(FindingKind::Missing).collect();
+    assert_eq!(f.len(), 1);
+    assert_eq!(f[0].channel.as_deref(), Some("accel_z"));
+    assert_eq!(f[0].severity, Severity::Error);
+    assert!(f[0].message.contains("az_missing") && f[0].message.contains("az_g"), "{}", f[0].message);
+    assert!(t.channel("accel_z").is_none());
+    assert!((t.channel("accel_x").unwrap()[10] - truth("accel_x", 0.05)).abs() < 1e-12);
+}
+
+#[test]
+fn missing_time_column_is_an_error_naming_it() {
+    let body = frd_imu("").replace("column = \"time_ms\"", "column = \"when\"");
+    let e = load(&trial("no-time", &body)).unwrap_err().to_string();
+    assert!(e.contains("when") && e.contains("time_ms") && e.contains("imu_frd.csv"), "{e}");
+}

@@ -1,0 +1,163 @@
+//! MCAP ingest of files written by the official Python `mcap` / `mcap-ros2-support`
+//! packages: ROS 2 Imu (zstd chunks) equal to the same trial from CSV, NavSatFix (lz4),
+//! JSON messages with a field mapping, the log-time fallback, and a truncated file.
+
+use std::path::PathBuf;
+
+use seakeep::ingest::{FindingKind, Severity, TrialSpec, load};
+
+const T0_S: f64 = 1_780_308_000.0;
+
+fn fixture(name: &str) -> String {
+    format!("{}/tests/fixtures/ingest/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn trial(name: &str, body: &str) -> TrialSpec {
+    let dir: PathBuf = std::env::temp_dir().join(format!("seakeep-ingest-mcap-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("trial.toml");
+    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
+    TrialSpec::from_path(&p).unwrap()
+}
+
+fn truth() -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(fixture("truth.json")).unwrap()).unwrap()
+}
+
+fn series(v: &serde_json::Value, path: &[&str]) -> Vec<f64> {
+    let mut x = v;
+    for p in path {
+        x = &x[*p];
+    }
+    x.as_array().unwrap().iter().map(|e| e.as_f64().unwrap()).collect()
+}
+
+fn mcap_source(file: &str, topic: &str, extra: &str) -> String {
+    format!("[[source]]\npath = \"{}\"\nformat = \"mcap\"\ntopic = \"{topic}\"\n{extra}\n", fixture(file))
+}
+
+const CSV_CHANNELS: &str = r#"
+[source.channels]
+accel_x = { column = "ax_g", unit = "g" }
+accel_y = { column = "ay_g", unit = "g" }
+accel_z = { column = "az_g", unit = "g" }
+gyro_x = { column = "p_dps", unit = "deg/s" }
+gyro_y = { column = "q_dps", unit = "deg/s" }
+gyro_z = { column = "r_dps", unit = "deg/s" }
+roll = { column = "roll_deg", unit = "deg" }
+pitch = { column = "pitch_deg", unit = "deg" }
+yaw = { column = "yaw_deg", unit = "deg" }
+"#;
+
+fn csv_source() -> String {
+    format!(
+        "[[source]]\npath = \"{}\"\nformat = \"csv\"\ndelimiter = \";\"\nframe = \"FRD\"\ntime = {{ column = \"time_ms\", unit = \"ms\" }}\n{CSV_CHANNELS}",
+        fixture("imu_frd.csv")
+    )
+}
+
+#[test]
+fn same_trial_from_csv_and_from_zstd_mcap_gives_equal_frames() {
+    let csv = load(&trial("eq-csv", &csv_source())).unwrap();
+    let mcap = load(&trial("eq-mcap", &mcap_source("imu_zstd.mcap", "/imu/data", ""))).unwrap();
+    assert_eq!(csv.channel_names(), mcap.channel_names());
+    assert_eq!(csv.frame.height(), mcap.frame.height());
+    let dt = csv.t_s().iter().zip(mcap.t_s()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(dt < 1e-9, "t differs by {dt} s");
+    for name in csv.channel_names() {
+        let (a, b) = (csv.channel(&name).unwrap(), mcap.channel(&name).unwrap());
+        let e = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        // Vectors are bit-equal; attitude goes through a quaternion and back.
+        let tol = if matches!(name.as_str(), "roll" | "pitch" | "yaw") { 1e-12 } else { 0.0 };
+        assert!(e <= tol, "{name}: {e}");
+    }
+    assert!((csv.meta.origin_s - mcap.meta.origin_s).abs() < 1e-6);
+    assert_eq!(mcap.quality.errors(), 0, "{}", mcap.quality);
+    assert!(mcap.quality.sources[0].time_source.contains("header.stamp"));
+}
+
+#[test]
+fn navsatfix_lz4_on_the_imu_time_base() {
+    let t = load(&trial("gps", &format!("{}{}", csv_source(), mcap_source("gps_lz4.mcap", "/gps/fix", "position_m = [0.5, 0.0, 1.5]")))).unwrap();
+    let tr = truth();
+    let lat_t = series(&tr, &["gps", "lat"]);
+    let gps_t = series(&tr, &["gps", "t_s"]);
+    let lat = t.channel("lat").unwrap();
+    let fix = t.channel("gps_fix").unwrap();
+    // GPS fix k at 0.2 k s is grid point 40 k (200 Hz).
+    for k in [0usize, 5, 19, 30, 49] {
+        assert!((lat[40 * k] - lat_t[k]).abs() < 1e-12, "k {k}");
+        assert_eq!(fix[40 * k], 1.0);
+    }
+    // Midway between fixes 30 and 31: the linear average.
+    assert!((lat[40 * 30 + 20] - 0.5 * (lat_t[30] + lat_t[31])).abs() < 1e-12);
+    // Messages 20..23 have no fix: NaN position, one finding naming the messages.
+    assert!(lat[40 * 21].is_nan() && fix[40 * 21] == 0.0);
+    let nf: Vec<_> = t.quality.of_kind(FindingKind::NoFix).collect();
+    assert_eq!((nf.len(), nf[0].row, nf[0].rows), (1, Some(20), 3));
+    // Never extrapolated: after the last fix (9.8 s) lat is NaN.
+    let last = (gps_t[49] * 200.0).round() as usize;
+    assert!(lat[last].is_finite() && lat[last + 1..].iter().all(|v| v.is_nan()));
+    let m = &t.meta.channels["lat"];
+    assert!((m.original_rate_hz - 5.0).abs() < 1e-6 && m.interpolated);
+    assert_eq!(m.position_m, [0.5, 0.0, 1.5]);
+    assert!(!t.meta.channels["accel_z"].interpolated);
+}
+
+#[test]
+fn json_messages_with_field_mapping() {
+    let fields = r#"[source.channels]
+accel_x = { field = "acc.x", unit = "m/s^2" }
+accel_z = { field = "acc.z", unit = "m/s^2" }
+gyro_y = { field = "gyr.y", unit = "rad/s" }
+"#;
+    let t = load(&trial("json", &mcap_source("imu_json.mcap", "/imu/json", fields))).unwrap();
+    let tr = truth();
+    assert_eq!(t.frame.height(), 400);
+    for (name, key) in [("accel_x", "accel_x"), ("accel_z", "accel_z"), ("gyro_y", "gyro_y")] {
+        let want = series(&tr, &["imu_si_flu", key]);
+        let got = t.channel(name).unwrap();
+        let e = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        // serde_json parses floats to within an ulp (no float_roundtrip feature).
+        assert!(e < 1e-12, "{name}: {e}");
+    }
+    assert!((t.meta.origin_s - T0_S).abs() < 1e-6);
+    assert!(t.quality.of_kind(FindingKind::TimeSource).next().is_none());
+
+    // The same messages without header stamps: log time (2 ms later), and said so.
+    let t = load(&trial("json-log", &mcap_source("imu_json.mcap", "/imu/json_nostamp", fields))).unwrap();
+    assert!((t.meta.origin_s - (T0_S + 0.002)).abs() < 1e-6, "{}", t.meta.origin_s);
+    let f: Vec<_> = t.quality.of_kind(FindingKind::TimeSource).collect();
+    assert_eq!(f.len(), 1);
+    assert!(f[0].message.contains("log time"));
+    assert!(t.quality.sources[0].time_source.contains("log_time"));
+}
+
+#[test]
+fn log_time_on_request() {
+    let t = load(&trial("logtime", &mcap_source("imu_zstd.mcap", "/imu/data", "time = { stamp = \"log\" }"))).unwrap();
+    assert!((t.meta.origin_s - (T0_S + 0.003)).abs() < 1e-6);
+    assert!(t.quality.of_kind(FindingKind::TimeSource).next().is_none());
+}
+
+#[test]
+fn truncated_mcap_keeps_the_messages_before_the_cut() {
+    let full = load(&trial("full", &mcap_source("imu_zstd.mcap", "/imu/data", ""))).unwrap();
+    let t = load(&trial("trunc", &mcap_source("imu_truncated.mcap", "/imu/data", ""))).unwrap();
+    let f: Vec<_> = t.quality.of_kind(FindingKind::Truncated).collect();
+    assert_eq!(f.len(), 1, "{}", t.quality);
+    assert_eq!(f[0].severity, Severity::Error);
+    assert!(f[0].file.ends_with("imu_truncated.mcap"));
+    let n = t.frame.height();
+    // 60 % of the bytes; the writer flushed 4 kB chunks, so all but the last partial one.
+    assert!((1000..2000).contains(&n), "{n}");
+    for name in full.channel_names() {
+        assert_eq!(&full.channel(&name).unwrap()[..n], t.channel(&name).unwrap(), "{name}");
+    }
+}
+
+#[test]
+fn absent_topic_lists_the_topics() {
+    let e = load(&trial("topic", &mcap_source("imu_zstd.mcap", "/imu/nope", ""))).unwrap_err().to_string();
+    assert!(e.contains("/imu/nope") && e.contains("/imu/data (sensor_msgs/msg/Imu, cdr)"), "{e}");
+}

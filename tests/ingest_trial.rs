@@ -1,0 +1,199 @@
+//! Trial and campaign files: schema validation (unknown keys, wrong types, bad units name
+//! the key and the file), `[defaults]` merge, path resolution, serialization round trip.
+
+use std::path::{Path, PathBuf};
+
+use seakeep::ingest::trial::{Band, Integration, WaveHeading};
+use seakeep::ingest::{Campaign, IngestError, TrialSpec, load};
+
+fn fixture(name: &str) -> String {
+    format!("{}/tests/fixtures/ingest/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("seakeep-ingest-trial-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write(dir: &Path, file: &str, body: &str) -> PathBuf {
+    let p = dir.join(file);
+    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
+fn rest_source() -> String {
+    format!(
+        r#"
+[[source]]
+path = "{}"
+format = "csv"
+frame = "FRD"
+time = {{ column = "t_s", unit = "s" }}
+channels.accel_z = {{ column = "az", unit = "g" }}
+"#,
+        fixture("imu_rest_frd.csv")
+    )
+}
+
+fn err_text(body: &str, name: &str) -> (String, PathBuf) {
+    let dir = scratch(name);
+    let p = write(&dir, "trial.toml", body);
+    let e = TrialSpec::from_path(&p).expect_err("must be rejected");
+    (e.to_string(), p)
+}
+
+#[test]
+fn unknown_top_level_key_names_key_and_file() {
+    let (msg, p) = err_text(&format!("id = \"a\"\ncolour = 1\n{}", rest_source()), "unknown-top");
+    assert!(msg.contains("colour"), "{msg}");
+    assert!(msg.contains(&p.display().to_string()), "{msg}");
+}
+
+#[test]
+fn unknown_source_key_names_key() {
+    let body = format!("id = \"a\"\n{}sensor_frame = \"FRD\"\n", rest_source());
+    let (msg, _) = err_text(&body, "unknown-source");
+    assert!(msg.contains("sensor_frame"), "{msg}");
+}
+
+#[test]
+fn wrong_type_names_key() {
+    let body = format!("id = \"a\"\n[conditions]\nhs_m = \"high\"\n{}", rest_source());
+    let (msg, p) = err_text(&body, "wrong-type");
+    assert!(msg.contains("hs_m"), "{msg}");
+    assert!(msg.contains(&p.display().to_string()), "{msg}");
+}
+
+#[test]
+fn bad_units_are_rejected_with_key_path() {
+    let body = format!("id = \"a\"\n{}", rest_source()).replace("unit = \"g\"", "unit = \"furlong\"");
+    let (msg, _) = err_text(&body, "bad-unit");
+    assert!(msg.contains("source[0].channels.accel_z.unit"), "{msg}");
+    assert!(msg.contains("furlong") && msg.contains("m/s^2, g"), "{msg}");
+    let body = format!("id = \"a\"\n{}", rest_source()).replace("unit = \"g\"", "unit = \"knots\"");
+    let (msg, _) = err_text(&body, "unit-mismatch");
+    assert!(msg.contains("does not measure"), "{msg}");
+}
+
+#[test]
+fn per_format_keys_are_checked() {
+    let body = format!("id = \"a\"\n{}topic = \"/imu\"\n", rest_source());
+    let (msg, _) = err_text(&body, "csv-topic");
+    assert!(msg.contains("source[0].topic") && msg.contains("csv"), "{msg}");
+    let body = format!("id = \"a\"\n{}rate_hz = 100.0\n", rest_source());
+    let (msg, _) = err_text(&body, "csv-both-times");
+    assert!(msg.contains("rate_hz"), "{msg}");
+    let body = format!("id = \"a\"\n[[source]]\npath = \"{}\"\nformat = \"mcap\"\n", fixture("imu_zstd.mcap"));
+    let (msg, _) = err_text(&body, "mcap-no-topic");
+    assert!(msg.contains("source[0].topic"), "{msg}");
+    let body = format!("id = \"a b\"\n{}", rest_source());
+    let (msg, _) = err_text(&body, "bad-id");
+    assert!(msg.contains("`id`"), "{msg}");
+}
+
+#[test]
+fn processing_choices_parse_and_default() {
+    let dir = scratch("processing");
+    let p = write(&dir, "t.toml", &format!("id = \"a\"\n[processing]\nintegration = \"chain-causal\"\nband_hz = [0.5, 5.0]\n[conditions]\nheading = \"beam\"\n{}", rest_source()));
+    let spec = TrialSpec::from_path(&p).unwrap();
+    assert_eq!(spec.processing.integration, Integration::ChainCausal);
+    assert_eq!(spec.processing.band_hz, Band::Range([0.5, 5.0]));
+    assert_eq!(spec.processing.heave_filters, vec!["heave-highpass", "heave-lowpass"]);
+    assert_eq!(spec.conditions.heading, Some(WaveHeading::Beam));
+    let (msg, _) = err_text(&format!("id = \"a\"\n[processing]\nband_hz = \"wide\"\n{}", rest_source()), "band");
+    assert!(msg.contains("band_hz"), "{msg}");
+}
+
+#[test]
+fn trial_round_trips_through_toml() {
+    let dir = scratch("roundtrip");
+    let p = write(&dir, "t.toml", &format!("id = \"a\"\ndate = \"2026-06-01\"\n[conditions]\nsea_state = 3\nhs_m = 1.0\n{}", rest_source()));
+    let spec = TrialSpec::from_path(&p).unwrap();
+    let text = toml::to_string(&spec).unwrap();
+    let p2 = write(&dir, "t2.toml", &text);
+    let mut back = TrialSpec::from_path(&p2).unwrap();
+    back.file = spec.file.clone();
+    assert_eq!(back, spec);
+}
+
+#[test]
+fn campaign_merges_defaults_and_resolves_paths() {
+    let dir = scratch("campaign");
+    // Copy a fixture so relative paths can be checked from two places.
+    std::fs::create_dir_all(dir.join("run-01")).unwrap();
+    std::fs::copy(fixture("imu_rest_frd.csv"), dir.join("run-01/imu.csv")).unwrap();
+    std::fs::copy(fixture("imu_rest_frd.csv"), dir.join("shared.csv")).unwrap();
+    write(&dir, "run-01/trial.toml", r#"
+id = "run-01"
+[conditions]
+sea_state = 4
+[[source]]
+path = "imu.csv"
+format = "csv"
+frame = "FRD"
+time = { column = "t_s", unit = "s" }
+channels.accel_z = { column = "az", unit = "g" }
+"#);
+    let manifest = write(&dir, "campaign.toml", r#"
+[campaign]
+name = "test"
+seed = 7
+platform = "platform.toml"
+
+[defaults]
+conditions = { sea_state = 3, hs_m = 1.25 }
+processing = { integration = "chain" }
+quality = { spike_z = 6.0 }
+
+[[run]]
+trial = "run-01/trial.toml"
+[run.expect]
+faults = ["dropout"]
+truth = "run-01/truth.csv"
+
+[[run]]
+[run.inline]
+id = "run-02"
+[[run.inline.source]]
+path = "shared.csv"
+format = "csv"
+frame = "FRD"
+time = { column = "t_s", unit = "s" }
+channels.accel_z = { column = "az", unit = "g" }
+"#);
+    let c = Campaign::from_path(&manifest).unwrap();
+    assert_eq!(c.header.seed, Some(7));
+    assert_eq!(c.header.platform, Some(dir.join("platform.toml")));
+    assert_eq!(c.runs.len(), 2);
+    let r1 = &c.runs[0].spec;
+    assert_eq!(r1.conditions.sea_state, Some(4), "the run's own value wins");
+    assert_eq!(r1.conditions.hs_m, Some(1.25), "tables merge key by key");
+    assert_eq!(r1.processing.integration, Integration::Chain);
+    assert_eq!(r1.quality.spike_z, 6.0);
+    assert_eq!(r1.sources[0].path, dir.join("run-01").join("imu.csv"));
+    assert_eq!(c.runs[0].expect.as_ref().unwrap().truth, Some(dir.join("run-01/truth.csv")));
+    let r2 = &c.runs[1].spec;
+    assert_eq!(r2.conditions.sea_state, Some(3));
+    assert_eq!(r2.sources[0].path, dir.join("shared.csv"));
+    for run in &c.runs {
+        let t = load(&run.spec).unwrap();
+        assert_eq!(t.channel("accel_z").unwrap()[0], 9.80665);
+    }
+}
+
+#[test]
+fn campaign_rejects_duplicate_ids_and_bad_runs() {
+    let dir = scratch("campaign-dup");
+    let src = rest_source().replace("[[source]]", "[[run.inline.source]]");
+    let m = write(&dir, "c.toml", &format!("[[run]]\n[run.inline]\nid = \"x\"\n{src}\n[[run]]\n[run.inline]\nid = \"x\"\n{src}"));
+    let e = Campaign::from_path(&m).unwrap_err();
+    assert!(matches!(e, IngestError::Spec { .. }) && e.to_string().contains("duplicated"), "{e}");
+    let m = write(&dir, "c2.toml", "[[run]]\nexpect = { faults = [] }\n");
+    let e = Campaign::from_path(&m).unwrap_err();
+    assert!(e.to_string().contains("run[0]"), "{e}");
+    let m = write(&dir, "c3.toml", "[campaign]\nnmae = \"typo\"\n");
+    let e = Campaign::from_path(&m).unwrap_err();
+    assert!(e.to_string().contains("nmae"), "{e}");
+}
