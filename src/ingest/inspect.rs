@@ -154,7 +154,7 @@ fn inspect_csv(path: &Path, delimiter: u8) -> Result<(Vec<Stream>, Vec<String>),
         })?;
     let mut streams = Vec::new();
     let mut notes = Vec::new();
-    for col in df.get_columns() {
+    for col in df.columns() {
         let name = col.name().to_string();
         let mut s = stream(&name, &col.dtype().to_string());
         s.count = col.len() as u64;
@@ -192,7 +192,7 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
     if !bytes.ends_with(mcap::MAGIC) {
         notes.push("the file does not end with the MCAP magic: truncated or still being written".into());
     }
-    let mut topics: BTreeMap<String, (Stream, Vec<f64>)> = BTreeMap::new();
+    let mut topics: BTreeMap<String, (Stream, Vec<u64>)> = BTreeMap::new();
     let stream_iter = mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into()).map_err(|e| IngestError::Read {
         path: path.to_path_buf(),
         message: format!("cannot read MCAP: {e}"),
@@ -209,7 +209,7 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
                     (stream(&ch.topic, &format!("{schema}, {}", ch.message_encoding)), Vec::new())
                 });
                 entry.0.count += 1;
-                entry.1.push(m.log_time as f64 * 1e-9);
+                entry.1.push(m.log_time);
             }
             Err(e) => {
                 notes.push(format!("reading stopped after {total} messages: {e}"));
@@ -220,9 +220,15 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
     notes.push("times are MCAP log times (s since the Unix epoch)".into());
     let streams = topics
         .into_values()
-        .map(|(mut s, mut t)| {
-            t.sort_by(f64::total_cmp);
+        .map(|(mut s, mut ns)| {
+            // Intervals from integer nanoseconds: epoch seconds in f64 resolve only 0.24 µs.
+            ns.sort_unstable();
+            let first = ns.first().copied().unwrap_or(0);
+            let t: Vec<f64> = ns.iter().map(|x| (x - first) as f64 * 1e-9).collect();
             timing(&t, &mut s);
+            let t0 = first as f64 * 1e-9;
+            s.t_start_s = s.t_start_s.map(|t| t + t0);
+            s.t_end_s = s.t_end_s.map(|t| t + t0);
             s
         })
         .collect();
