@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Ingest of a >= 500 MB CSV log by seakeep beside pandas.read_csv on the same file.
 
-    python3 benches/ingest_vs_pandas.py [--mb 520] [--repeats 3] [--profile release]
+    python3 benches/ingest_vs_pandas.py [--mb 520] [--repeats 3]
 
 Writes (once) a 200 Hz IMU log of 7 float columns to $TMPDIR/seakeep-bench/imu_big.csv,
 a trial for it, then times
   * pandas.read_csv(path) (default C engine, all columns), best of --repeats;
   * seakeep's full `ingest::load` of the trial (polars read of the 7 columns, unit and
     frame conversion, every quality check, time-base fit, frame build), best of --repeats,
-    through `cargo run --example ingest_csv` built with --profile;
+    through the harness=false bench `benches/ingest_csv.rs` (`cargo bench`, bench profile);
 and prints both and the ratio pandas / seakeep. Target: >= 3.
 """
 
@@ -58,7 +58,6 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--mb", type=int, default=520)
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--profile", default="release")
     args = ap.parse_args()
 
     work = Path(os.environ.get("TMPDIR", tempfile.gettempdir())) / "seakeep-bench"
@@ -75,11 +74,9 @@ def main() -> int:
     trial.write_text(f'id = "bench"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FRD"\n'
                      f'time = {{ column = "time_s", unit = "s" }}\n[source.channels]\n{channels}\n')
 
-    subprocess.run(["cargo", "build", "--quiet", "--profile", args.profile, "--example", "ingest_csv"], cwd=ROOT, check=True)
-    target = "debug" if args.profile == "dev" else args.profile
-    exe = ROOT / "target" / target / "examples" / "ingest_csv"
-    out = subprocess.run([str(exe), str(trial), str(args.repeats)], capture_output=True, text=True, check=True)
-    ours = json.loads(out.stdout)
+    out = subprocess.run(["cargo", "bench", "--quiet", "--bench", "ingest_csv", "--", str(trial), str(args.repeats)],
+                         cwd=ROOT, capture_output=True, text=True, check=True)
+    ours = json.loads(out.stdout.strip().splitlines()[-1])
 
     best_pd = float("inf")
     for _ in range(args.repeats):
@@ -91,7 +88,7 @@ def main() -> int:
 
     print(f"file: {log} ({size_mb:.0f} MB, {rows} rows, 7 columns)")
     print(f"pandas.read_csv        : {best_pd:8.3f} s  (best of {args.repeats}, pandas {pd.__version__})")
-    print(f"seakeep ingest::load   : {ours['seconds']:8.3f} s  (best of {args.repeats}, profile {args.profile}, "
+    print(f"seakeep ingest::load   : {ours['seconds']:8.3f} s  (best of {args.repeats}, bench profile, "
           f"{ours['rows']} rows, {ours['findings']} findings)")
     print(f"ratio pandas / seakeep : {best_pd / ours['seconds']:8.2f} x  (target >= 3)")
     return 0

@@ -13,6 +13,9 @@ pub enum Error {
     /// A trial file, log file or output of the ingest layer.
     #[error(transparent)]
     Ingest(#[from] crate::ingest::IngestError),
+    /// A platform file, pose, trajectory or platform mechanics error.
+    #[error(transparent)]
+    Platform(#[from] crate::platform::PlatformError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -11,11 +11,15 @@ use seakeep::ingest::{FindingKind, Ingested, Severity, TrialSpec, load};
 const G: f64 = 9.80665;
 
 fn fixture(name: &str) -> String {
-    format!("{}/tests/fixtures/ingest/{name}", env!("CARGO_MANIFEST_DIR"))
+    format!(
+        "{}/tests/fixtures/ingest/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
 }
 
 fn trial(name: &str, body: &str) -> TrialSpec {
-    let dir: PathBuf = std::env::temp_dir().join(format!("seakeep-ingest-csv-{}-{name}", std::process::id()));
+    let dir: PathBuf =
+        std::env::temp_dir().join(format!("seakeep-ingest-csv-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("trial.toml");
     std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
@@ -48,7 +52,10 @@ yaw = {{ column = "yaw_deg", unit = "deg" }}
 }
 
 fn max_err(a: &[f64], b: impl Fn(usize) -> f64) -> f64 {
-    a.iter().enumerate().map(|(i, v)| (v - b(i)).abs()).fold(0.0, f64::max)
+    a.iter()
+        .enumerate()
+        .map(|(i, v)| (v - b(i)).abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -63,10 +70,18 @@ fn frd_accelerometer_at_rest_reads_plus_g_on_z() {
     .unwrap();
     let az = t.channel("accel_z").unwrap();
     assert_eq!(az.len(), 300);
-    assert!(az.iter().all(|v| *v == G), "FRD -1 g must read +9.80665 m/s² in FLU");
+    assert!(
+        az.iter().all(|v| *v == G),
+        "FRD -1 g must read +9.80665 m/s² in FLU"
+    );
     assert!(t.channel("accel_x").unwrap().iter().all(|v| *v == 0.0));
     assert!((t.fs_hz() - 100.0).abs() < 1e-9);
-    assert_eq!(t.quality.errors() + t.quality.warnings(), 0, "{}", t.quality);
+    assert_eq!(
+        t.quality.errors() + t.quality.warnings(),
+        0,
+        "{}",
+        t.quality
+    );
 }
 
 /// The analytic truth of make_fixtures.py (FLU, SI) at t.
@@ -94,7 +109,9 @@ fn frd_g_degps_ms_csv_converts_to_si_flu() {
     assert!(!t.quality.resampled);
     let ts = t.t_s();
     assert!(max_err(ts, |i| i as f64 / 200.0) < 1e-6);
-    for name in ["accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z", "roll", "pitch", "yaw"] {
+    for name in [
+        "accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z", "roll", "pitch", "yaw",
+    ] {
         let v = t.channel(name).unwrap();
         // 17-digit CSV values of the analytic signal: agreement to rounding.
         let e = max_err(v, |i| truth(name, i as f64 / 200.0));
@@ -104,9 +121,15 @@ fn frd_g_degps_ms_csv_converts_to_si_flu() {
     assert_eq!((m.scale, m.frame_sign), (G, -1.0));
     assert_eq!(m.position_m, [1.2, 0.0, -0.4]);
     assert!((m.original_rate_hz - 200.0).abs() < 1e-6);
-    assert_eq!(t.meta.channels["roll"].frame_sign, 1.0, "roll unchanged FRD → FLU");
+    assert_eq!(
+        t.meta.channels["roll"].frame_sign, 1.0,
+        "roll unchanged FRD → FLU"
+    );
     assert_eq!(t.meta.channels["gyro_x"].scale, PI / 180.0);
-    assert_eq!(t.meta.start_utc.as_deref(), Some("2026-06-01T10:00:00.000000Z"));
+    assert_eq!(
+        t.meta.start_utc.as_deref(),
+        Some("2026-06-01T10:00:00.000000Z")
+    );
     assert_eq!(t.quality.errors(), 0, "{}", t.quality);
 }
 
@@ -123,7 +146,12 @@ fn no_header_tab_delimited_declared_rate() {
     assert_eq!(t.frame.height(), 500);
     assert!((t.fs_hz() - 100.0).abs() < 1e-9);
     assert!(max_err(t.t_s(), |i| i as f64 / 100.0) < 1e-12);
-    assert!(max_err(t.channel("accel_x").unwrap(), |i| (2.0 * PI * i as f64 / 100.0).sin()) < 1e-12);
+    assert!(
+        max_err(t.channel("accel_x").unwrap(), |i| (2.0 * PI * i as f64
+            / 100.0)
+            .sin())
+            < 1e-12
+    );
     assert!(t.channel("accel_z").unwrap().iter().all(|v| *v == G));
     assert_eq!(t.quality.sources[0].time_source, "declared rate_hz = 100");
 }
@@ -141,9 +169,14 @@ fn iso_timestamps() {
     assert_eq!(t.frame.height(), 250);
     assert!((t.fs_hz() - 50.0).abs() < 1e-6);
     // 90 deg/s amplitude is pi/2 rad/s.
-    let e = max_err(t.channel("gyro_x").unwrap(), |i| PI / 2.0 * (2.0 * PI * 0.5 * i as f64 / 50.0).sin());
+    let e = max_err(t.channel("gyro_x").unwrap(), |i| {
+        PI / 2.0 * (2.0 * PI * 0.5 * i as f64 / 50.0).sin()
+    });
     assert!(e < 1e-12, "{e}");
-    assert_eq!(t.meta.start_utc.as_deref(), Some("2026-06-01T10:00:00.000000Z"));
+    assert_eq!(
+        t.meta.start_utc.as_deref(),
+        Some("2026-06-01T10:00:00.000000Z")
+    );
 }
 
 #[test]
@@ -159,17 +192,33 @@ fn text_in_numeric_column_and_time_backwards_keep_the_good_records() {
     let q = &t.quality;
     let text: Vec<_> = q.of_kind(FindingKind::ParseError).collect();
     assert_eq!(text.len(), 2, "{q}");
-    let az = text.iter().find(|f| f.channel.as_deref() == Some("accel_z")).unwrap();
-    assert_eq!((az.row, az.rows, az.severity), (Some(100), 1, Severity::Error));
-    assert!(az.message.contains("`abc`") && az.message.contains("line 102"), "{}", az.message);
+    let az = text
+        .iter()
+        .find(|f| f.channel.as_deref() == Some("accel_z"))
+        .unwrap();
+    assert_eq!(
+        (az.row, az.rows, az.severity),
+        (Some(100), 1, Severity::Error)
+    );
+    assert!(
+        az.message.contains("`abc`") && az.message.contains("line 102"),
+        "{}",
+        az.message
+    );
     assert!(az.file.ends_with("imu_text_backwards.csv"));
-    let ay = text.iter().find(|f| f.channel.as_deref() == Some("accel_y")).unwrap();
+    let ay = text
+        .iter()
+        .find(|f| f.channel.as_deref() == Some("accel_y"))
+        .unwrap();
     assert_eq!(ay.row, Some(200));
     assert!(ay.message.contains("empty"), "{}", ay.message);
 
     let back: Vec<_> = q.of_kind(FindingKind::NonMonotonic).collect();
     assert_eq!(back.len(), 1, "{q}");
-    assert_eq!((back[0].row, back[0].rows, back[0].channel.as_deref()), (Some(500), 20, Some("t")));
+    assert_eq!(
+        (back[0].row, back[0].rows, back[0].channel.as_deref()),
+        (Some(500), 20, Some("t"))
+    );
     assert!(back[0].message.contains("backwards"));
 
     // Neighbours of the bad cell are kept, the bad cell is NaN, the rest of its row kept.
@@ -195,7 +244,11 @@ fn missing_mapped_column_is_an_error_finding_and_the_rest_loads() {
     assert_eq!(f.len(), 1);
     assert_eq!(f[0].channel.as_deref(), Some("accel_z"));
     assert_eq!(f[0].severity, Severity::Error);
-    assert!(f[0].message.contains("az_missing") && f[0].message.contains("az_g"), "{}", f[0].message);
+    assert!(
+        f[0].message.contains("az_missing") && f[0].message.contains("az_g"),
+        "{}",
+        f[0].message
+    );
     assert!(t.channel("accel_z").is_none());
     assert!((t.channel("accel_x").unwrap()[10] - truth("accel_x", 0.05)).abs() < 1e-12);
 }
@@ -204,5 +257,8 @@ fn missing_mapped_column_is_an_error_finding_and_the_rest_loads() {
 fn missing_time_column_is_an_error_naming_it() {
     let body = frd_imu("").replace("column = \"time_ms\"", "column = \"when\"");
     let e = load(&trial("no-time", &body)).unwrap_err().to_string();
-    assert!(e.contains("when") && e.contains("time_ms") && e.contains("imu_frd.csv"), "{e}");
+    assert!(
+        e.contains("when") && e.contains("time_ms") && e.contains("imu_frd.csv"),
+        "{e}"
+    );
 }

@@ -9,11 +9,17 @@ use seakeep::ingest::quality::spikes;
 use seakeep::ingest::{FindingKind, Severity, TrialSpec, load};
 
 fn fixture(name: &str) -> String {
-    format!("{}/tests/fixtures/ingest/{name}", env!("CARGO_MANIFEST_DIR"))
+    format!(
+        "{}/tests/fixtures/ingest/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
 }
 
 fn trial(name: &str, body: &str) -> TrialSpec {
-    let dir: PathBuf = std::env::temp_dir().join(format!("seakeep-ingest-quality-{}-{name}", std::process::id()));
+    let dir: PathBuf = std::env::temp_dir().join(format!(
+        "seakeep-ingest-quality-{}-{name}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("trial.toml");
     std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
@@ -41,21 +47,36 @@ fn injected_faults_are_each_found_once_with_file_channel_row() {
         v[0].clone()
     };
     let spike = one(FindingKind::Spike);
-    assert_eq!((spike.channel.as_deref(), spike.row), (Some("accel_z"), Some(700)));
+    assert_eq!(
+        (spike.channel.as_deref(), spike.row),
+        (Some("accel_z"), Some(700))
+    );
     assert!(spike.file.ends_with("imu_faults.csv"));
     let clip = one(FindingKind::Clipped);
-    assert_eq!((clip.channel.as_deref(), clip.row, clip.rows), (Some("accel_x"), Some(1000), 11));
+    assert_eq!(
+        (clip.channel.as_deref(), clip.row, clip.rows),
+        (Some("accel_x"), Some(1000), 11)
+    );
     let nan = one(FindingKind::NanRun);
-    assert_eq!((nan.channel.as_deref(), nan.row, nan.rows), (Some("accel_z"), Some(1200), 10));
+    assert_eq!(
+        (nan.channel.as_deref(), nan.row, nan.rows),
+        (Some("accel_z"), Some(1200), 10)
+    );
     assert!((nan.t_start_s.unwrap() - 12.0).abs() < 1e-9);
     // Records 1500..1550 missing: the record after the gap is file row 1500.
     let gap = one(FindingKind::Gap);
     assert_eq!((gap.row, gap.rows), (Some(1500), 50));
-    assert!((gap.duration_s.unwrap() - 0.51).abs() < 1e-9 && (gap.t_start_s.unwrap() - 14.99).abs() < 1e-9);
+    assert!(
+        (gap.duration_s.unwrap() - 0.51).abs() < 1e-9
+            && (gap.t_start_s.unwrap() - 14.99).abs() < 1e-9
+    );
     let drop = one(FindingKind::Dropout);
     assert_eq!((drop.row, drop.rows), (Some(1650), 1));
     let dup = one(FindingKind::DuplicateTime);
-    assert_eq!((dup.row, dup.rows, dup.severity), (Some(1750), 1, Severity::Warning));
+    assert_eq!(
+        (dup.row, dup.rows, dup.severity),
+        (Some(1750), 1, Severity::Warning)
+    );
 
     // Placed on the grid, not resampled: holes are NaN, nothing is invented.
     assert!(!q.resampled);
@@ -70,12 +91,27 @@ fn injected_faults_are_each_found_once_with_file_channel_row() {
 fn implausible_values_become_nan_with_an_error() {
     let dir = std::env::temp_dir().join(format!("seakeep-ingest-range-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let rows: String = (0..100).map(|i| format!("{},{}\n", i as f64 * 0.01, if i == 40 { 1000.0 } else { (i as f64 * 0.1).sin() })).collect();
+    let rows: String = (0..100)
+        .map(|i| {
+            format!(
+                "{},{}\n",
+                i as f64 * 0.01,
+                if i == 40 {
+                    1000.0
+                } else {
+                    (i as f64 * 0.1).sin()
+                }
+            )
+        })
+        .collect();
     std::fs::write(dir.join("imu.csv"), format!("t,ax\n{rows}")).unwrap();
     std::fs::write(dir.join("t.toml"), "id = \"r\"\n[[source]]\npath = \"imu.csv\"\nformat = \"csv\"\ntime = { column = \"t\", unit = \"s\" }\nchannels.accel_x = { column = \"ax\", unit = \"g\" }\n").unwrap();
     let t = load(&TrialSpec::from_path(dir.join("t.toml")).unwrap()).unwrap();
     let f: Vec<_> = t.quality.of_kind(FindingKind::OutOfRange).collect();
-    assert_eq!((f.len(), f[0].row, f[0].severity), (1, Some(40), Severity::Error));
+    assert_eq!(
+        (f.len(), f[0].row, f[0].severity),
+        (1, Some(40), Severity::Error)
+    );
     assert!(t.channel("accel_x").unwrap()[40].is_nan());
     assert!((t.channel("accel_x").unwrap()[41] - 4.1_f64.sin() * 9.80665).abs() < 1e-12);
 }
@@ -91,15 +127,28 @@ fn jitter_above_tolerance_is_resampled_and_said() {
     assert!(q.resampled);
     assert_eq!(q.of_kind(FindingKind::Resampled).count(), 1);
     // Uniform jitter of ±2 ms: the largest deviation is near 2 ms, RMS near 2/√3 = 1.15 ms.
-    assert!((1.7e-3..2.1e-3).contains(&q.jitter_max_s), "{}", q.jitter_max_s);
-    assert!((1.0e-3..1.3e-3).contains(&q.jitter_rms_s), "{}", q.jitter_rms_s);
+    assert!(
+        (1.7e-3..2.1e-3).contains(&q.jitter_max_s),
+        "{}",
+        q.jitter_max_s
+    );
+    assert!(
+        (1.0e-3..1.3e-3).contains(&q.jitter_rms_s),
+        "{}",
+        q.jitter_rms_s
+    );
     assert_eq!(q.findings.len(), 1, "only the resampling is reported: {q}");
     assert!((t.fs_hz() - 100.0).abs() < 0.05, "{}", t.fs_hz());
     // Linear interpolation of sin(2πt) over intervals ≤ 14 ms errs by ≤ ω²h²/8 = 9.7e-4.
     let ts = t.t_s();
     let x = t.channel("accel_x").unwrap();
     let origin = t.meta.origin_s;
-    let e = ts.iter().zip(x).filter(|(_, v)| v.is_finite()).map(|(tt, v)| (v - (2.0 * PI * (tt + origin)).sin()).abs()).fold(0.0, f64::max);
+    let e = ts
+        .iter()
+        .zip(x)
+        .filter(|(_, v)| v.is_finite())
+        .map(|(tt, v)| (v - (2.0 * PI * (tt + origin)).sin()).abs())
+        .fold(0.0, f64::max);
     assert!(e < 9.7e-4, "{e}");
     assert!(t.meta.channels["accel_x"].interpolated);
 }
@@ -109,14 +158,21 @@ fn drifting_clock_is_fitted_not_resampled() {
     // A 200 Hz logger whose clock runs 20 ppm fast, with ±0.1 ms of scheduling noise and a
     // gap of 7 samples; 10⁵ samples (500 s).
     let dt = 0.005 * (1.0 + 20e-6);
-    let mut t: Vec<f64> = (0..100_000).filter(|i| !(5000..5007).contains(i)).map(|i| i as f64 * dt + 1e-4 * ((i as f64) * 1.7).sin()).collect();
+    let mut t: Vec<f64> = (0..100_000)
+        .filter(|i| !(5000..5007).contains(i))
+        .map(|i| i as f64 * dt + 1e-4 * ((i as f64) * 1.7).sin())
+        .collect();
     t[0] = 0.0;
     let (base, idx) = fit_time_base(&t, 0.005, 0.05);
     assert!(!base.resampled);
     assert!((base.dt_s - dt).abs() < 1e-10, "{}", base.dt_s);
     assert_eq!(base.len, 100_000);
     assert_eq!(idx[5000], 5007);
-    assert!(base.jitter_max_s < 1.01e-4 && base.jitter_max_s > 0.9e-4, "{}", base.jitter_max_s);
+    assert!(
+        base.jitter_max_s < 1.01e-4 && base.jitter_max_s > 0.9e-4,
+        "{}",
+        base.jitter_max_s
+    );
 }
 
 #[test]

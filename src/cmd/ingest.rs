@@ -33,7 +33,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let q = &trial.quality;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(q).context("serializing the quality report")?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(q).context("serializing the quality report")?
+        );
     } else if args.quality {
         print!("{q}");
     }
@@ -45,7 +48,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         trial.channel_names().len(),
         q.errors(),
         q.warnings(),
-        args.output.as_ref().map(|o| format!("; wrote {}", o.display())).unwrap_or_default()
+        args.output
+            .as_ref()
+            .map(|o| format!("; wrote {}", o.display()))
+            .unwrap_or_default()
     );
     Ok(ExitCode::SUCCESS)
 }

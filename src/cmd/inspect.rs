@@ -29,7 +29,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let report = inspect(&args.file, delimiter)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).context("serializing the inspection")?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).context("serializing the inspection")?
+        );
     } else {
         print!("{report}");
     }

@@ -1,7 +1,9 @@
 //! Subcommands: each file maps arguments onto library calls and prints; no maths here.
 
+mod filter;
 mod ingest;
 mod inspect;
+mod platform;
 
 use std::process::ExitCode;
 
@@ -9,7 +11,7 @@ use clap::{Parser, Subcommand};
 
 /// Sea-trial logs of high-speed boats to motion-simulator requirements.
 #[derive(Debug, Parser)]
-#[command(name = "seakeep", version, about)]
+#[command(name = "seakeep", version, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -21,13 +23,21 @@ enum Command {
     Inspect(inspect::Args),
     /// Read a trial's logs into the canonical frame and write it (Parquet or CSV).
     Ingest(ingest::Args),
+    /// Design, apply and inspect the filters of the DSP layer.
+    #[command(subcommand)]
+    Filter(filter::FilterCmd),
+    /// The motion platform: kinematics, inverse dynamics, workspace.
+    #[command(subcommand)]
+    Platform(platform::Args),
 }
 
-/// Parses the command line and runs the subcommand.
+/// Parses the command line and runs the subcommand; the exit code is chosen here.
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
         Command::Inspect(args) => inspect::run(args),
         Command::Ingest(args) => ingest::run(args),
+        Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
+        Command::Platform(args) => platform::run(args),
     }
 }

@@ -27,43 +27,38 @@ impl TimeBase {
 }
 
 /// Fits a uniform grid to strictly increasing stamps `t_s` with nominal interval
-/// `dt_nominal_s` (their median interval), and decides how samples go onto it.
+/// `dt_nominal_s` (their median interval, or a declared rate's period), and decides how
+/// samples go onto it.
 ///
-/// Each stamp gets a grid index `n_i = round((t_i - t_0) / dt)`; the grid is the least-squares
-/// line `t ≈ a + b n` (so a logger whose clock runs 10⁻⁵ fast does not drift by a sample an
-/// hour), and the residuals are the jitter. With `max |residual| <= tolerance * b` and no two
-/// stamps on one index, samples are *placed* at their index (no value changes; indices no
-/// stamp reached are NaN). Otherwise the source is *resampled*: interpolated linearly onto
-/// the grid by [`interpolate`] (the caller bridges no gap).
+/// Each stamp gets a grid index: the previous one plus its interval in nominal periods,
+/// rounded (at least 1), so that a gap of whole samples keeps the indices after it and a
+/// clock that drifts does not slip an index. The grid is then the least-squares line
+/// `t ≈ t_0 + a + b n` (so a logger whose clock runs 10⁻⁵ fast does not drift by a sample
+/// an hour), and the residuals are the jitter. With `max |residual| <= tolerance * b`,
+/// samples are *placed* at their index (no value changes; indices no stamp reached are
+/// NaN). Otherwise the source is *resampled*: interpolated linearly onto the grid by
+/// [`interpolate`] (the caller bridges no gap).
 ///
 /// Returns the time base and the grid index of each stamp (meaningful when placed).
+///
+/// # Example
+/// ```
+/// use seakeep::ingest::align::fit_time_base;
+/// // 100 Hz with a missing sample after the third: placed, one index skipped.
+/// let (base, idx) = fit_time_base(&[5.0, 5.01, 5.02, 5.04], 0.01, 0.05);
+/// assert_eq!(idx, [0, 1, 2, 4]);
+/// assert!(!base.resampled && base.len == 5 && (base.dt_s - 0.01).abs() < 1e-12);
+/// ```
 pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBase, Vec<usize>) {
     debug_assert!(t_s.len() >= 2 && dt_nominal_s > 0.0);
     let t0 = t_s[0];
-    let span = t_s[t_s.len() - 1] - t0;
-    // First estimate: the span over a whole number of nominal periods, exact when gaps are
-    // whole numbers of samples, as they are when a logger drops records.
-    let periods = (span / dt_nominal_s).round().max(1.0);
-    let mut b = span / periods;
-    let mut a = 0.0;
-    let mut idx: Vec<usize> = Vec::new();
-    for _ in 0..2 {
-        idx = t_s.iter().map(|t| ((t - t0 - a) / b).round().max(0.0) as usize).collect();
-        // Least squares t - t0 = a + b n, centred for accuracy.
-        let n = t_s.len() as f64;
-        let mean_n = idx.iter().map(|&k| k as f64).sum::<f64>() / n;
-        let mean_t = t_s.iter().map(|t| t - t0).sum::<f64>() / n;
-        let (mut sxy, mut sxx) = (0.0, 0.0);
-        for (&k, t) in idx.iter().zip(t_s) {
-            let dx = k as f64 - mean_n;
-            sxy += dx * (t - t0 - mean_t);
-            sxx += dx * dx;
-        }
-        if sxx > 0.0 {
-            b = sxy / sxx;
-            a = mean_t - b * mean_n;
-        }
+    let mut idx = Vec::with_capacity(t_s.len());
+    idx.push(0usize);
+    for w in t_s.windows(2) {
+        let steps = ((w[1] - w[0]) / dt_nominal_s).round().max(1.0) as usize;
+        idx.push(idx[idx.len() - 1] + steps);
     }
+    let (a, b) = least_squares_line(t_s, &idx, dt_nominal_s);
     let mut sq = 0.0;
     let mut max = 0.0_f64;
     for (&k, t) in idx.iter().zip(t_s) {
@@ -72,24 +67,43 @@ pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBas
         max = max.max(e.abs());
     }
     let jitter_rms_s = (sq / t_s.len() as f64).sqrt();
-    let collide = idx.windows(2).any(|w| w[1] <= w[0]);
-    let resampled = collide || max > tolerance * b;
+    let resampled = max > tolerance * b;
+    let span = t_s[t_s.len() - 1] - t0;
     let (origin_s, len) = if resampled {
         (t0, (span / b).floor() as usize + 1)
     } else {
         (t0 + a, idx.last().map_or(1, |k| k + 1))
     };
-    (
-        TimeBase {
-            origin_s,
-            dt_s: b,
-            len,
-            jitter_rms_s,
-            jitter_max_s: max,
-            resampled,
-        },
-        idx,
-    )
+    let base = TimeBase {
+        origin_s,
+        dt_s: b,
+        len,
+        jitter_rms_s,
+        jitter_max_s: max,
+        resampled,
+    };
+    (base, idx)
+}
+
+/// Least-squares `t - t_0 ≈ a + b n` over (index, stamp) pairs, centred for accuracy;
+/// `(0, fallback_b)` when all indices are equal.
+fn least_squares_line(t_s: &[f64], idx: &[usize], fallback_b: f64) -> (f64, f64) {
+    let t0 = t_s[0];
+    let n = t_s.len() as f64;
+    let mean_n = idx.iter().map(|&k| k as f64).sum::<f64>() / n;
+    let mean_t = t_s.iter().map(|t| t - t0).sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (&k, t) in idx.iter().zip(t_s) {
+        let dx = k as f64 - mean_n;
+        sxy += dx * (t - t0 - mean_t);
+        sxx += dx * dx;
+    }
+    if sxx > 0.0 {
+        let b = sxy / sxx;
+        (mean_t - b * mean_n, b)
+    } else {
+        (0.0, fallback_b)
+    }
 }
 
 /// Places `values` at grid indices `idx`; grid points no sample reached are NaN.
@@ -108,7 +122,13 @@ pub fn place(values: &[f64], idx: &[usize], len: usize) -> Vec<f64> {
 /// (never extrapolated), and so is one inside an interval longer than `max_interval_s` (a
 /// gap is not bridged). With `wrap = Some(period)` the values are angles: they are unwrapped
 /// before interpolating and wrapped back into `[lo, lo + period)` after, `lo = wrap_lo`.
-pub fn interpolate(t_s: &[f64], values: &[f64], grid_s: &[f64], max_interval_s: f64, wrap: Option<(f64, f64)>) -> Vec<f64> {
+pub fn interpolate(
+    t_s: &[f64],
+    values: &[f64],
+    grid_s: &[f64],
+    max_interval_s: f64,
+    wrap: Option<(f64, f64)>,
+) -> Vec<f64> {
     let mut out = vec![f64::NAN; grid_s.len()];
     if t_s.is_empty() {
         return out;
@@ -131,6 +151,10 @@ pub fn interpolate(t_s: &[f64], values: &[f64], grid_s: &[f64], max_interval_s: 
         }
         if t_s[j] == g || j + 1 == t_s.len() {
             *o = v[j];
+            continue;
+        }
+        if t_s[j + 1] == g {
+            *o = v[j + 1];
             continue;
         }
         let (ta, tb) = (t_s[j], t_s[j + 1]);

@@ -35,14 +35,19 @@ pub fn column_names(path: &Path, delimiter: u8, header: bool) -> Result<Vec<Stri
         return Err(IngestError::Read {
             path: path.to_path_buf(),
             message: "the file is empty or its first line is blank".into(),
-            hint: "a CSV log starts with its header (or its first record with header = false)".into(),
+            hint: "a CSV log starts with its header (or its first record with header = false)"
+                .into(),
         });
     }
     let fields = line.split(delimiter as char);
     Ok(if header {
-        fields.map(|f| f.trim().trim_matches('"').to_string()).collect()
+        fields
+            .map(|f| f.trim().trim_matches('"').to_string())
+            .collect()
     } else {
-        (1..=fields.count()).map(|i| format!("column_{i}")).collect()
+        (1..=fields.count())
+            .map(|i| format!("column_{i}"))
+            .collect()
     })
 }
 
@@ -54,7 +59,11 @@ fn polars_error(path: &Path, e: impl std::fmt::Display) -> IngestError {
     }
 }
 
-fn read_frame(path: &Path, spec: &SourceSpec, fields: Vec<Field>) -> Result<DataFrame, IngestError> {
+fn read_frame(
+    path: &Path,
+    spec: &SourceSpec,
+    fields: Vec<Field>,
+) -> Result<DataFrame, IngestError> {
     let names: Vec<PlSmallStr> = fields.iter().map(|f| f.name().clone()).collect();
     let schema = Schema::from_iter(fields);
     CsvReadOptions::default()
@@ -100,7 +109,11 @@ fn floats(df: &DataFrame, name: &str, path: &Path) -> Result<(Vec<f64>, Vec<usiz
 
 /// Strings of a column at `rows` (for messages about unparsable values).
 fn texts(path: &Path, spec: &SourceSpec, column: &str, rows: &[usize]) -> Vec<String> {
-    let df = read_frame(path, spec, vec![Field::new(column.into(), DataType::String)]);
+    let df = read_frame(
+        path,
+        spec,
+        vec![Field::new(column.into(), DataType::String)],
+    );
     let Ok(df) = df else {
         return vec![String::new(); rows.len()];
     };
@@ -145,7 +158,10 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     let list = names.join(", ");
 
     let mut fields = Vec::new();
-    let time = spec.time.as_ref().and_then(|t| Some((t.column.clone()?, t.unit?)));
+    let time = spec
+        .time
+        .as_ref()
+        .and_then(|t| Some((t.column.clone()?, t.unit?)));
     if let Some((column, unit)) = &time {
         if !has(column) {
             return Err(IngestError::Read {
@@ -154,7 +170,11 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
                 hint: format!("columns are: {list}"),
             });
         }
-        let dtype = if *unit == TimeUnit::Iso8601 { DataType::String } else { DataType::Float64 };
+        let dtype = if *unit == TimeUnit::Iso8601 {
+            DataType::String
+        } else {
+            DataType::Float64
+        };
         fields.push(Field::new(column.as_str().into(), dtype));
     }
     let mut mapped = Vec::new();
@@ -175,8 +195,14 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
 
     let (t_s, time_source) = match &time {
         Some((column, TimeUnit::Iso8601)) => {
-            let ca = df.column(column).and_then(|c| c.str()).map_err(|e| polars_error(path, e))?;
-            let t = ca.iter().map(|s| s.and_then(parse_iso_s).unwrap_or(f64::NAN)).collect();
+            let ca = df
+                .column(column)
+                .and_then(|c| c.str())
+                .map_err(|e| polars_error(path, e))?;
+            let t = ca
+                .iter()
+                .map(|s| s.and_then(parse_iso_s).unwrap_or(f64::NAN))
+                .collect();
             (t, format!("column `{column}` [iso8601]"))
         }
         Some((column, unit)) => {
@@ -185,12 +211,18 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
             if k != 1.0 {
                 t.iter_mut().for_each(|x| *x *= k);
             }
-            let u = serde_json::to_value(unit).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+            let u = serde_json::to_value(unit)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default();
             (t, format!("column `{column}` [{u}]"))
         }
         None => {
             let rate = spec.rate_hz.unwrap_or(1.0);
-            ((0..n).map(|i| i as f64 / rate).collect(), format!("declared rate_hz = {rate}"))
+            (
+                (0..n).map(|i| i as f64 / rate).collect(),
+                format!("declared rate_hz = {rate}"),
+            )
         }
     };
 
@@ -223,7 +255,16 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
 
 /// One error finding per run of unparsable cells, quoting the first cell's text.
 #[allow(clippy::too_many_arguments)]
-fn report_unparsable(path: &Path, spec: &SourceSpec, channel: &str, column: &str, nulls: &[usize], header: bool, t_s: &[f64], out: &mut Findings) {
+fn report_unparsable(
+    path: &Path,
+    spec: &SourceSpec,
+    channel: &str,
+    column: &str,
+    nulls: &[usize],
+    header: bool,
+    t_s: &[f64],
+    out: &mut Findings,
+) {
     let mut runs: Vec<(usize, usize)> = Vec::new();
     for &i in nulls {
         match runs.last_mut() {

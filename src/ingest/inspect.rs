@@ -53,7 +53,13 @@ pub struct Inspection {
 
 impl std::fmt::Display for Inspection {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "{} ({}, {} bytes)", self.file.display(), self.format, self.size_bytes)?;
+        writeln!(
+            f,
+            "{} ({}, {} bytes)",
+            self.file.display(),
+            self.format,
+            self.size_bytes
+        )?;
         for s in &self.streams {
             write!(f, "  {:<28} {:<40} {:>9}", s.name, s.kind, s.count)?;
             if s.bad > 0 {
@@ -69,7 +75,12 @@ impl std::fmt::Display for Inspection {
                 write!(f, "  t {a:.3}..{b:.3} s ({:.3} s)", b - a)?;
             }
             if s.gaps > 0 {
-                write!(f, "  {} gaps, longest {:.3} s", s.gaps, s.longest_gap_s.unwrap_or(0.0))?;
+                write!(
+                    f,
+                    "  {} gaps, longest {:.3} s",
+                    s.gaps,
+                    s.longest_gap_s.unwrap_or(0.0)
+                )?;
             }
             writeln!(f)?;
         }
@@ -121,7 +132,11 @@ pub fn inspect(path: &Path, delimiter: u8) -> Result<Inspection, IngestError> {
             source,
         })?
         .len();
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let (format, streams, notes) = if ext == "mcap" {
         let (s, n) = inspect_mcap(path)?;
         ("mcap", s, n)
@@ -144,7 +159,11 @@ fn inspect_csv(path: &Path, delimiter: u8) -> Result<(Vec<Stream>, Vec<String>),
     let df = CsvReadOptions::default()
         .with_infer_schema_length(Some(1000))
         .with_ignore_errors(true)
-        .with_parse_options(CsvParseOptions::default().with_separator(delimiter).with_truncate_ragged_lines(true))
+        .with_parse_options(
+            CsvParseOptions::default()
+                .with_separator(delimiter)
+                .with_truncate_ragged_lines(true),
+        )
         .try_into_reader_with_file_path(Some(path.to_path_buf()))
         .and_then(|r| r.finish())
         .map_err(|e| IngestError::Read {
@@ -160,8 +179,16 @@ fn inspect_csv(path: &Path, delimiter: u8) -> Result<(Vec<Stream>, Vec<String>),
         s.count = col.len() as u64;
         s.bad = col.null_count() as u64;
         let values: Option<Vec<f64>> = match col.dtype() {
-            DataType::String => col.str().ok().map(|c| c.iter().map(|v| v.and_then(super::csv::parse_iso_s).unwrap_or(f64::NAN)).collect()),
-            d if d.is_primitive_numeric() => col.cast(&DataType::Float64).ok().and_then(|c| c.f64().ok().map(|c| c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())),
+            DataType::String => col.str().ok().map(|c| {
+                c.iter()
+                    .map(|v| v.and_then(super::csv::parse_iso_s).unwrap_or(f64::NAN))
+                    .collect()
+            }),
+            d if d.is_primitive_numeric() => col.cast(&DataType::Float64).ok().and_then(|c| {
+                c.f64()
+                    .ok()
+                    .map(|c| c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+            }),
             _ => None,
         };
         if let Some(v) = values {
@@ -174,10 +201,27 @@ fn inspect_csv(path: &Path, delimiter: u8) -> Result<(Vec<Stream>, Vec<String>),
             let increasing = finite.len() > 2 && finite.windows(2).all(|w| w[1] > w[0]);
             if increasing {
                 let lower = name.to_ascii_lowercase();
-                let k = if lower.contains("ns") { 1e-9 } else if lower.contains("us") { 1e-6 } else if lower.contains("ms") { 1e-3 } else { 1.0 };
+                let k = if lower.contains("ns") {
+                    1e-9
+                } else if lower.contains("us") {
+                    1e-6
+                } else if lower.contains("ms") {
+                    1e-3
+                } else {
+                    1.0
+                };
                 let t: Vec<f64> = finite.iter().map(|x| x * k).collect();
                 timing(&t, &mut s);
-                notes.push(format!("column `{name}` increases strictly: a time column? rate assumes {}", if k == 1.0 { "seconds" } else if k == 1e-3 { "milliseconds" } else { "the unit in its name" }));
+                notes.push(format!(
+                    "column `{name}` increases strictly: a time column? rate assumes {}",
+                    if k == 1.0 {
+                        "seconds"
+                    } else if k == 1e-3 {
+                        "milliseconds"
+                    } else {
+                        "the unit in its name"
+                    }
+                ));
             }
         }
         streams.push(s);
@@ -190,14 +234,18 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
     let bytes = mcap_source::read_bytes(path)?;
     let mut notes = Vec::new();
     if !bytes.ends_with(mcap::MAGIC) {
-        notes.push("the file does not end with the MCAP magic: truncated or still being written".into());
+        notes.push(
+            "the file does not end with the MCAP magic: truncated or still being written".into(),
+        );
     }
     let mut topics: BTreeMap<String, (Stream, Vec<u64>)> = BTreeMap::new();
-    let stream_iter = mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into()).map_err(|e| IngestError::Read {
-        path: path.to_path_buf(),
-        message: format!("cannot read MCAP: {e}"),
-        hint: "the file may not be an MCAP".into(),
-    })?;
+    let stream_iter =
+        mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
+            .map_err(|e| IngestError::Read {
+            path: path.to_path_buf(),
+            message: format!("cannot read MCAP: {e}"),
+            hint: "the file may not be an MCAP".into(),
+        })?;
     let mut total = 0u64;
     for item in stream_iter {
         match item {
@@ -205,8 +253,15 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
                 total += 1;
                 let ch = &m.channel;
                 let entry = topics.entry(ch.topic.clone()).or_insert_with(|| {
-                    let schema = ch.schema.as_ref().map(|s| format!("{} ({})", s.name, s.encoding)).unwrap_or_else(|| "no schema".into());
-                    (stream(&ch.topic, &format!("{schema}, {}", ch.message_encoding)), Vec::new())
+                    let schema = ch
+                        .schema
+                        .as_ref()
+                        .map(|s| format!("{} ({})", s.name, s.encoding))
+                        .unwrap_or_else(|| "no schema".into());
+                    (
+                        stream(&ch.topic, &format!("{schema}, {}", ch.message_encoding)),
+                        Vec::new(),
+                    )
                 });
                 entry.0.count += 1;
                 entry.1.push(m.log_time);
@@ -244,11 +299,17 @@ fn inspect_nmea(path: &Path) -> Result<Vec<Stream>, IngestError> {
     let mut types: BTreeMap<String, (Stream, Vec<f64>)> = BTreeMap::new();
     for line in text.lines().filter(|l| !l.trim().is_empty()) {
         let Ok((sentence, body, stated)) = nmea_source::split_sentence(line) else {
-            types.entry("(not a sentence)".into()).or_insert_with(|| (stream("(not a sentence)", "text"), Vec::new())).0.bad += 1;
+            types
+                .entry("(not a sentence)".into())
+                .or_insert_with(|| (stream("(not a sentence)", "text"), Vec::new()))
+                .0
+                .bad += 1;
             continue;
         };
         let name: String = body.split(',').next().unwrap_or("").to_string();
-        let entry = types.entry(name.clone()).or_insert_with(|| (stream(&name, "NMEA 0183"), Vec::new()));
+        let entry = types
+            .entry(name.clone())
+            .or_insert_with(|| (stream(&name, "NMEA 0183"), Vec::new()));
         entry.0.count += 1;
         if nmea_source::checksum(body) != stated {
             entry.0.bad += 1;
@@ -256,8 +317,13 @@ fn inspect_nmea(path: &Path) -> Result<Vec<Stream>, IngestError> {
         }
         // Time of day of sentences that carry one (field 1 of GGA, RMC, GLL's field 5 aside).
         let field = body.split(',').nth(1).unwrap_or("");
-        if (name.ends_with("GGA") || name.ends_with("RMC") || name.ends_with("ZDA")) && field.len() >= 6
-            && let (Ok(h), Ok(m), Ok(s)) = (field[0..2].parse::<f64>(), field[2..4].parse::<f64>(), field[4..].parse::<f64>())
+        if (name.ends_with("GGA") || name.ends_with("RMC") || name.ends_with("ZDA"))
+            && field.len() >= 6
+            && let (Ok(h), Ok(m), Ok(s)) = (
+                field[0..2].parse::<f64>(),
+                field[2..4].parse::<f64>(),
+                field[4..].parse::<f64>(),
+            )
         {
             entry.1.push(h * 3600.0 + m * 60.0 + s);
         }

@@ -57,7 +57,11 @@ fn stamp_seconds(v: &serde_json::Value, unit_s: f64) -> Option<f64> {
         return Some(x * unit_s);
     }
     let sec = v.get("sec").or_else(|| v.get("secs"))?.as_f64()?;
-    let ns = v.get("nanosec").or_else(|| v.get("nsecs")).and_then(|n| n.as_f64()).unwrap_or(0.0);
+    let ns = v
+        .get("nanosec")
+        .or_else(|| v.get("nsecs"))
+        .and_then(|n| n.as_f64())
+        .unwrap_or(0.0);
     Some(sec + ns * 1e-9)
 }
 
@@ -76,8 +80,20 @@ impl Collector {
 fn imu_channels(with_attitude: bool) -> Vec<(String, String, Unit)> {
     let mut v: Vec<(String, String, Unit)> = ["x", "y", "z"]
         .iter()
-        .map(|a| (format!("accel_{a}"), format!("linear_acceleration.{a}"), Unit::MetrePerSecond2))
-        .chain(["x", "y", "z"].iter().map(|a| (format!("gyro_{a}"), format!("angular_velocity.{a}"), Unit::RadPerSecond)))
+        .map(|a| {
+            (
+                format!("accel_{a}"),
+                format!("linear_acceleration.{a}"),
+                Unit::MetrePerSecond2,
+            )
+        })
+        .chain(["x", "y", "z"].iter().map(|a| {
+            (
+                format!("gyro_{a}"),
+                format!("angular_velocity.{a}"),
+                Unit::RadPerSecond,
+            )
+        }))
         .collect();
     if with_attitude {
         for a in ["roll", "pitch", "yaw"] {
@@ -112,8 +128,9 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     let mut use_log = stamp == Stamp::Log;
     let mut index = 0u64;
     let mut total = 0u64;
-    let stream = mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
-        .map_err(|e| IngestError::Read {
+    let stream =
+        mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
+            .map_err(|e| IngestError::Read {
             path: path.to_path_buf(),
             message: format!("cannot read MCAP: {e}"),
             hint: "`seakeep inspect FILE` shows what is readable".into(),
@@ -122,15 +139,24 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         let msg = match item {
             Ok(m) => m,
             Err(e) => {
-                let (kind, what) = if truncated { (FindingKind::Truncated, "the file is truncated") } else { (FindingKind::ParseError, "the file is corrupt") };
+                let (kind, what) = if truncated {
+                    (FindingKind::Truncated, "the file is truncated")
+                } else {
+                    (FindingKind::ParseError, "the file is corrupt")
+                };
                 out.add(Severity::Error, kind, path, None, Some(index), 0, log_s.last().copied(), None, format!("{what} after {total} messages ({index} of topic {topic}): {e}; the messages before are kept, the rest of the file is lost"));
                 break;
             }
         };
         total += 1;
         let ch = &msg.channel;
-        let schema = ch.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
-        seen.entry(ch.topic.clone()).or_insert_with(|| (schema.clone(), ch.message_encoding.clone()));
+        let schema = ch
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        seen.entry(ch.topic.clone())
+            .or_insert_with(|| (schema.clone(), ch.message_encoding.clone()));
         if ch.topic != topic {
             continue;
         }
@@ -147,8 +173,12 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
                 if k == Kind::Json && spec.channels.is_empty() {
                     return Err(IngestError::Read {
                         path: path.to_path_buf(),
-                        message: format!("topic {topic} holds JSON messages but the source maps no field"),
-                        hint: "add [source.channels] with field = \"a.b\" and unit for each channel".into(),
+                        message: format!(
+                            "topic {topic} holds JSON messages but the source maps no field"
+                        ),
+                        hint:
+                            "add [source.channels] with field = \"a.b\" and unit for each channel"
+                                .into(),
                     });
                 }
                 kind = Some(k);
@@ -160,37 +190,73 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
             if !spec.channels.is_empty() {
                 let value: serde_json::Value = match k {
                     Kind::Json => serde_json::from_slice(&msg.data).map_err(|e| e.to_string())?,
-                    Kind::Imu => serde_json::to_value(ros2::decode_cdr::<Imu>(&msg.data)?).map_err(|e| e.to_string())?,
-                    Kind::NavSatFix => serde_json::to_value(ros2::decode_cdr::<NavSatFix>(&msg.data)?).map_err(|e| e.to_string())?,
+                    Kind::Imu => serde_json::to_value(ros2::decode_cdr::<Imu>(&msg.data)?)
+                        .map_err(|e| e.to_string())?,
+                    Kind::NavSatFix => {
+                        serde_json::to_value(ros2::decode_cdr::<NavSatFix>(&msg.data)?)
+                            .map_err(|e| e.to_string())?
+                    }
                 };
                 let c = collector.get_or_insert_with(|| {
-                    Collector::new(spec.channels.iter().map(|(n, c)| (n.clone(), c.field.clone().unwrap_or_default(), Unit::parse(&c.unit).unwrap_or(Unit::One))).collect())
+                    Collector::new(
+                        spec.channels
+                            .iter()
+                            .map(|(n, c)| {
+                                (
+                                    n.clone(),
+                                    c.field.clone().unwrap_or_default(),
+                                    Unit::parse(&c.unit).unwrap_or(Unit::One),
+                                )
+                            })
+                            .collect(),
+                    )
                 });
-                let vals = c.names.iter().map(|(_, f, _)| json_field(&value, f).and_then(|v| v.as_f64()).unwrap_or(f64::NAN)).collect();
-                let st = json_field(&value, &stamp_field).and_then(|v| stamp_seconds(v, stamp_unit_s));
+                let vals = c
+                    .names
+                    .iter()
+                    .map(|(_, f, _)| {
+                        json_field(&value, f)
+                            .and_then(|v| v.as_f64())
+                            .unwrap_or(f64::NAN)
+                    })
+                    .collect();
+                let st =
+                    json_field(&value, &stamp_field).and_then(|v| stamp_seconds(v, stamp_unit_s));
                 return Ok((st, vals, true));
             }
             match k {
                 Kind::Imu => {
                     let m: Imu = ros2::decode_cdr(&msg.data)?;
-                    let c = collector.get_or_insert_with(|| Collector::new(imu_channels(m.orientation_covariance[0] != -1.0)));
+                    let c = collector.get_or_insert_with(|| {
+                        Collector::new(imu_channels(m.orientation_covariance[0] != -1.0))
+                    });
                     let (a, g) = (m.linear_acceleration, m.angular_velocity);
                     let mut vals = vec![a.x, a.y, a.z, g.x, g.y, g.z];
                     if c.names.len() == 9 {
                         let (r, p, y) = m.orientation.to_euler_zyx();
                         vals.extend([r, p, y]);
                     }
-                    let st = (m.header.stamp != ros2::Time::default()).then(|| m.header.stamp.seconds());
+                    let st =
+                        (m.header.stamp != ros2::Time::default()).then(|| m.header.stamp.seconds());
                     Ok((st, vals, true))
                 }
                 Kind::NavSatFix => {
                     let m: NavSatFix = ros2::decode_cdr(&msg.data)?;
                     collector.get_or_insert_with(|| {
-                        Collector::new(vec![("lat".into(), "latitude".into(), Unit::Deg), ("lon".into(), "longitude".into(), Unit::Deg), ("gps_fix".into(), "status.status".into(), Unit::One)])
+                        Collector::new(vec![
+                            ("lat".into(), "latitude".into(), Unit::Deg),
+                            ("lon".into(), "longitude".into(), Unit::Deg),
+                            ("gps_fix".into(), "status.status".into(), Unit::One),
+                        ])
                     });
                     let fix = m.status.status >= 0;
-                    let (lat, lon) = if fix { (m.latitude, m.longitude) } else { (f64::NAN, f64::NAN) };
-                    let st = (m.header.stamp != ros2::Time::default()).then(|| m.header.stamp.seconds());
+                    let (lat, lon) = if fix {
+                        (m.latitude, m.longitude)
+                    } else {
+                        (f64::NAN, f64::NAN)
+                    };
+                    let st =
+                        (m.header.stamp != ros2::Time::default()).then(|| m.header.stamp.seconds());
                     Ok((st, vec![lat, lon, m.gga_quality()], fix))
                 }
                 Kind::Json => Err("JSON without mapping".into()),
@@ -199,7 +265,17 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         let (st, vals, fix) = match decoded {
             Ok(d) => d,
             Err(e) => {
-                out.add(Severity::Error, FindingKind::ParseError, path, None, Some(row), 1, Some(msg.log_time as f64 * 1e-9), None, format!("message {row} of topic {topic} cannot be decoded: {e}; dropped"));
+                out.add(
+                    Severity::Error,
+                    FindingKind::ParseError,
+                    path,
+                    None,
+                    Some(row),
+                    1,
+                    Some(msg.log_time as f64 * 1e-9),
+                    None,
+                    format!("message {row} of topic {topic} cannot be decoded: {e}; dropped"),
+                );
                 continue;
             }
         };
@@ -224,11 +300,21 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         out.add(Severity::Error, FindingKind::Truncated, path, None, None, 0, None, None, format!("the file does not end with the MCAP magic: truncated after {total} messages; all complete messages kept"));
     }
     let Some(collector) = collector else {
-        let list: Vec<String> = seen.iter().map(|(t, (s, e))| format!("{t} ({s}, {e})")).collect();
+        let list: Vec<String> = seen
+            .iter()
+            .map(|(t, (s, e))| format!("{t} ({s}, {e})"))
+            .collect();
         return Err(IngestError::Read {
             path: path.to_path_buf(),
             message: format!("no readable message on topic {topic}"),
-            hint: format!("topics in the file: {}", if list.is_empty() { "none".into() } else { list.join(", ") }),
+            hint: format!(
+                "topics in the file: {}",
+                if list.is_empty() {
+                    "none".into()
+                } else {
+                    list.join(", ")
+                }
+            ),
         });
     };
     if use_log {
@@ -254,7 +340,11 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         t_s,
         rows,
         channels,
-        time_source: if use_log { format!("{topic} log_time") } else { format!("{topic} {stamp_field}") },
+        time_source: if use_log {
+            format!("{topic} log_time")
+        } else {
+            format!("{topic} {stamp_field}")
+        },
         row_label: RowLabel::Message,
         declared_rate_hz: None,
     })
@@ -264,7 +354,14 @@ fn out_has_truncation(out: &Findings, path: &Path) -> bool {
     out.contains(path, FindingKind::Truncated)
 }
 
-fn report_no_fix(path: &Path, topic: &str, no_fix: &[usize], rows: &[u64], t_s: &[f64], out: &mut Findings) {
+fn report_no_fix(
+    path: &Path,
+    topic: &str,
+    no_fix: &[usize],
+    rows: &[u64],
+    t_s: &[f64],
+    out: &mut Findings,
+) {
     let mut runs: Vec<(usize, usize)> = Vec::new();
     for &i in no_fix {
         match runs.last_mut() {
@@ -273,6 +370,19 @@ fn report_no_fix(path: &Path, topic: &str, no_fix: &[usize], rows: &[u64], t_s: 
         }
     }
     for (s, len) in runs {
-        out.add(Severity::Warning, FindingKind::NoFix, path, Some("lat"), Some(rows[s]), len as u64, t_s.get(s).copied(), None, format!("{len} messages of {topic} without a GNSS fix from message {}; position NaN", rows[s]));
+        out.add(
+            Severity::Warning,
+            FindingKind::NoFix,
+            path,
+            Some("lat"),
+            Some(rows[s]),
+            len as u64,
+            t_s.get(s).copied(),
+            None,
+            format!(
+                "{len} messages of {topic} without a GNSS fix from message {}; position NaN",
+                rows[s]
+            ),
+        );
     }
 }

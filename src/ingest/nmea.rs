@@ -33,7 +33,9 @@ pub fn split_sentence(line: &str) -> Result<(&str, &str, u8), String> {
     let start = line.find(['$', '!']).ok_or("no `$` starts a sentence")?;
     let sentence = line[start..].trim_end();
     let star = sentence.rfind('*').ok_or("no `*` checksum")?;
-    let hex = sentence.get(star + 1..star + 3).ok_or("checksum shorter than two hex digits")?;
+    let hex = sentence
+        .get(star + 1..star + 3)
+        .ok_or("checksum shorter than two hex digits")?;
     let stated = u8::from_str_radix(hex, 16).map_err(|_| format!("checksum `{hex}` is not hex"))?;
     Ok((&sentence[..star + 3], &sentence[1..star], stated))
 }
@@ -90,7 +92,11 @@ fn tod(t: chrono::NaiveTime) -> f64 {
 ///
 /// # Errors
 /// [`IngestError::Io`] when the file cannot be read.
-pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut Findings) -> Result<RawSource, IngestError> {
+pub(crate) fn read(
+    spec: &super::SourceSpec,
+    trial_date: Option<&str>,
+    out: &mut Findings,
+) -> Result<RawSource, IngestError> {
     let path = spec.path.as_path();
     let bytes = std::fs::read(path).map_err(|source| IngestError::Io {
         path: path.to_path_buf(),
@@ -108,7 +114,17 @@ pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut
         let (sentence, body, stated) = match split_sentence(line) {
             Ok(s) => s,
             Err(e) => {
-                out.add(Severity::Error, FindingKind::ParseError, path, None, Some(n), 1, None, None, format!("line {}: {e}: `{}`; dropped", n + 1, line.trim()));
+                out.add(
+                    Severity::Error,
+                    FindingKind::ParseError,
+                    path,
+                    None,
+                    Some(n),
+                    1,
+                    None,
+                    None,
+                    format!("line {}: {e}: `{}`; dropped", n + 1, line.trim()),
+                );
                 continue;
             }
         };
@@ -120,7 +136,17 @@ pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut
         let parsed = match nmea::parse_str(sentence) {
             Ok(p) => p,
             Err(e) => {
-                out.add(Severity::Error, FindingKind::ParseError, path, None, Some(n), 1, None, None, format!("line {}: {e:?}: `{sentence}`; dropped", n + 1));
+                out.add(
+                    Severity::Error,
+                    FindingKind::ParseError,
+                    path,
+                    None,
+                    Some(n),
+                    1,
+                    None,
+                    None,
+                    format!("line {}: {e:?}: `{sentence}`; dropped", n + 1),
+                );
                 continue;
             }
         };
@@ -160,7 +186,13 @@ pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut
                     fix.sog_kn = r.speed_over_ground.map_or(fix.sog_kn, f64::from);
                     fix.cog_deg = r.true_course.map_or(fix.cog_deg, f64::from);
                     if fix.quality.is_nan() {
-                        fix.quality = if r.status_of_fix == nmea::sentences::rmc::RmcStatusOfFix::Differential { 2.0 } else { 1.0 };
+                        fix.quality = if r.status_of_fix
+                            == nmea::sentences::rmc::RmcStatusOfFix::Differential
+                        {
+                            2.0
+                        } else {
+                            1.0
+                        };
                     }
                 }
             }
@@ -180,10 +212,25 @@ pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut
     }
     fixes.extend(current.take());
     for (s, last, count) in line_runs(&no_fix_lines) {
-        out.add(Severity::Warning, FindingKind::NoFix, path, Some("lat"), Some(s), count, None, None, format!("{count} sentences without a valid fix on lines {}..={}; their position is NaN", s + 1, last + 1));
+        out.add(
+            Severity::Warning,
+            FindingKind::NoFix,
+            path,
+            Some("lat"),
+            Some(s),
+            count,
+            None,
+            None,
+            format!(
+                "{count} sentences without a valid fix on lines {}..={}; their position is NaN",
+                s + 1,
+                last + 1
+            ),
+        );
     }
 
-    let trial_date = trial_date.and_then(|d| NaiveDate::parse_from_str(d.get(..10).unwrap_or(d), "%Y-%m-%d").ok());
+    let trial_date = trial_date
+        .and_then(|d| NaiveDate::parse_from_str(d.get(..10).unwrap_or(d), "%Y-%m-%d").ok());
     let first_date = fixes.iter().find_map(|f| f.date).or(trial_date);
     let mut t_s = Vec::with_capacity(fixes.len());
     let mut date = first_date;
@@ -202,7 +249,9 @@ pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut
         if f.tod_s.is_finite() {
             prev_tod = f.tod_s;
         }
-        let midnight = date.and_then(|d| d.and_hms_opt(0, 0, 0)).map_or(0.0, |d| d.and_utc().timestamp() as f64);
+        let midnight = date
+            .and_then(|d| d.and_hms_opt(0, 0, 0))
+            .map_or(0.0, |d| d.and_utc().timestamp() as f64);
         t_s.push(midnight + day_offset + f.tod_s);
     }
     let time_source = if first_date.is_some() {
@@ -230,11 +279,41 @@ pub(crate) fn read(spec: &super::SourceSpec, trial_date: Option<&str>, out: &mut
     };
     push("lat", "GGA/RMC latitude", Unit::Deg, false, col(|f| f.lat));
     push("lon", "GGA/RMC longitude", Unit::Deg, false, col(|f| f.lon));
-    push("sog", "RMC/VTG speed over ground", Unit::Knot, false, col(|f| f.sog_kn));
-    push("cog", "RMC/VTG true course", Unit::Deg, false, col(|f| f.cog_deg));
+    push(
+        "sog",
+        "RMC/VTG speed over ground",
+        Unit::Knot,
+        false,
+        col(|f| f.sog_kn),
+    );
+    push(
+        "cog",
+        "RMC/VTG true course",
+        Unit::Deg,
+        false,
+        col(|f| f.cog_deg),
+    );
     // HDT heading is clockwise from north (a NED yaw); FLU yaw is its negative.
-    push("yaw", "HDT heading (negated)", Unit::Deg, true, col(|f| if f.heading_deg.is_finite() { -(f.heading_deg + 180.0).rem_euclid(360.0) + 180.0 } else { f64::NAN }));
-    push("gps_fix", "GGA fix quality", Unit::One, false, col(|f| f.quality));
+    push(
+        "yaw",
+        "HDT heading (negated)",
+        Unit::Deg,
+        true,
+        col(|f| {
+            if f.heading_deg.is_finite() {
+                -(f.heading_deg + 180.0).rem_euclid(360.0) + 180.0
+            } else {
+                f64::NAN
+            }
+        }),
+    );
+    push(
+        "gps_fix",
+        "GGA fix quality",
+        Unit::One,
+        false,
+        col(|f| f.quality),
+    );
     Ok(RawSource {
         file: path.to_path_buf(),
         format: Format::Nmea,
@@ -269,7 +348,9 @@ pub fn sniff(path: &Path) -> bool {
         .ok()
         .map(|b| {
             let head = String::from_utf8_lossy(&b[..b.len().min(4096)]).into_owned();
-            head.lines().find(|l| !l.trim().is_empty()).is_some_and(|l| l.contains("$G") || l.contains("$H") || l.contains("$I"))
+            head.lines()
+                .find(|l| !l.trim().is_empty())
+                .is_some_and(|l| l.contains("$G") || l.contains("$H") || l.contains("$I"))
         })
         .unwrap_or(false)
 }

@@ -30,8 +30,14 @@ pub fn write_frame(frame: &mut DataFrame, path: &Path) -> Result<(), IngestError
         source,
     })?;
     if ext == "parquet" {
-        ParquetWriter::new(&mut file).finish(frame).map(|_| ()).map_err(write_err)
+        ParquetWriter::new(&mut file)
+            .finish(frame)
+            .map(|_| ())
+            .map_err(write_err)
     } else {
-        CsvWriter::new(&mut file).include_header(true).finish(frame).map_err(write_err)
+        CsvWriter::new(&mut file)
+            .include_header(true)
+            .finish(frame)
+            .map_err(write_err)
     }
 }

@@ -183,7 +183,8 @@ pub fn encode_cdr<T: Serialize>(msg: &T) -> Result<Vec<u8>, String> {
     cdr::serialize::<_, _, cdr::CdrLe>(msg, cdr::Infinite).map_err(|e| e.to_string())
 }
 
-const HEADER_DEFS: &str = "================================================================================
+const HEADER_DEFS: &str =
+    "================================================================================
 MSG: std_msgs/Header
 builtin_interfaces/Time stamp
 string frame_id

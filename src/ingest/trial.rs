@@ -1,5 +1,6 @@
-//! Trial descriptions and campaign manifests (`docs/trial-format.md`): the TOML schema, its
-//! validation and the `[defaults]` merge. Reading the logs a trial names is `load`'s job.
+//! Trial descriptions (`trials/FORMAT.md`): the TOML schema, its validation, and the
+//! helpers campaign manifests share. Campaigns are `campaign`'s; reading the logs a trial
+//! names is `load`'s.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -136,8 +137,13 @@ pub struct SourceSpec {
     /// CSV without a time column: uniform sample rate, Hz.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
-    /// Where the time of each record comes from.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Where the time of each record comes from (MCAP also accepts the shorthand
+    /// `time = "header"` or `time = "log"` for `[source.time] stamp = ...`).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "time_spec_or_stamp"
+    )]
     pub time: Option<TimeSpec>,
     /// Seconds added to this source's times, to bring it onto the time base of the others.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -166,6 +172,34 @@ pub struct TimeSpec {
     /// MCAP JSON: dotted path of the stamp (default `header.stamp`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub field: Option<String>,
+}
+
+/// A `[source.time]` table, or the MCAP shorthand `time = "header"` / `time = "log"`.
+fn time_spec_or_stamp<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<TimeSpec>, D::Error> {
+    struct Visitor;
+    impl<'de> serde::de::Visitor<'de> for Visitor {
+        type Value = TimeSpec;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a table { column, unit, stamp, field } or \"header\" or \"log\"")
+        }
+        fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<TimeSpec, E> {
+            let stamp = match s {
+                "header" => Stamp::Header,
+                "log" => Stamp::Log,
+                _ => return Err(E::invalid_value(serde::de::Unexpected::Str(s), &self)),
+            };
+            Ok(TimeSpec {
+                stamp: Some(stamp),
+                ..TimeSpec::default()
+            })
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<TimeSpec, A::Error> {
+            TimeSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    d.deserialize_any(Visitor).map(Some)
 }
 
 /// Unit of a time column.
@@ -217,7 +251,7 @@ pub struct ChannelSpec {
     /// MCAP JSON: dotted path of the field (`linear_acceleration.x`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub field: Option<String>,
-    /// Unit of the values (see `docs/trial-format.md`).
+    /// Unit of the values (see `trials/FORMAT.md`).
     pub unit: String,
 }
 
@@ -364,7 +398,7 @@ impl Default for QualitySettings {
     }
 }
 
-fn read_table(path: &Path) -> Result<toml::Table, IngestError> {
+pub(crate) fn read_table(path: &Path) -> Result<toml::Table, IngestError> {
     let text = std::fs::read_to_string(path).map_err(|source| IngestError::Io {
         path: path.to_path_buf(),
         source,
@@ -375,13 +409,13 @@ fn read_table(path: &Path) -> Result<toml::Table, IngestError> {
     })
 }
 
-fn base_dir(path: &Path) -> PathBuf {
+pub(crate) fn base_dir(path: &Path) -> PathBuf {
     path.parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
 /// Joins every relative `source[].path` of a raw trial table onto `dir`, so that paths
 /// are resolved once, against the file that wrote them.
-fn resolve_source_paths(table: &mut toml::Table, dir: &Path) {
+pub(crate) fn resolve_source_paths(table: &mut toml::Table, dir: &Path) {
     if let Some(toml::Value::Array(sources)) = table.get_mut("source") {
         for source in sources {
             if let Some(toml::Value::String(p)) = source.get_mut("path") {
@@ -392,21 +426,13 @@ fn resolve_source_paths(table: &mut toml::Table, dir: &Path) {
     }
 }
 
-/// Deep-merges `defaults` under `table`: `table`'s values win, tables merge key by key,
-/// arrays and scalars are replaced whole.
-fn merge_under(table: &mut toml::Table, defaults: &toml::Table) {
-    for (key, default) in defaults {
-        match (table.get_mut(key), default) {
-            (Some(toml::Value::Table(own)), toml::Value::Table(def)) => merge_under(own, def),
-            (Some(_), _) => {}
-            (None, _) => {
-                table.insert(key.clone(), default.clone());
-            }
-        }
-    }
-}
-
-fn spec_error(path: &Path, key: &str, value: impl std::fmt::Display, problem: &str, hint: &str) -> IngestError {
+pub(crate) fn spec_error(
+    path: &Path,
+    key: &str,
+    value: impl std::fmt::Display,
+    problem: &str,
+    hint: &str,
+) -> IngestError {
     IngestError::Spec {
         path: path.to_path_buf(),
         key: key.to_string(),
@@ -432,7 +458,7 @@ impl TrialSpec {
 
     /// Deserializes and validates a raw table whose source paths are already resolved;
     /// `path` names the file in errors.
-    fn from_table(table: toml::Table, path: &Path) -> Result<TrialSpec, IngestError> {
+    pub(crate) fn from_table(table: toml::Table, path: &Path) -> Result<TrialSpec, IngestError> {
         let mut spec: TrialSpec =
             toml::Value::Table(table)
                 .try_into()
@@ -456,22 +482,46 @@ impl TrialSpec {
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'));
         if !id_ok {
-            return Err(spec_error(path, "id", &self.id, "not a valid id", "use letters, digits, '.', '_' and '-'"));
+            return Err(spec_error(
+                path,
+                "id",
+                &self.id,
+                "not a valid id",
+                "use letters, digits, '.', '_' and '-'",
+            ));
         }
         if let Some(date) = &self.date {
             let ok = chrono::NaiveDate::parse_from_str(date, "%Y-%m-%d").is_ok()
                 || chrono::DateTime::parse_from_rfc3339(date).is_ok();
             if !ok {
-                return Err(spec_error(path, "date", date, "not an ISO date", "write 2026-06-01 or 2026-06-01T10:00:00Z"));
+                return Err(spec_error(
+                    path,
+                    "date",
+                    date,
+                    "not an ISO date",
+                    "write 2026-06-01 or 2026-06-01T10:00:00Z",
+                ));
             }
         }
         if let Some(s) = self.conditions.sea_state
             && s > 9
         {
-            return Err(spec_error(path, "conditions.sea_state", s, "outside the WMO code 0..=9", "use the WMO sea state code"));
+            return Err(spec_error(
+                path,
+                "conditions.sea_state",
+                s,
+                "outside the WMO code 0..=9",
+                "use the WMO sea state code",
+            ));
         }
         if self.sources.is_empty() {
-            return Err(spec_error(path, "source", "[]", "no source", "add a [[source]] table"));
+            return Err(spec_error(
+                path,
+                "source",
+                "[]",
+                "no source",
+                "add a [[source]] table",
+            ));
         }
         for (i, source) in self.sources.iter().enumerate() {
             source.validate(path, i)?;
@@ -480,7 +530,13 @@ impl TrialSpec {
         if let Band::Range([lo, hi]) = self.processing.band_hz
             && !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo < hi)
         {
-            return Err(spec_error(path, "processing.band_hz", format!("[{lo}, {hi}]"), "not a band", "use 0 < low < high, in Hz"));
+            return Err(spec_error(
+                path,
+                "processing.band_hz",
+                format!("[{lo}, {hi}]"),
+                "not a band",
+                "use 0 < low < high, in Hz",
+            ));
         }
         Ok(())
     }
@@ -495,20 +551,50 @@ impl QualitySettings {
         ];
         for (key, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(spec_error(path, key, v, "must be positive", "remove the key to use the default"));
+                return Err(spec_error(
+                    path,
+                    key,
+                    v,
+                    "must be positive",
+                    "remove the key to use the default",
+                ));
             }
         }
         if !(self.gap_factor.is_finite() && self.gap_factor > 1.0) {
-            return Err(spec_error(path, "quality.gap_factor", self.gap_factor, "must exceed 1", "1.5 flags one missed sample"));
+            return Err(spec_error(
+                path,
+                "quality.gap_factor",
+                self.gap_factor,
+                "must exceed 1",
+                "1.5 flags one missed sample",
+            ));
         }
         if !(self.stuck_sog_mps.is_finite() && self.stuck_sog_mps >= 0.0) {
-            return Err(spec_error(path, "quality.stuck_sog_mps", self.stuck_sog_mps, "must be >= 0", "remove the key to use the default"));
+            return Err(spec_error(
+                path,
+                "quality.stuck_sog_mps",
+                self.stuck_sog_mps,
+                "must be >= 0",
+                "remove the key to use the default",
+            ));
         }
         if self.spike_window < 5 || self.spike_window % 2 == 0 {
-            return Err(spec_error(path, "quality.spike_window", self.spike_window, "must be odd and >= 5", "15 samples is the default"));
+            return Err(spec_error(
+                path,
+                "quality.spike_window",
+                self.spike_window,
+                "must be odd and >= 5",
+                "15 samples is the default",
+            ));
         }
         if self.clip_min_run < 2 {
-            return Err(spec_error(path, "quality.clip_min_run", self.clip_min_run, "must be >= 2", "3 is the default"));
+            return Err(spec_error(
+                path,
+                "quality.clip_min_run",
+                self.clip_min_run,
+                "must be >= 2",
+                "3 is the default",
+            ));
         }
         Ok(())
     }
@@ -529,17 +615,35 @@ impl SourceSpec {
         let not_for = |k: &str, present: bool| -> Result<(), IngestError> {
             if present {
                 let fmt = self.format.name();
-                return Err(spec_error(path, &key(k), "(set)", &format!("not a key of a {fmt} source"), "see docs/trial-format.md for the keys of each format"));
+                return Err(spec_error(
+                    path,
+                    &key(k),
+                    "(set)",
+                    &format!("not a key of a {fmt} source"),
+                    "see trials/FORMAT.md for the keys of each format",
+                ));
             }
             Ok(())
         };
         if self.position_m.iter().any(|v| !v.is_finite()) {
-            return Err(spec_error(path, &key("position_m"), format!("{:?}", self.position_m), "not finite", "metres from the reference point, FLU"));
+            return Err(spec_error(
+                path,
+                &key("position_m"),
+                format!("{:?}", self.position_m),
+                "not finite",
+                "metres from the reference point, FLU",
+            ));
         }
         if let Some(off) = self.time_offset_s
             && !off.is_finite()
         {
-            return Err(spec_error(path, &key("time_offset_s"), off, "not finite", "seconds"));
+            return Err(spec_error(
+                path,
+                &key("time_offset_s"),
+                off,
+                "not finite",
+                "seconds",
+            ));
         }
         let time = self.time.clone().unwrap_or_default();
         match self.format {
@@ -551,24 +655,72 @@ impl SourceSpec {
                     && d != "\\t"
                     && d.len() != 1
                 {
-                    return Err(spec_error(path, &key("delimiter"), d, "not one ASCII character", "write \",\", \";\", \"\\t\" or \" \""));
+                    return Err(spec_error(
+                        path,
+                        &key("delimiter"),
+                        d,
+                        "not one ASCII character",
+                        "write \",\", \";\", \"\\t\" or \" \"",
+                    ));
                 }
                 match (&self.time, self.rate_hz) {
-                    (Some(_), Some(_)) => return Err(spec_error(path, &key("rate_hz"), "(set)", "both a time column and rate_hz", "keep one: [source.time] or rate_hz")),
-                    (None, None) => return Err(spec_error(path, &key("time"), "(missing)", "no time column and no rate_hz", "add [source.time] column/unit, or rate_hz")),
-                    (None, Some(r)) if !(r.is_finite() && r > 0.0) => return Err(spec_error(path, &key("rate_hz"), r, "must be positive", "samples per second")),
+                    (Some(_), Some(_)) => {
+                        return Err(spec_error(
+                            path,
+                            &key("rate_hz"),
+                            "(set)",
+                            "both a time column and rate_hz",
+                            "keep one: [source.time] or rate_hz",
+                        ));
+                    }
+                    (None, None) => {
+                        return Err(spec_error(
+                            path,
+                            &key("time"),
+                            "(missing)",
+                            "no time column and no rate_hz",
+                            "add [source.time] column/unit, or rate_hz",
+                        ));
+                    }
+                    (None, Some(r)) if !(r.is_finite() && r > 0.0) => {
+                        return Err(spec_error(
+                            path,
+                            &key("rate_hz"),
+                            r,
+                            "must be positive",
+                            "samples per second",
+                        ));
+                    }
                     _ => {}
                 }
                 if self.time.is_some() {
                     if time.column.is_none() {
-                        return Err(spec_error(path, &key("time.column"), "(missing)", "no time column named", "name the column holding time"));
+                        return Err(spec_error(
+                            path,
+                            &key("time.column"),
+                            "(missing)",
+                            "no time column named",
+                            "name the column holding time",
+                        ));
                     }
                     if time.unit.is_none() {
-                        return Err(spec_error(path, &key("time.unit"), "(missing)", "no time unit", "one of s, ms, us, ns, iso8601"));
+                        return Err(spec_error(
+                            path,
+                            &key("time.unit"),
+                            "(missing)",
+                            "no time unit",
+                            "one of s, ms, us, ns, iso8601",
+                        ));
                     }
                 }
                 if self.channels.is_empty() {
-                    return Err(spec_error(path, &key("channels"), "{}", "no channel mapped", "map canonical channels to columns in [source.channels]"));
+                    return Err(spec_error(
+                        path,
+                        &key("channels"),
+                        "{}",
+                        "no channel mapped",
+                        "map canonical channels to columns in [source.channels]",
+                    ));
                 }
             }
             Format::Mcap => {
@@ -577,7 +729,13 @@ impl SourceSpec {
                 not_for("rate_hz", self.rate_hz.is_some())?;
                 not_for("time.column", time.column.is_some())?;
                 if self.topic.as_deref().is_none_or(str::is_empty) {
-                    return Err(spec_error(path, &key("topic"), "(missing)", "no topic", "name the topic; `seakeep inspect FILE` lists them"));
+                    return Err(spec_error(
+                        path,
+                        &key("topic"),
+                        "(missing)",
+                        "no topic",
+                        "name the topic; `seakeep inspect FILE` lists them",
+                    ));
                 }
             }
             Format::Nmea => {
@@ -596,157 +754,54 @@ impl SourceSpec {
         for (name, ch) in &self.channels {
             let ck = key(&format!("channels.{name}"));
             let Some(quantity) = Quantity::of_channel(name) else {
-                return Err(spec_error(path, &ck, name, "not a canonical channel", "accel_x..z, gyro_x..z, roll, pitch, yaw, lat, lon, sog, cog, heave"));
+                return Err(spec_error(
+                    path,
+                    &ck,
+                    name,
+                    "not a canonical channel",
+                    "accel_x..z, gyro_x..z, roll, pitch, yaw, lat, lon, sog, cog, heave",
+                ));
             };
             let Some(unit) = Unit::parse(&ch.unit) else {
-                return Err(spec_error(path, &format!("{ck}.unit"), &ch.unit, "unknown unit", quantity.accepted()));
+                return Err(spec_error(
+                    path,
+                    &format!("{ck}.unit"),
+                    &ch.unit,
+                    "unknown unit",
+                    quantity.accepted(),
+                ));
             };
             if unit.factor_to_canonical(quantity).is_none() {
-                return Err(spec_error(path, &format!("{ck}.unit"), &ch.unit, "does not measure this channel", quantity.accepted()));
+                return Err(spec_error(
+                    path,
+                    &format!("{ck}.unit"),
+                    &ch.unit,
+                    "does not measure this channel",
+                    quantity.accepted(),
+                ));
             }
             match self.format {
                 Format::Csv if ch.column.is_none() || ch.field.is_some() => {
-                    return Err(spec_error(path, &ck, "(field)", "a CSV channel needs `column` (and no `field`)", "write { column = \"ax\", unit = \"g\" }"));
+                    return Err(spec_error(
+                        path,
+                        &ck,
+                        "(field)",
+                        "a CSV channel needs `column` (and no `field`)",
+                        "write { column = \"ax\", unit = \"g\" }",
+                    ));
                 }
                 Format::Mcap if ch.field.is_none() || ch.column.is_some() => {
-                    return Err(spec_error(path, &ck, "(column)", "an MCAP channel needs `field` (and no `column`)", "write { field = \"linear_acceleration.x\", unit = \"m/s^2\" }"));
+                    return Err(spec_error(
+                        path,
+                        &ck,
+                        "(column)",
+                        "an MCAP channel needs `field` (and no `column`)",
+                        "write { field = \"linear_acceleration.x\", unit = \"m/s^2\" }",
+                    ));
                 }
                 _ => {}
             }
         }
         Ok(())
-    }
-}
-
-/// What a generated run is expected to show (written by `seakeep synth`, read by tests).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunExpect {
-    /// Requirement channels the truth exceeds: heave | roll | pitch.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub exceeds: Vec<String>,
-    /// Injected faults: dropout | saturation | spike | stuck_gps | ...
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub faults: Vec<String>,
-    /// Truth file, resolved against the manifest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub truth: Option<PathBuf>,
-}
-
-/// One run of a campaign: its trial (defaults merged, paths resolved) and expectations.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Run {
-    /// The trial.
-    pub spec: TrialSpec,
-    /// `[run.expect]`, when present.
-    pub expect: Option<RunExpect>,
-}
-
-/// A campaign manifest: many trials with shared defaults.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Campaign {
-    /// The manifest file.
-    pub file: PathBuf,
-    /// `[campaign]` header.
-    pub header: CampaignHeader,
-    /// The runs, in manifest order.
-    pub runs: Vec<Run>,
-}
-
-/// The `[campaign]` table.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CampaignHeader {
-    /// Name of the campaign.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Seed of a generated campaign.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub seed: Option<u64>,
-    /// Platform file for the dynamics stage (resolved against the manifest).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub platform: Option<PathBuf>,
-    /// Requirement set name.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub requirements: Option<String>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ManifestFile {
-    #[serde(default)]
-    campaign: CampaignHeader,
-    #[serde(default)]
-    defaults: toml::Table,
-    #[serde(default)]
-    run: Vec<RunEntry>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RunEntry {
-    trial: Option<PathBuf>,
-    inline: Option<toml::Table>,
-    expect: Option<RunExpect>,
-}
-
-impl Campaign {
-    /// Reads a manifest and every trial it lists: `[defaults]` is merged under each run
-    /// (the run's own value wins, tables merge key by key), paths are resolved against the
-    /// file that wrote them (a trial file's against it; inline runs' and defaults' against
-    /// the manifest), and every trial is validated.
-    ///
-    /// # Errors
-    /// As [`TrialSpec::from_path`], naming the manifest or trial file; a run with neither
-    /// or both of `trial` and `inline`, or a duplicated id, is an [`IngestError::Spec`].
-    pub fn from_path(path: impl AsRef<Path>) -> Result<Campaign, IngestError> {
-        let path = path.as_ref();
-        let dir = base_dir(path);
-        let table = read_table(path)?;
-        let manifest: ManifestFile =
-            toml::Value::Table(table)
-                .try_into()
-                .map_err(|e: toml::de::Error| IngestError::Toml {
-                    path: path.to_path_buf(),
-                    message: e.to_string(),
-                })?;
-        let mut defaults = manifest.defaults;
-        resolve_source_paths(&mut defaults, &dir);
-        let mut header = manifest.campaign;
-        header.platform = header.platform.map(|p| dir.join(p));
-        let mut runs = Vec::with_capacity(manifest.run.len());
-        let mut seen = std::collections::BTreeSet::new();
-        for (i, entry) in manifest.run.into_iter().enumerate() {
-            let (mut table, file) = match (entry.trial, entry.inline) {
-                (Some(trial), None) => {
-                    let file = dir.join(trial);
-                    let mut t = read_table(&file)?;
-                    resolve_source_paths(&mut t, &base_dir(&file));
-                    (t, file)
-                }
-                (None, Some(mut t)) => {
-                    resolve_source_paths(&mut t, &dir);
-                    (t, path.to_path_buf())
-                }
-                _ => {
-                    return Err(spec_error(path, &format!("run[{i}]"), "(run)", "needs exactly one of `trial` and `inline`", "trial = \"run-01/trial.toml\" or [run.inline]"));
-                }
-            };
-            merge_under(&mut table, &defaults);
-            let spec = TrialSpec::from_table(table, &file)?;
-            if !seen.insert(spec.id.clone()) {
-                return Err(spec_error(path, &format!("run[{i}].id"), &spec.id, "duplicated id", "ids are unique in a campaign"));
-            }
-            let expect = entry.expect.map(|mut e| {
-                e.truth = e.truth.map(|t| dir.join(t));
-                e
-            });
-            runs.push(Run { spec, expect });
-        }
-        Ok(Campaign {
-            file: path.to_path_buf(),
-            header,
-            runs,
-        })
     }
 }

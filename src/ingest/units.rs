@@ -151,10 +151,16 @@ impl Unit {
         matches!(
             (self, quantity),
             (Unit::MetrePerSecond2 | Unit::G, Quantity::Acceleration)
-                | (Unit::RadPerSecond | Unit::DegPerSecond, Quantity::AngularRate)
+                | (
+                    Unit::RadPerSecond | Unit::DegPerSecond,
+                    Quantity::AngularRate
+                )
                 | (Unit::Rad | Unit::Deg, Quantity::Angle)
                 | (Unit::Deg, Quantity::Position)
-                | (Unit::MetrePerSecond | Unit::Knot | Unit::KmPerHour, Quantity::Speed)
+                | (
+                    Unit::MetrePerSecond | Unit::Knot | Unit::KmPerHour,
+                    Quantity::Speed
+                )
                 | (Unit::Metre | Unit::Millimetre, Quantity::Length)
                 | (Unit::One, Quantity::Code)
         )
@@ -237,7 +243,9 @@ impl Frame {
 pub fn plausible_range(channel: &str) -> (f64, f64) {
     use std::f64::consts::PI;
     match channel {
-        "accel_x" | "accel_y" | "accel_z" => (-50.0 * STANDARD_GRAVITY_MPS2, 50.0 * STANDARD_GRAVITY_MPS2),
+        "accel_x" | "accel_y" | "accel_z" => {
+            (-50.0 * STANDARD_GRAVITY_MPS2, 50.0 * STANDARD_GRAVITY_MPS2)
+        }
         "gyro_x" | "gyro_y" | "gyro_z" => (-2000.0_f64.to_radians(), 2000.0_f64.to_radians()),
         "roll" | "pitch" => (-PI, PI),
         "yaw" => (-2.0 * PI, 2.0 * PI),

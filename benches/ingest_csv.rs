@@ -1,13 +1,15 @@
 //! Times `seakeep::ingest::load` on a trial (used by `benches/ingest_vs_pandas.py`).
 //!
-//! `cargo run --release --example ingest_csv -- TRIAL.toml [REPEATS]` prints one JSON line:
+//! `cargo bench --bench ingest_csv -- TRIAL.toml [REPEATS]` prints one JSON line:
 //! the best wall time of a full ingest (read, convert, check, align, build the frame), s.
 
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let trial = args.next().ok_or("usage: ingest_csv TRIAL.toml [REPEATS]")?;
+    let trial = args
+        .next()
+        .ok_or("usage: ingest_csv TRIAL.toml [REPEATS]")?;
     let repeats: usize = args.next().map_or(Ok(3), |r| r.parse())?;
     let spec = seakeep::ingest::TrialSpec::from_path(&trial)?;
     let mut best = f64::INFINITY;
