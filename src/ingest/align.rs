@@ -202,9 +202,9 @@ mod tests {
         let v = [6.2, 0.05, 0.1];
         let u = unwrap(&v, two_pi);
         assert!((u[1] - (0.05 + two_pi)).abs() < 1e-12);
-        // Midway between 6.2 and 0.05+2π, wrapped into [0, 2π).
+        // Midway between 6.2 and 0.05 + 2π, which is already inside [0, 2π).
         let out = interpolate(&[0.0, 1.0], &v[..2], &[0.5], 2.0, Some((0.0, two_pi)));
-        let expect = (6.2 + 0.05 + two_pi) / 2.0 - two_pi;
+        let expect = (6.2 + 0.05 + two_pi) / 2.0; // 6.2666, inside [0, 2π)
         assert!((out[0] - expect).abs() < 1e-12, "{} vs {expect}", out[0]);
     }
 }
