@@ -13,9 +13,18 @@ pub enum Error {
     /// A trial file, log file or output of the ingest layer.
     #[error(transparent)]
     Ingest(#[from] crate::ingest::IngestError),
+    /// A motion reconstruction error.
+    #[error(transparent)]
+    Motion(#[from] crate::motion::MotionError),
     /// A platform file, pose, trajectory or platform mechanics error.
     #[error(transparent)]
     Platform(#[from] crate::platform::PlatformError),
+    /// A synthetic-campaign parameter or output error.
+    #[error(transparent)]
+    Synth(#[from] crate::synth::SynthError),
+    /// A washout spec, cueing or fitting error.
+    #[error(transparent)]
+    Washout(#[from] crate::washout::WashoutError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -2,14 +2,18 @@
 //! requirements of the motion simulator that reproduces it.
 //!
 //! Data flows one way, one module per layer:
-//! [`ingest`] → [`dsp`] → motion → [`platform`] → [`checks`] → report, with batch on top.
+//! [`ingest`] → [`dsp`] → [`motion`] → [`platform`] → [`checks`] → report, with batch on top;
+//! [`washout`] (motion cueing) sits on [`platform`].
 //! The `seakeep` binary is a thin shell over this library.
 
 pub mod checks;
 pub mod dsp;
 pub mod error;
 pub mod ingest;
+pub mod motion;
 pub mod platform;
+pub mod synth;
 pub mod table;
+pub mod washout;
 
 pub use error::{Error, Result};

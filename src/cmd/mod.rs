@@ -4,6 +4,8 @@ mod filter;
 mod ingest;
 mod inspect;
 mod platform;
+mod synth;
+mod washout;
 
 use std::process::ExitCode;
 
@@ -29,6 +31,10 @@ enum Command {
     /// The motion platform: kinematics, inverse dynamics, workspace.
     #[command(subcommand)]
     Platform(platform::Args),
+    /// Generate the built-in synthetic campaign (40 runs with truth) or one run.
+    Synth(synth::SynthArgs),
+    /// Motion cueing: does a trajectory fit the platform raw, or only washed out?
+    Washout(washout::Args),
 }
 
 /// Parses the command line and runs the subcommand; the exit code is chosen here.
@@ -39,5 +45,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Ingest(args) => ingest::run(args),
         Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
         Command::Platform(args) => platform::run(args),
+        Command::Synth(args) => synth::run(args).map(|()| ExitCode::SUCCESS),
+        Command::Washout(args) => washout::run(args),
     }
 }
