@@ -71,7 +71,7 @@ pub(crate) fn check_time(
             let same = match kind {
                 FindingKind::ParseError => t.is_nan(),
                 FindingKind::DuplicateTime => t == last,
-                _ => t < last || t == last,
+                _ => t <= last,
             };
             if !same {
                 break;
@@ -269,7 +269,8 @@ fn residual(x: &[f64], i: usize) -> f64 {
 /// (many samples of large curvature) raises its own scale. A sample is a spike when
 /// `|r| > z_max` scales and its neighbours agree with each other better than with it
 /// (`|x[i+1] - x[i-1]| < |r|`): the edge of a step, a clipped plateau or a gap is not a
-/// spike. The first and last samples are not tested.
+/// spike; of adjacent candidates only the one with the largest residual is (a spike's
+/// neighbours have residuals of half its height). The first and last samples are not tested.
 ///
 /// Only samples whose residual exceeds `z_max` series scales get a local scale, which keeps
 /// the test linear in the length of a 10⁷-sample log.
@@ -298,6 +299,11 @@ pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
         let ri = r[i - 1];
         // NaN compares false: samples next to a NaN are not tested.
         if !(ri.abs() > z_max * floor && (x[i + 1] - x[i - 1]).abs() < ri.abs()) {
+            continue;
+        }
+        // A spike's neighbours have residuals of half its height: keep the largest only.
+        let louder = |k: Option<&f64>| k.is_some_and(|v| v.abs() > ri.abs());
+        if louder(i.checked_sub(2).and_then(|k| r.get(k))) || louder(r.get(i)) {
             continue;
         }
         let (a, b) = (i.saturating_sub(half).max(1), (i + half + 1).min(n - 1));

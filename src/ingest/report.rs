@@ -93,12 +93,16 @@ pub const MAX_FINDINGS_PER_KIND: usize = 50;
 /// A gap of at least this many missing samples is a `gap`; fewer is a `dropout`.
 pub const GAP_MIN_MISSING: u64 = 10;
 
+/// What the cap counts by: file, channel, kind.
+type FindingKey = (PathBuf, Option<String>, FindingKind);
+
 /// Collects findings, capping each (file, channel, kind).
 #[derive(Debug, Default)]
 pub struct Findings {
     list: Vec<Finding>,
-    overflow: BTreeMap<(PathBuf, Option<String>, FindingKind), (Severity, u64, u64)>,
-    counts: BTreeMap<(PathBuf, Option<String>, FindingKind), usize>,
+    /// Per key: severity, findings not listed, their records.
+    overflow: BTreeMap<FindingKey, (Severity, u64, u64)>,
+    counts: BTreeMap<FindingKey, usize>,
 }
 
 impl Findings {

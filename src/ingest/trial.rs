@@ -578,7 +578,7 @@ impl QualitySettings {
                 "remove the key to use the default",
             ));
         }
-        if self.spike_window < 5 || self.spike_window % 2 == 0 {
+        if self.spike_window < 5 || self.spike_window.is_multiple_of(2) {
             return Err(spec_error(
                 path,
                 "quality.spike_window",
