@@ -1,7 +1,11 @@
 //! Subcommands: each file maps arguments onto library calls and prints; no maths here.
 
+mod batch;
 mod filter;
+mod ingest;
+mod inspect;
 mod platform;
+mod process;
 mod synth;
 mod washout;
 
@@ -19,6 +23,18 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// List what a log file holds: columns or topics, schemas, counts, rates, spans, gaps.
+    Inspect(inspect::Args),
+    /// One trial through the whole chain: motion.csv, platform.csv, summary.json.
+    Process(process::Args),
+    /// A campaign in parallel, and its report (summary.csv/json, report.pdf, index.html).
+    Batch(batch::Args),
+    /// Merge the runs of a sharded campaign into its report.
+    Summarize(batch::SummarizeArgs),
+    /// The built-in demo: generate the synthetic campaign if missing, batch it.
+    Demo(batch::DemoArgs),
+    /// Read a trial's logs into the canonical frame and write it (Parquet or CSV).
+    Ingest(ingest::Args),
     /// Design, apply and inspect the filters of the DSP layer.
     #[command(subcommand)]
     Filter(filter::FilterCmd),
@@ -35,6 +51,12 @@ enum Command {
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Inspect(args) => inspect::run(args),
+        Command::Process(args) => process::run(args),
+        Command::Batch(args) => batch::run(args),
+        Command::Summarize(args) => batch::run_summarize(args),
+        Command::Demo(args) => batch::run_demo(args),
+        Command::Ingest(args) => ingest::run(args),
         Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
         Command::Platform(args) => platform::run(args),
         Command::Synth(args) => synth::run(args).map(|()| ExitCode::SUCCESS),

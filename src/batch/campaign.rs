@@ -1,0 +1,201 @@
+//! A campaign: every run processed in parallel (rayon), each into `OUT/runs/ID/`, skipped
+//! when its inputs and parameters are unchanged; a share of the runs with `--shard K/N`.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+
+use crate::error::{Error, Result};
+use crate::ingest::{Campaign, Run};
+
+use super::summary::Verdict;
+use super::trial::{ProcessOptions, process, write_outputs};
+
+/// Options of a campaign run.
+#[derive(Debug, Clone)]
+pub struct BatchOptions {
+    /// How each run is processed.
+    pub process: ProcessOptions,
+    /// Output directory (runs go to `OUT/runs/ID/`).
+    pub out_dir: PathBuf,
+    /// `(k, n)`: process the runs whose 0-based index `i` has `i % n == k - 1`.
+    pub shard: Option<(usize, usize)>,
+    /// Re-run runs whose hash is unchanged.
+    pub force: bool,
+}
+
+/// What happened to one run.
+#[derive(Debug, Clone, Serialize)]
+#[serde(rename_all = "snake_case", tag = "status")]
+pub enum RunStatus {
+    /// Processed now.
+    Processed {
+        /// Its verdict.
+        verdict: Verdict,
+    },
+    /// Unchanged since the summary found in its directory.
+    Unchanged {
+        /// Its verdict.
+        verdict: Verdict,
+    },
+    /// Processing failed.
+    Failed {
+        /// Why.
+        error: String,
+    },
+}
+
+/// One run's record.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunRecord {
+    /// Trial id.
+    pub id: String,
+    /// Its directory.
+    pub dir: PathBuf,
+    /// What happened.
+    #[serde(flatten)]
+    pub status: RunStatus,
+}
+
+impl RunRecord {
+    /// Whether processing failed.
+    pub fn failed(&self) -> bool {
+        matches!(self.status, RunStatus::Failed { .. })
+    }
+
+    /// Whether the run failed its requirement.
+    pub fn requirement_failed(&self) -> bool {
+        matches!(
+            self.status,
+            RunStatus::Processed {
+                verdict: Verdict::Fail
+            } | RunStatus::Unchanged {
+                verdict: Verdict::Fail
+            }
+        )
+    }
+}
+
+/// Parses `K/N` (1 ≤ K ≤ N).
+///
+/// # Errors
+/// Not two integers or out of range.
+pub fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
+    let bad = || format!("--shard {s}: expected K/N with 1 <= K <= N, e.g. 3/8");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// The runs of the shard, with their manifest index.
+pub fn shard_runs(campaign: &Campaign, shard: Option<(usize, usize)>) -> Vec<(usize, &Run)> {
+    campaign
+        .runs
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| shard.is_none_or(|(k, n)| i % n == k - 1))
+        .collect()
+}
+
+/// Directory of a run's outputs.
+pub fn run_dir(out_dir: &Path, id: &str) -> PathBuf {
+    out_dir.join("runs").join(id)
+}
+
+/// Hash of what a run's results depend on: the trial description, the bytes of every
+/// source file, the processing options and the seakeep version.
+///
+/// # Errors
+/// A source file cannot be read.
+pub fn input_hash(run: &Run, opts: &ProcessOptions) -> Result<String> {
+    let mut h = Sha256::new();
+    h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update(format!("{:?}", run.spec).as_bytes());
+    h.update(format!("{opts:?}").as_bytes());
+    for src in &run.spec.sources {
+        let mut f = std::fs::File::open(&src.path).map_err(|e| Error::io(&src.path, e))?;
+        let mut buf = vec![0u8; 1 << 16];
+        loop {
+            let n = f.read(&mut buf).map_err(|e| Error::io(&src.path, e))?;
+            if n == 0 {
+                break;
+            }
+            h.update(&buf[..n]);
+        }
+    }
+    Ok(format!("{:x}", h.finalize()))
+}
+
+/// Verdict and hash of the summary already in `dir`, if any.
+fn previous(dir: &Path) -> Option<(String, Verdict)> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let hash = v.get("input_hash")?.as_str()?.to_string();
+    let verdict = match v.get("verdict")?.as_str()? {
+        "pass" => Verdict::Pass,
+        _ => Verdict::Fail,
+    };
+    Some((hash, verdict))
+}
+
+/// Processes one run into its directory (or finds it unchanged). A failure is recorded in
+/// `error.json` beside where the summary would be, so `summarize` reports it.
+pub fn process_run(run: &Run, opts: &BatchOptions) -> RunRecord {
+    let id = run.spec.id.clone();
+    let dir = run_dir(&opts.out_dir, &id);
+    let status = match run_once(run, opts, &dir) {
+        Ok(status) => status,
+        Err(e) => {
+            let error = format!("{e:#}");
+            let _ = std::fs::create_dir_all(&dir);
+            let _ = std::fs::remove_file(dir.join("summary.json"));
+            let body = serde_json::json!({ "id": id, "error": error });
+            let _ = std::fs::write(dir.join("error.json"), body.to_string());
+            RunStatus::Failed { error }
+        }
+    };
+    RunRecord { id, dir, status }
+}
+
+fn run_once(run: &Run, opts: &BatchOptions, dir: &Path) -> Result<RunStatus> {
+    let hash = input_hash(run, &opts.process)?;
+    if !opts.force
+        && let Some((old, verdict)) = previous(dir)
+        && old == hash
+    {
+        return Ok(RunStatus::Unchanged { verdict });
+    }
+    let mut out = process(&run.spec, &opts.process)?;
+    out.summary.input_hash = hash;
+    write_outputs(dir, &out)?;
+    super::figures::write_figures(dir, &out)?;
+    let _ = std::fs::remove_file(dir.join("error.json"));
+    Ok(RunStatus::Processed {
+        verdict: out.summary.verdict,
+    })
+}
+
+/// Processes the shard's runs in parallel; `on_done` is called as each finishes.
+pub fn run_campaign(
+    campaign: &Campaign,
+    opts: &BatchOptions,
+    on_done: impl Fn(&RunRecord) + Sync,
+) -> Vec<RunRecord> {
+    shard_runs(campaign, opts.shard)
+        .into_par_iter()
+        .map(|(_, run)| {
+            let rec = process_run(run, opts);
+            on_done(&rec);
+            rec
+        })
+        .collect()
+}

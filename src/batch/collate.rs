@@ -1,0 +1,229 @@
+//! The campaign's results gathered from its run directories (`OUT/runs/ID/summary.json`
+//! or `error.json`), whoever processed them (one `batch`, or many shards), and the
+//! campaign tables: `summary.csv` (one row per run) and `summary.json`.
+
+use std::path::Path;
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::error::{Error, Result};
+use crate::ingest::Campaign;
+use crate::ingest::campaign::RunExpect;
+
+use super::campaign::run_dir;
+
+/// One run as the campaign report sees it.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunEntry {
+    /// Trial id.
+    pub id: String,
+    /// Its summary (schema `seakeep.run-summary/1`), when it was processed.
+    pub summary: Option<Value>,
+    /// Why it has no summary.
+    pub error: Option<String>,
+    /// What the manifest expects of it.
+    pub expect: Option<RunExpect>,
+}
+
+impl RunEntry {
+    /// `pass`, `fail`, or `error`.
+    pub fn verdict(&self) -> &str {
+        self.summary
+            .as_ref()
+            .and_then(|s| s["verdict"].as_str())
+            .unwrap_or("error")
+    }
+
+    /// The check of `channel`, when the run has one.
+    pub fn check(&self, channel: &str) -> Option<&Value> {
+        self.summary.as_ref()?["checks"]
+            .as_array()?
+            .iter()
+            .find(|c| c["channel"] == channel)
+    }
+
+    /// A leg-envelope value over the three legs: `min` or `max` of `key` (e.g.
+    /// `force_max_n`).
+    pub fn legs(&self, key: &str, max: bool) -> Option<f64> {
+        let legs = self.summary.as_ref()?["platform"]["legs"].as_array()?;
+        let vals = legs.iter().filter_map(|l| l[key].as_f64());
+        if max {
+            vals.reduce(f64::max)
+        } else {
+            vals.reduce(f64::min)
+        }
+    }
+}
+
+/// The whole campaign.
+#[derive(Debug, Clone, Serialize)]
+pub struct CampaignResult {
+    /// Campaign name.
+    pub name: String,
+    /// The manifest.
+    pub manifest: String,
+    /// Runs in manifest order.
+    pub runs: Vec<RunEntry>,
+    /// Runs processed.
+    pub processed: usize,
+    /// Runs that failed processing (or were not processed yet).
+    pub failed: usize,
+    /// Runs that failed their requirement.
+    pub requirement_failed: usize,
+    /// Runs whose motion the platform cannot follow within its limits.
+    pub platform_misfits: usize,
+}
+
+/// Reads every run's result from `out_dir`.
+///
+/// # Errors
+/// A summary file exists but is not valid JSON.
+pub fn collate(campaign: &Campaign, out_dir: &Path) -> Result<CampaignResult> {
+    let mut runs = Vec::with_capacity(campaign.runs.len());
+    for run in &campaign.runs {
+        let dir = run_dir(out_dir, &run.spec.id);
+        let read = |name: &str| -> Result<Option<Value>> {
+            let path = dir.join(name);
+            match std::fs::read_to_string(&path) {
+                Ok(text) => serde_json::from_str(&text)
+                    .map(Some)
+                    .map_err(|e| Error::input(&path, format!("not valid JSON: {e}"))),
+                Err(_) => Ok(None),
+            }
+        };
+        let summary = read("summary.json")?;
+        let error = match (&summary, read("error.json")?) {
+            (Some(_), _) => None,
+            (None, Some(e)) => Some(e["error"].as_str().unwrap_or("unknown error").to_string()),
+            (None, None) => Some(format!(
+                "not processed: no {}",
+                dir.join("summary.json").display()
+            )),
+        };
+        runs.push(RunEntry {
+            id: run.spec.id.clone(),
+            summary,
+            error,
+            expect: run.expect.clone(),
+        });
+    }
+    let count = |f: &dyn Fn(&RunEntry) -> bool| runs.iter().filter(|r| f(r)).count();
+    Ok(CampaignResult {
+        name: campaign
+            .header
+            .name
+            .clone()
+            .unwrap_or_else(|| "campaign".into()),
+        manifest: campaign.file.display().to_string(),
+        processed: count(&|r| r.summary.is_some()),
+        failed: count(&|r| r.summary.is_none()),
+        requirement_failed: count(&|r| r.verdict() == "fail"),
+        platform_misfits: count(&|r| {
+            r.summary
+                .as_ref()
+                .is_some_and(|s| s["platform"]["fits"] == Value::Bool(false))
+        }),
+        runs,
+    })
+}
+
+/// Columns of `summary.csv`.
+pub const SUMMARY_COLUMNS: [&str; 24] = [
+    "id",
+    "status",
+    "verdict",
+    "sea_state",
+    "hs_m",
+    "speed_kn",
+    "heading",
+    "duration_s",
+    "heave_peak_mm",
+    "heave_margin_mm",
+    "roll_peak_deg",
+    "roll_margin_deg",
+    "pitch_peak_deg",
+    "pitch_margin_deg",
+    "stroke_min_m",
+    "stroke_max_m",
+    "velocity_peak_mps",
+    "force_min_n",
+    "force_max_n",
+    "power_max_w",
+    "platform_fits",
+    "quality_errors",
+    "quality_warnings",
+    "error",
+];
+
+/// The `summary.csv` row of a run (empty cells where a value does not apply).
+pub fn summary_row(r: &RunEntry) -> Vec<String> {
+    let num = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
+    let s = r.summary.as_ref();
+    let cond = |k: &str| s.map_or(String::new(), |s| value_cell(&s["conditions"][k]));
+    let check = |ch: &str, k: &str| num(r.check(ch).and_then(|c| c[k].as_f64()));
+    let quality = |k: &str| {
+        s.and_then(|s| s["quality"]["findings"].as_array())
+            .map_or(String::new(), |f| {
+                f.iter().filter(|x| x["severity"] == k).count().to_string()
+            })
+    };
+    vec![
+        r.id.clone(),
+        if s.is_some() {
+            "ok".into()
+        } else {
+            "failed".into()
+        },
+        r.verdict().into(),
+        cond("sea_state"),
+        cond("hs_m"),
+        cond("speed_kn"),
+        cond("heading"),
+        num(s.and_then(|s| s["duration_s"].as_f64())),
+        check("heave", "peak"),
+        check("heave", "margin"),
+        check("roll", "peak"),
+        check("roll", "margin"),
+        check("pitch", "peak"),
+        check("pitch", "margin"),
+        num(r.legs("stroke_min_m", false)),
+        num(r.legs("stroke_max_m", true)),
+        num(r.legs("velocity_peak_mps", true)),
+        num(r.legs("force_min_n", false)),
+        num(r.legs("force_max_n", true)),
+        num(r.legs("power_max_w", true)),
+        s.map_or(String::new(), |s| value_cell(&s["platform"]["fits"])),
+        quality("error"),
+        quality("warning"),
+        r.error.clone().unwrap_or_default(),
+    ]
+}
+
+fn value_cell(v: &Value) -> String {
+    match v {
+        Value::Null => String::new(),
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// Writes `summary.csv` and `summary.json` into `out_dir`.
+///
+/// # Errors
+/// A file cannot be written.
+pub fn write_tables(result: &CampaignResult, out_dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
+    let path = out_dir.join("summary.csv");
+    let err = |e: csv::Error| Error::input(&path, format!("cannot write: {e}"));
+    let mut w = csv::Writer::from_path(&path).map_err(err)?;
+    w.write_record(SUMMARY_COLUMNS).map_err(err)?;
+    for r in &result.runs {
+        w.write_record(summary_row(r)).map_err(err)?;
+    }
+    w.flush().map_err(|e| Error::io(&path, e))?;
+    let path = out_dir.join("summary.json");
+    let json =
+        serde_json::to_string_pretty(result).map_err(|e| Error::input(&path, e.to_string()))?;
+    std::fs::write(&path, json + "\n").map_err(|e| Error::io(&path, e))
+}

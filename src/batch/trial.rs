@@ -1,0 +1,406 @@
+//! One trial from its description to its outputs: ingest → motion → platform → checks,
+//! and the files of `seakeep process` (`motion.csv`, `platform.csv`, `summary.json`).
+
+use std::path::{Path, PathBuf};
+
+use crate::checks::{RequirementSet, channel_stats, impact_stats};
+use crate::dsp::spec::FilterSpec;
+use crate::error::{Error, Result};
+use crate::ingest::{self, Ingested, TrialSpec};
+use crate::motion::{self, Band, ChainFilters, HeaveMethod, ImuInput, Motion, MotionOptions};
+use crate::platform::{Platform, Sample, trajectory_from_columns, violation_spans};
+
+use super::summary::{Methods, NamedStats, PlatformSummary, RunSummary, SCHEMA, Verdict};
+
+/// What a run is processed with, beyond its trial description.
+#[derive(Debug, Clone)]
+pub struct ProcessOptions {
+    /// The requirement set.
+    pub requirements: RequirementSet,
+    /// The platform and the name of its file (`None`: the stage is skipped).
+    pub platform: Option<(Platform, String)>,
+    /// Directory of the filter files the trial names.
+    pub filters_dir: PathBuf,
+    /// Overrides of the trial's `[processing]`.
+    pub heave: Option<HeaveMethod>,
+    /// Override of the trial's band.
+    pub band: Option<Band>,
+    /// Override of the attitude method.
+    pub attitude: Option<motion::AttitudeMethod>,
+}
+
+impl ProcessOptions {
+    /// The paper's requirement, the built-in platform, `filters/`.
+    pub fn new(filters_dir: impl Into<PathBuf>) -> Self {
+        ProcessOptions {
+            requirements: RequirementSet::paper(),
+            platform: Some((Platform::default_paper(), "built-in".into())),
+            filters_dir: filters_dir.into(),
+            heave: None,
+            band: None,
+            attitude: None,
+        }
+    }
+}
+
+/// A processed run: its summary and the series behind it.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The summary.
+    pub summary: RunSummary,
+    /// Time, s, of the reconstructed motion.
+    pub t_s: Vec<f64>,
+    /// The reconstructed motion.
+    pub motion: Motion,
+    /// The platform's samples (inside the edges), when the stage ran.
+    pub platform_samples: Vec<Sample>,
+    /// The platform's stroke min/max and force min/max limits (m, N), for figures.
+    pub platform_limits: [Option<f64>; 4],
+    /// The platform's reachable roll/pitch at zero heave, as polygons in degrees (x pitch,
+    /// y roll), for figures.
+    pub platform_envelope: Vec<crate::report::Series>,
+}
+
+/// Processes one trial.
+///
+/// # Errors
+/// The trial's files cannot be read (ingest), a filter it names does not exist, the IMU
+/// channels are missing or unusable, the motion cannot be reconstructed.
+pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
+    let data = ingest::load(spec).map_err(|e| Error::input(trial_path(spec), e.to_string()))?;
+    let motion_opts = motion_options(spec, opts)?;
+    let (input, _) = imu_input(spec, &data)?;
+    let motion = motion::reconstruct(&input, &motion_opts).map_err(|e| {
+        Error::input(
+            trial_path(spec),
+            format!("cannot reconstruct the motion: {e}"),
+        )
+    })?;
+    let t_s = data.t_s().to_vec();
+    let fs = data.fs_hz();
+    let edge_s = edge_seconds(&motion, t_s.len() as f64 / fs, &motion_opts);
+    let edge = ((edge_s * fs) as usize).min(t_s.len() / 4);
+    let inner = edge..t_s.len() - edge;
+
+    let stats = stats_of(&motion, inner.clone(), fs)?;
+    let impacts = impact_stats(&motion.a_up_mps2[inner.clone()], fs, 10.0, 0.5).ok();
+    let t_in = &t_s[inner.clone()];
+    let checks = opts
+        .requirements
+        .check(t_in, |name| motion.channel(name).map(|x| &x[inner.clone()]))
+        .map_err(|m| Error::input(trial_path(spec), m))?;
+    let verdict = if checks.iter().all(|c| c.pass) {
+        Verdict::Pass
+    } else {
+        Verdict::Fail
+    };
+    let (platform, platform_samples, platform_name) = match &opts.platform {
+        Some((p, name)) => {
+            let (summary, samples) = platform_stage(p, &t_s, &motion, inner.clone());
+            (summary, samples, name.clone())
+        }
+        None => (PlatformSummary::skipped(), Vec::new(), "none".into()),
+    };
+    let summary = RunSummary {
+        schema: SCHEMA,
+        seakeep_version: env!("CARGO_PKG_VERSION"),
+        id: spec.id.clone(),
+        trial_file: spec.file.as_ref().map(|p| p.display().to_string()),
+        date: spec.date.clone(),
+        conditions: spec.conditions.clone(),
+        input_hash: String::new(),
+        fs_hz: fs,
+        samples: t_s.len(),
+        duration_s: t_s.len() as f64 / fs,
+        methods: Methods {
+            motion: motion.info.clone(),
+            heave_filters: spec.processing.heave_filters.clone(),
+            requirements: opts.requirements.name.clone(),
+            platform: platform_name,
+            edge_s: edge as f64 / fs,
+        },
+        stats,
+        impacts,
+        checks,
+        verdict,
+        platform,
+        quality: data.quality.clone(),
+    };
+    let (platform_limits, platform_envelope) = match &opts.platform {
+        Some((p, _)) => platform_outline(p),
+        None => ([None; 4], Vec::new()),
+    };
+    Ok(RunOutput {
+        summary,
+        t_s,
+        motion,
+        platform_samples,
+        platform_limits,
+        platform_envelope,
+    })
+}
+
+fn trial_path(spec: &TrialSpec) -> PathBuf {
+    spec.file
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("trial {}", spec.id)))
+}
+
+/// The trial's `[processing]` with the options' overrides, filters read from files.
+fn motion_options(spec: &TrialSpec, opts: &ProcessOptions) -> Result<MotionOptions> {
+    let by_name = |name: &str| -> Result<crate::dsp::IirSpec> {
+        let f = FilterSpec::by_name(&opts.filters_dir, name)?;
+        let path = opts.filters_dir.join(format!("{name}.toml"));
+        f.to_iir().map_err(|e| Error::input(path, e.to_string()))
+    };
+    let prefilters = spec
+        .processing
+        .heave_filters
+        .iter()
+        .map(|n| by_name(n))
+        .collect::<Result<Vec<_>>>()?;
+    let drift_file = opts.filters_dir.join("integrator-highpass.toml");
+    let drift = if drift_file.exists() {
+        by_name("integrator-highpass")?
+    } else {
+        MotionOptions::paper_chain().drift
+    };
+    let defaults = MotionOptions::default();
+    let heave = opts.heave.unwrap_or(match spec.processing.integration {
+        ingest::trial::Integration::Fft => HeaveMethod::Fft,
+        ingest::trial::Integration::Chain => HeaveMethod::Chain,
+        ingest::trial::Integration::ChainCausal => HeaveMethod::ChainCausal,
+    });
+    let band = opts.band.unwrap_or(match spec.processing.band_hz {
+        ingest::trial::Band::Auto => Band::Auto,
+        ingest::trial::Band::Range(r) => Band::Fixed(r),
+    });
+    Ok(MotionOptions {
+        attitude: opts.attitude.unwrap_or(defaults.attitude),
+        heave,
+        band,
+        chain: ChainFilters { prefilters, drift },
+        angle_drift: by_name(&spec.processing.angle_filter)?,
+        ..defaults
+    })
+}
+
+/// The IMU channels of the ingested frame, with the accelerometer's position.
+fn imu_input<'a>(spec: &TrialSpec, data: &'a Ingested) -> Result<(ImuInput<'a>, ())> {
+    let get = |name: &str| {
+        data.channel(name).ok_or_else(|| {
+            Error::input(
+                trial_path(spec),
+                format!("no source provides channel {name}: motion needs accel_x..z and gyro_x..z"),
+            )
+        })
+    };
+    let accel = [get("accel_x")?, get("accel_y")?, get("accel_z")?];
+    let gyro = [get("gyro_x")?, get("gyro_y")?, get("gyro_z")?];
+    let accel_position_m = data
+        .meta
+        .channels
+        .get("accel_z")
+        .map_or([0.0; 3], |m| m.position_m);
+    let measured_attitude = match (data.channel("roll"), data.channel("pitch")) {
+        (Some(r), Some(p)) => Some([r, p]),
+        _ => None,
+    };
+    let input = ImuInput {
+        fs_hz: data.fs_hz(),
+        accel,
+        gyro,
+        accel_position_m,
+        measured_attitude,
+    };
+    Ok((input, ()))
+}
+
+/// Seconds excluded at each end: the FFT integrator's window (2.5 % of the record) or
+/// three periods of the band's low edge, whichever is longer, at most a tenth.
+fn edge_seconds(motion: &Motion, duration_s: f64, opts: &MotionOptions) -> f64 {
+    let low = motion.info.band_hz.map(|b| b[0]).unwrap_or_else(|| {
+        opts.chain
+            .prefilters
+            .iter()
+            .chain(std::iter::once(&opts.chain.drift))
+            .flat_map(|s| s.cutoff_hz.iter().copied())
+            .fold(f64::INFINITY, f64::min)
+    });
+    (0.025 * duration_s).max(3.0 / low).min(0.1 * duration_s)
+}
+
+const STATS_CHANNELS: [(&str, &str); 10] = [
+    ("heave", "m"),
+    ("heave_velocity", "m/s"),
+    ("heave_accel", "m/s^2"),
+    ("roll", "rad"),
+    ("roll_rate", "rad/s"),
+    ("roll_accel", "rad/s^2"),
+    ("pitch", "rad"),
+    ("pitch_rate", "rad/s"),
+    ("pitch_accel", "rad/s^2"),
+    ("a_up", "m/s^2"),
+];
+
+fn stats_of(motion: &Motion, inner: std::ops::Range<usize>, fs: f64) -> Result<Vec<NamedStats>> {
+    STATS_CHANNELS
+        .iter()
+        .map(|&(channel, unit)| {
+            let x = if channel == "a_up" {
+                &motion.a_up_mps2[..]
+            } else {
+                motion.channel(channel).expect("known channel")
+            };
+            let stats = channel_stats(&x[inner.clone()], fs)?;
+            Ok(NamedStats {
+                channel: channel.into(),
+                unit,
+                stats,
+            })
+        })
+        .collect()
+}
+
+/// Runs the motion (inside the edges) through the platform.
+fn platform_stage(
+    platform: &Platform,
+    t_s: &[f64],
+    m: &Motion,
+    inner: std::ops::Range<usize>,
+) -> (PlatformSummary, Vec<Sample>) {
+    let c = |x: &[f64]| x[inner.clone()].to_vec();
+    let (h, r, p) = (
+        c(&m.heave.position_m),
+        c(&m.attitude.roll_rad),
+        c(&m.attitude.pitch_rad),
+    );
+    let (hd, rd, pd) = (
+        c(&m.heave.velocity_mps),
+        c(&m.roll_rate_radps),
+        c(&m.pitch_rate_radps),
+    );
+    let (hdd, rdd, pdd) = (
+        c(&m.heave.accel_mps2),
+        c(&m.roll_accel_radps2),
+        c(&m.pitch_accel_radps2),
+    );
+    let traj = trajectory_from_columns(
+        &t_s[inner.clone()],
+        [&h, &r, &p],
+        [&hd, &rd, &pd],
+        [&hdd, &rdd, &pdd],
+    );
+    let (samples, unreachable) = platform.run_trajectory_lenient(&traj);
+    let needs = platform.needs(&samples);
+    let violations = violation_spans(&needs, 0.1);
+    let summary = PlatformSummary {
+        samples: samples.len(),
+        legs: (!samples.is_empty()).then_some(needs.legs),
+        condition_max: needs.condition_max,
+        fits: violations.is_empty() && unreachable.is_empty(),
+        violations,
+        unreachable,
+    };
+    (summary, samples)
+}
+
+/// The platform's limits and its roll/pitch reach at zero heave (axis extents as a
+/// diamond, and the square every pose inside of which keeps every limit).
+fn platform_outline(p: &Platform) -> ([Option<f64>; 4], Vec<crate::report::Series>) {
+    let l = &p.config().limits;
+    let limits = l.as_ref().map_or([None; 4], |l| {
+        [l.stroke_min_m, l.stroke_max_m, l.force_min_n, l.force_max_n]
+    });
+    let env = p.envelope(&[0.0]);
+    let Some(row) = env.rows.first().filter(|r| r.reachable) else {
+        return (limits, Vec::new());
+    };
+    let d = 180.0 / std::f64::consts::PI;
+    let diamond = crate::report::Series::new(
+        "reach along the axes",
+        vec![
+            row.pitch_max_rad * d,
+            0.0,
+            row.pitch_min_rad * d,
+            0.0,
+            row.pitch_max_rad * d,
+        ],
+        vec![0.0, row.roll_max_rad * d, 0.0, row.roll_min_rad * d, 0.0],
+    );
+    let q = row.square_rad * d;
+    let square = crate::report::Series::new(
+        "all poses reachable",
+        vec![q, -q, -q, q, q],
+        vec![q, q, -q, -q, q],
+    );
+    (limits, vec![diamond, square])
+}
+
+impl PlatformSummary {
+    fn skipped() -> Self {
+        PlatformSummary {
+            samples: 0,
+            legs: None,
+            condition_max: 0.0,
+            violations: vec![],
+            unreachable: vec![],
+            fits: true,
+        }
+    }
+}
+
+/// Writes `motion.csv`, `platform.csv` (when the stage ran) and `summary.json` into `dir`.
+///
+/// # Errors
+/// The directory or a file cannot be written.
+pub fn write_outputs(dir: &Path, run: &RunOutput) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    write_motion_csv(&dir.join("motion.csv"), &run.t_s, &run.motion)?;
+    if !run.platform_samples.is_empty() {
+        crate::platform::write_samples_csv(&dir.join("platform.csv"), &run.platform_samples)?;
+    }
+    let path = dir.join("summary.json");
+    let json = serde_json::to_string_pretty(&run.summary)
+        .map_err(|e| Error::input(&path, e.to_string()))?;
+    std::fs::write(&path, json + "\n").map_err(|e| Error::io(&path, e))
+}
+
+/// Columns of `motion.csv`, with their series.
+pub const MOTION_COLUMNS: [&str; 11] = [
+    "t_s",
+    "heave_m",
+    "heave_velocity_mps",
+    "heave_accel_mps2",
+    "roll_rad",
+    "roll_rate_radps",
+    "roll_accel_radps2",
+    "pitch_rad",
+    "pitch_rate_radps",
+    "pitch_accel_radps2",
+    "a_up_mps2",
+];
+
+fn write_motion_csv(path: &Path, t_s: &[f64], m: &Motion) -> Result<()> {
+    let err = |e: csv::Error| Error::input(path, format!("cannot write: {e}"));
+    let mut w = csv::Writer::from_path(path).map_err(err)?;
+    w.write_record(MOTION_COLUMNS).map_err(err)?;
+    let cols: [&[f64]; 11] = [
+        t_s,
+        &m.heave.position_m,
+        &m.heave.velocity_mps,
+        &m.heave.accel_mps2,
+        &m.attitude.roll_rad,
+        &m.roll_rate_radps,
+        &m.roll_accel_radps2,
+        &m.attitude.pitch_rad,
+        &m.pitch_rate_radps,
+        &m.pitch_accel_radps2,
+        &m.a_up_mps2,
+    ];
+    for i in 0..t_s.len() {
+        let row: Vec<String> = cols.iter().map(|c| c[i].to_string()).collect();
+        w.write_record(&row).map_err(err)?;
+    }
+    w.flush().map_err(|e| Error::io(path, e))
+}

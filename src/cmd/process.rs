@@ -1,0 +1,143 @@
+//! `seakeep process TRIAL.toml --out DIR`: one trial through the whole chain. Exit 0 when
+//! every requirement holds (or with `--no-fail`), 1 when one fails, 2 on error.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use seakeep::batch::{self, ProcessOptions, Verdict};
+use seakeep::checks::RequirementSet;
+use seakeep::ingest::TrialSpec;
+use seakeep::motion::{AttitudeMethod, Band, Complementary, HeaveMethod};
+use seakeep::platform::Platform;
+
+/// Options of `seakeep process`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The trial description (trials/FORMAT.md).
+    pub trial: PathBuf,
+    /// Output directory: motion.csv, platform.csv, summary.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Requirement set file (default: the paper's roll/pitch ±15°, heave ±250 mm).
+    #[arg(long)]
+    pub requirements: Option<PathBuf>,
+    /// Platform file (default: the spec's platform, no limits).
+    #[arg(long)]
+    pub platform: Option<PathBuf>,
+    /// Directory of the filter files the trial names.
+    #[arg(long, default_value = "filters")]
+    pub filters: PathBuf,
+    /// Heave integration, overriding the trial's.
+    #[arg(long, value_parser = ["fft", "chain", "chain-causal"])]
+    pub method: Option<String>,
+    /// Integration band: `auto` or `LOW,HIGH` in Hz, overriding the trial's.
+    #[arg(long)]
+    pub band: Option<String>,
+    /// Attitude estimator.
+    #[arg(long, value_parser = ["complementary", "gyro"])]
+    pub attitude: Option<String>,
+    /// Leave out the platform stage.
+    #[arg(long, conflicts_with = "platform")]
+    pub no_platform: bool,
+    /// Exit 0 even when a requirement fails.
+    #[arg(long)]
+    pub no_fail: bool,
+}
+
+/// Parses `auto` or `LOW,HIGH`.
+pub fn parse_band(s: &str) -> anyhow::Result<Band> {
+    if s == "auto" {
+        return Ok(Band::Auto);
+    }
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--band {s}: expected auto or LOW,HIGH in Hz"))?;
+    match v[..] {
+        [lo, hi] => Ok(Band::Fixed([lo, hi])),
+        _ => anyhow::bail!("--band {s}: expected auto or two frequencies LOW,HIGH in Hz"),
+    }
+}
+
+/// The options shared by `process` and `batch`.
+pub fn options(
+    requirements: Option<&PathBuf>,
+    platform: Option<&PathBuf>,
+    filters: &PathBuf,
+    method: Option<&str>,
+    band: Option<&str>,
+    attitude: Option<&str>,
+) -> anyhow::Result<ProcessOptions> {
+    let mut opts = ProcessOptions::new(filters);
+    if let Some(path) = requirements {
+        opts.requirements = RequirementSet::from_path(path)?;
+    }
+    if let Some(path) = platform {
+        opts.platform = Some((Platform::from_file(path)?, path.display().to_string()));
+    }
+    opts.heave = method.map(|m| match m {
+        "chain" => HeaveMethod::Chain,
+        "chain-causal" => HeaveMethod::ChainCausal,
+        _ => HeaveMethod::Fft,
+    });
+    opts.band = band.map(parse_band).transpose()?;
+    opts.attitude = attitude.map(|a| match a {
+        "gyro" => AttitudeMethod::Gyro,
+        _ => AttitudeMethod::Complementary(Complementary::default()),
+    });
+    Ok(opts)
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut opts = options(
+        args.requirements.as_ref(),
+        args.platform.as_ref(),
+        &args.filters,
+        args.method.as_deref(),
+        args.band.as_deref(),
+        args.attitude.as_deref(),
+    )?;
+    if args.no_platform {
+        opts.platform = None;
+    }
+    let spec = TrialSpec::from_path(&args.trial)?;
+    let run = batch::process(&spec, &opts)?;
+    batch::write_outputs(&args.out, &run)?;
+    let s = &run.summary;
+    println!(
+        "{}: {} samples at {} Hz, {:.1} s",
+        s.id, s.samples, s.fs_hz, s.duration_s
+    );
+    for c in &s.checks {
+        println!(
+            "  {:<8} peak {:>9.3} {:<4} limit {:>8.3}  margin {:>8.3}  {}",
+            c.channel,
+            c.peak,
+            c.unit,
+            c.limit,
+            c.margin,
+            if c.pass { "pass" } else { "FAIL" }
+        );
+    }
+    let q = &s.quality;
+    println!(
+        "  quality: {} errors, {} warnings",
+        q.errors(),
+        q.warnings()
+    );
+    if !s.platform.fits {
+        println!(
+            "  platform: {} limit spans exceeded, {} unreachable spans",
+            s.platform.violations.len(),
+            s.platform.unreachable.len()
+        );
+    }
+    println!("  verdict: {:?}; wrote {}", s.verdict, args.out.display());
+    Ok(if s.verdict == Verdict::Fail && !args.no_fail {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}

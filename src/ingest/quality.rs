@@ -1,0 +1,386 @@
+//! Quality checks of ingested sources and the per-trial [`QualityReport`]: timestamps (gaps,
+//! dropouts, duplicates, time going backwards), values (NaN runs, clipping, spikes,
+//! implausible values) and stuck GPS. Every record a check drops is named in a finding.
+//! Putting channels on one time base is `align`'s job.
+
+use super::RawSource;
+use super::trial::QualitySettings;
+use super::units;
+
+pub use super::report::{
+    Finding, FindingKind, Findings, GAP_MIN_MISSING, MAX_FINDINGS_PER_KIND, QualityReport,
+    Severity, SourceSummary,
+};
+
+/// Median of `values` (NaN ignored); `None` when there is no finite value. For long series a
+/// strided subsample of at most [`MEDIAN_SAMPLE`] values is used: the median of a stationary
+/// series changes little, and a full select on 10⁷ values would dominate ingest time.
+pub fn median(values: impl Iterator<Item = f64>, len: usize) -> Option<f64> {
+    let stride = len.div_ceil(MEDIAN_SAMPLE).max(1);
+    let mut v: Vec<f64> = values.step_by(stride).filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    Some(*m)
+}
+
+/// Most values a [`median`] looks at.
+pub const MEDIAN_SAMPLE: usize = 200_001;
+
+/// Median interval of increasing times `t_s`, s; `None` with fewer than two samples.
+pub fn median_dt(t_s: &[f64]) -> Option<f64> {
+    if t_s.len() < 2 {
+        return None;
+    }
+    median(t_s.windows(2).map(|w| w[1] - w[0]), t_s.len() - 1).filter(|d| *d > 0.0)
+}
+
+/// Drops records whose time is NaN, equal to the last kept time (duplicate) or before it
+/// (time going backwards), reports each run of dropped records, then reports gaps and
+/// dropouts. Returns the nominal interval (median), s, or `None` with fewer than two records.
+pub(crate) fn check_time(
+    src: &mut RawSource,
+    settings: &QualitySettings,
+    out: &mut Findings,
+) -> Option<f64> {
+    let n = src.t_s.len();
+    let mut keep = vec![true; n];
+    let mut last = f64::NEG_INFINITY;
+    let mut i = 0;
+    while i < n {
+        let t = src.t_s[i];
+        let kind = if t.is_nan() {
+            Some(FindingKind::ParseError)
+        } else if t == last {
+            Some(FindingKind::DuplicateTime)
+        } else if t < last {
+            Some(FindingKind::NonMonotonic)
+        } else {
+            None
+        };
+        let Some(kind) = kind else {
+            last = t;
+            i += 1;
+            continue;
+        };
+        let start = i;
+        while i < n {
+            let t = src.t_s[i];
+            let same = match kind {
+                FindingKind::ParseError => t.is_nan(),
+                FindingKind::DuplicateTime => t == last,
+                _ => t <= last,
+            };
+            if !same {
+                break;
+            }
+            keep[i] = false;
+            i += 1;
+        }
+        let count = (i - start) as u64;
+        let row = src.rows[start];
+        let (severity, message) = match kind {
+            FindingKind::ParseError => (
+                Severity::Error,
+                format!(
+                    "time is missing or not a number at {}; {count} records dropped",
+                    src.locate(row)
+                ),
+            ),
+            FindingKind::DuplicateTime => (
+                Severity::Warning,
+                format!(
+                    "time {last} s repeats at {}; {count} duplicated records dropped (first kept)",
+                    src.locate(row)
+                ),
+            ),
+            _ => (
+                Severity::Error,
+                format!(
+                    "time goes backwards from {last} s to {} s at {}; {count} records dropped until time passes {last} s again",
+                    src.t_s[start],
+                    src.locate(row)
+                ),
+            ),
+        };
+        out.add(
+            severity,
+            kind,
+            &src.file,
+            Some("t"),
+            Some(row),
+            count,
+            (last.is_finite()).then_some(last),
+            None,
+            message,
+        );
+    }
+    if keep.iter().any(|k| !k) {
+        src.retain(&keep);
+    }
+    let dt = median_dt(&src.t_s)?;
+    for w in 0..src.t_s.len().saturating_sub(1) {
+        let gap = src.t_s[w + 1] - src.t_s[w];
+        if gap > settings.gap_factor * dt {
+            let missing = ((gap / dt).round() as u64).saturating_sub(1).max(1);
+            let kind = if missing >= GAP_MIN_MISSING {
+                FindingKind::Gap
+            } else {
+                FindingKind::Dropout
+            };
+            let row = src.rows[w + 1];
+            out.add(
+                Severity::Warning,
+                kind,
+                &src.file,
+                Some("t"),
+                Some(row),
+                missing,
+                Some(src.t_s[w]),
+                Some(gap),
+                format!("no record for {gap:.4} s (about {missing} samples at {:.3} Hz) before {}; left NaN on the time base, not interpolated", 1.0 / dt, src.locate(row)),
+            );
+        }
+    }
+    Some(dt)
+}
+
+/// Runs of `true` in `flags`, as (start, length).
+fn runs(flags: impl Iterator<Item = bool>) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    let mut i = 0;
+    for f in flags {
+        match (f, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                out.push((s, i - s));
+                start = None;
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    if let Some(s) = start {
+        out.push((s, i - s));
+    }
+    out
+}
+
+/// Checks one channel of a source (canonical units, after time checks): NaN runs (excluding
+/// `parse_failed`, already reported by the reader), implausible values (set to NaN),
+/// clipping and spikes. Values other than implausible ones are kept.
+pub(crate) fn check_channel(
+    src: &RawSource,
+    ch: usize,
+    values: &mut [f64],
+    settings: &QualitySettings,
+    out: &mut Findings,
+) {
+    let name = src.channels[ch].name.as_str();
+    let file = src.file.as_path();
+    let t = &src.t_s;
+    let bad = &src.channels[ch].parse_failed;
+    let span = |s: usize, len: usize| (Some(t[s]), Some(t[s + len - 1] - t[s]));
+
+    let mut is_bad = vec![false; values.len()];
+    for &b in bad {
+        if let Some(x) = is_bad.get_mut(b) {
+            *x = true;
+        }
+    }
+    for (s, len) in runs(values.iter().zip(&is_bad).map(|(v, b)| v.is_nan() && !b)) {
+        let (t0, d) = span(s, len);
+        out.add(
+            Severity::Warning,
+            FindingKind::NanRun,
+            file,
+            Some(name),
+            Some(src.rows[s]),
+            len as u64,
+            t0,
+            d,
+            format!("{len} NaN values from {}", src.locate(src.rows[s])),
+        );
+    }
+
+    let (lo, hi) = units::plausible_range(name);
+    for (s, len) in runs(values.iter().map(|v| v.is_finite() && (*v < lo || *v > hi))) {
+        let (t0, d) = span(s, len);
+        out.add(Severity::Error, FindingKind::OutOfRange, file, Some(name), Some(src.rows[s]), len as u64, t0, d, format!("{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) from {}; set to NaN", values[s], src.locate(src.rows[s])));
+        values[s..s + len].fill(f64::NAN);
+    }
+
+    let (min, max) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    if min < max {
+        for extreme in [max, min] {
+            for (s, len) in runs(values.iter().map(|v| *v == extreme)) {
+                if len >= settings.clip_min_run {
+                    let (t0, d) = span(s, len);
+                    out.add(Severity::Warning, FindingKind::Clipped, file, Some(name), Some(src.rows[s]), len as u64, t0, d, format!("{len} identical samples at the series' extreme {extreme} from {}: sensor saturated", src.locate(src.rows[s])));
+                }
+            }
+        }
+    }
+    if !units::wraps(name) && name != "gps_fix" {
+        for (i, z) in spikes(values, settings.spike_window, settings.spike_z) {
+            out.add(
+                Severity::Warning,
+                FindingKind::Spike,
+                file,
+                Some(name),
+                Some(src.rows[i]),
+                1,
+                Some(t[i]),
+                None,
+                format!(
+                    "value {} is {z:.1} robust sigmas from its rolling median at {}; kept",
+                    values[i],
+                    src.locate(src.rows[i])
+                ),
+            );
+        }
+    }
+}
+
+/// Consistency constant of the MAD for a Gaussian, 1/Φ⁻¹(3/4).
+const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
+
+/// Residual of `x[i]` from the mean of its two neighbours (1 ≤ i < len − 1): the height of
+/// a one-sample spike, and nearly zero on a smooth motion sampled well above its band.
+fn residual(x: &[f64], i: usize) -> f64 {
+    x[i] - 0.5 * (x[i - 1] + x[i + 1])
+}
+
+/// Spikes of `x`: isolated samples far from their neighbours. Returns (index, z).
+///
+/// A sample's residual `r = x[i] - (x[i-1] + x[i+1]) / 2` is its height above the line
+/// through its neighbours. Its scale is the robust sigma (`1.4826 MAD`) of the residuals in
+/// the centred `window`, floored at that of the whole series: a Hampel identifier (Pearson,
+/// "Outliers in process modeling and identification", IEEE TCST 10(1), 2002) on residuals
+/// rather than values, so that a steep but smooth motion is not taken for noise, and a slam
+/// (many samples of large curvature) raises its own scale. A sample is a spike when
+/// `|r| > z_max` scales and its neighbours agree with each other better than with it
+/// (`|x[i+1] - x[i-1]| < |r|`): the edge of a step, a clipped plateau or a gap is not a
+/// spike; of adjacent candidates only the one with the largest residual is (a spike's
+/// neighbours have residuals of half its height). The first and last samples are not tested.
+///
+/// Only samples whose residual exceeds `z_max` series scales get a local scale, which keeps
+/// the test linear in the length of a 10⁷-sample log.
+///
+/// # Example
+/// ```
+/// use seakeep::ingest::quality::spikes;
+/// let mut x: Vec<f64> = (0..200).map(|i| (i as f64 * 0.05).sin() + 1e-3 * ((i * 7 % 11) as f64 - 5.0)).collect();
+/// x[120] += 0.2;
+/// let found: Vec<usize> = spikes(&x, 15, 8.0).into_iter().map(|(i, _)| i).collect();
+/// assert_eq!(found, [120]);
+/// ```
+pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
+    let n = x.len();
+    if n < window.max(3) {
+        return Vec::new();
+    }
+    let r: Vec<f64> = (1..n - 1).map(|i| residual(x, i)).collect();
+    let Some(floor) = robust_sigma(&r) else {
+        return Vec::new();
+    };
+    let half = window / 2;
+    let mut out = Vec::new();
+    let mut buf = Vec::with_capacity(window);
+    for i in 1..n - 1 {
+        let ri = r[i - 1];
+        // NaN compares false: samples next to a NaN are not tested.
+        if !(ri.abs() > z_max * floor && (x[i + 1] - x[i - 1]).abs() < ri.abs()) {
+            continue;
+        }
+        // A spike's neighbours have residuals of half its height: keep the largest only.
+        let louder = |k: Option<&f64>| k.is_some_and(|v| v.abs() > ri.abs());
+        if louder(i.checked_sub(2).and_then(|k| r.get(k))) || louder(r.get(i)) {
+            continue;
+        }
+        let (a, b) = (i.saturating_sub(half).max(1), (i + half + 1).min(n - 1));
+        buf.clear();
+        buf.extend(r[a - 1..b - 1].iter().copied().filter(|v| v.is_finite()));
+        let local = if buf.len() >= 5 {
+            mad_sigma(&mut buf)
+        } else {
+            0.0
+        };
+        let z = ri.abs() / local.max(floor);
+        if z > z_max {
+            out.push((i, z));
+        }
+    }
+    out
+}
+
+/// `1.4826 MAD` of the finite values of `v` (subsampled like [`median`]); for quantised,
+/// mostly flat data whose MAD is zero, the smallest non-zero |value|; `None` if all are zero.
+fn robust_sigma(v: &[f64]) -> Option<f64> {
+    let med = median(v.iter().copied(), v.len())?;
+    let mad = median(v.iter().map(|x| (x - med).abs()), v.len())?;
+    if mad > 0.0 {
+        return Some(MAD_TO_SIGMA * mad);
+    }
+    let step = v
+        .iter()
+        .map(|x| x.abs())
+        .filter(|x| *x > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    step.is_finite().then_some(step)
+}
+
+/// `1.4826 MAD` of a non-empty buffer of finite values (reorders and overwrites it).
+fn mad_sigma(buf: &mut [f64]) -> f64 {
+    let m = median_in_place(buf);
+    buf.iter_mut().for_each(|d| *d = (*d - m).abs());
+    MAD_TO_SIGMA * median_in_place(buf)
+}
+
+/// Median of a non-empty buffer of finite values (reorders it).
+fn median_in_place(buf: &mut [f64]) -> f64 {
+    let mid = buf.len() / 2;
+    *buf.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// Reports runs where latitude and longitude stay exactly equal for at least `stuck_min_s`
+/// while speed over ground exceeds `stuck_sog_mps` (a receiver repeating its last fix).
+pub(crate) fn check_stuck_gps(src: &RawSource, settings: &QualitySettings, out: &mut Findings) {
+    let (Some(lat), Some(lon), Some(sog)) =
+        (src.channel("lat"), src.channel("lon"), src.channel("sog"))
+    else {
+        return;
+    };
+    let t = &src.t_s;
+    let n = t.len();
+    let mut i = 1;
+    while i < n {
+        let moving_same = |j: usize| {
+            lat[j] == lat[j - 1]
+                && lon[j] == lon[j - 1]
+                && lat[j].is_finite()
+                && sog[j] > settings.stuck_sog_mps
+        };
+        if !moving_same(i) {
+            i += 1;
+            continue;
+        }
+        let start = i - 1;
+        while i < n && moving_same(i) {
+            i += 1;
+        }
+        let dur = t[i - 1] - t[start];
+        if dur >= settings.stuck_min_s {
+            let row = src.rows[start];
+            out.add(Severity::Warning, FindingKind::Stuck, &src.file, Some("lat"), Some(row), (i - start) as u64, Some(t[start]), Some(dur), format!("position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: GPS stuck", lat[start], lon[start], src.locate(row), settings.stuck_sog_mps));
+        }
+    }
+}
