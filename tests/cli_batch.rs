@@ -1,0 +1,96 @@
+//! `seakeep synth` → `seakeep batch` → `seakeep summarize` end to end on a small campaign:
+//! every run processed, the tables and reports written, unchanged runs skipped, shards
+//! merged.
+
+use std::path::Path;
+use std::process::Command;
+
+fn seakeep(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_seakeep"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn csv_rows(path: &Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 1
+}
+
+#[test]
+fn a_small_campaign_is_batched_skipped_and_sharded() {
+    let dir = std::env::temp_dir().join(format!("seakeep-batch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let camp = dir.join("camp");
+    let out = dir.join("out");
+    let (camp_s, out_s) = (camp.to_str().unwrap(), out.to_str().unwrap());
+    let o = seakeep(&["synth", "--out", camp_s, "--runs", "4", "--duration", "60"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = camp.join("campaign.toml");
+    let m = manifest.to_str().unwrap();
+
+    let o = seakeep(&["batch", m, "--out", out_s, "--jobs", "2"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "exit {:?}: {stderr}",
+        o.status.code()
+    );
+    assert_eq!(csv_rows(&out.join("summary.csv")), 4);
+    for f in ["summary.json", "report.pdf", "index.html"] {
+        assert!(out.join(f).metadata().unwrap().len() > 1000, "{f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["processed"], 4);
+    assert_eq!(summary["failed"], 0);
+    let run = &summary["runs"][0]["summary"];
+    assert_eq!(run["schema"], "seakeep.run-summary/1");
+    assert_eq!(run["checks"].as_array().unwrap().len(), 3);
+    assert!(run["input_hash"].as_str().unwrap().len() == 64);
+    let id = summary["runs"][0]["id"].as_str().unwrap();
+    for f in [
+        "motion.csv",
+        "platform.csv",
+        "figures/heave.png",
+        "figures/heave.svg",
+        "figures/actuators.svg",
+    ] {
+        assert!(out.join("runs").join(id).join(f).exists(), "{f}");
+    }
+    // 60 s at 200 Hz minus the edges: the motion file has one row per sample.
+    assert_eq!(
+        csv_rows(&out.join("runs").join(id).join("motion.csv")),
+        12_000
+    );
+
+    // Unchanged inputs: skipped.
+    let o = seakeep(&["batch", m, "--out", out_s]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(stderr.matches("unchanged, skipped").count(), 4, "{stderr}");
+
+    // Two shards into a fresh directory, then summarize: the same four rows.
+    let out2 = dir.join("out2");
+    let o2 = out2.to_str().unwrap();
+    for k in ["1/2", "2/2"] {
+        let o = seakeep(&["batch", m, "--out", o2, "--shard", k]);
+        assert!(
+            matches!(o.status.code(), Some(0 | 1)),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(!out2.join("summary.csv").exists() || k == "2/2");
+    }
+    let o = seakeep(&["summarize", m, "--out", o2]);
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(csv_rows(&out2.join("summary.csv")), 4);
+
+    // A bad shard is a one-line error, exit 2.
+    let o = seakeep(&["batch", m, "--out", o2, "--shard", "3/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
