@@ -265,7 +265,6 @@ pub fn run_figures(run: &RunOutput) -> Vec<(&'static str, Figure)> {
             ),
         ));
     }
-    let (rs, _) = (deg, "deg");
     let step = (t.len() / 4000).max(1);
     let pts = Series::new(
         "trial poses",
@@ -273,13 +272,13 @@ pub fn run_figures(run: &RunOutput) -> Vec<(&'static str, Figure)> {
             .pitch_rad
             .iter()
             .step_by(step)
-            .map(|v| v * rs)
+            .map(|v| v * deg)
             .collect(),
         m.attitude
             .roll_rad
             .iter()
             .step_by(step)
-            .map(|v| v * rs)
+            .map(|v| v * deg)
             .collect(),
     );
     let req = |ch: &str| {

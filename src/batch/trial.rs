@@ -69,7 +69,7 @@ pub struct RunOutput {
 pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
     let data = ingest::load(spec).map_err(|e| Error::input(trial_path(spec), e.to_string()))?;
     let motion_opts = motion_options(spec, opts)?;
-    let (input, _) = imu_input(spec, &data)?;
+    let input = imu_input(spec, &data)?;
     let motion = motion::reconstruct(&input, &motion_opts).map_err(|e| {
         Error::input(
             trial_path(spec),
@@ -186,7 +186,7 @@ fn motion_options(spec: &TrialSpec, opts: &ProcessOptions) -> Result<MotionOptio
 }
 
 /// The IMU channels of the ingested frame, with the accelerometer's position.
-fn imu_input<'a>(spec: &TrialSpec, data: &'a Ingested) -> Result<(ImuInput<'a>, ())> {
+fn imu_input<'a>(spec: &TrialSpec, data: &'a Ingested) -> Result<ImuInput<'a>> {
     let get = |name: &str| {
         data.channel(name).ok_or_else(|| {
             Error::input(
@@ -206,14 +206,13 @@ fn imu_input<'a>(spec: &TrialSpec, data: &'a Ingested) -> Result<(ImuInput<'a>, 
         (Some(r), Some(p)) => Some([r, p]),
         _ => None,
     };
-    let input = ImuInput {
+    Ok(ImuInput {
         fs_hz: data.fs_hz(),
         accel,
         gyro,
         accel_position_m,
         measured_attitude,
-    };
-    Ok((input, ()))
+    })
 }
 
 /// Seconds excluded at each end: the FFT integrator's window (2.5 % of the record) or
