@@ -219,10 +219,15 @@ pub(crate) fn check_channel(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(*v), b.max(*v))
         });
-    if min < max {
+    // Saturation is an inertial sensor's: a GNSS course or speed repeats at its extreme when
+    // it is quantised and slow, which is no clipping.
+    let inertial = name.starts_with("accel_") || name.starts_with("gyro_");
+    let mut clipped: Vec<(usize, usize)> = Vec::new();
+    if inertial && min < max {
         for extreme in [max, min] {
             for (s, len) in runs(values.iter().map(|v| *v == extreme)) {
                 if len >= settings.clip_min_run {
+                    clipped.push((s, len));
                     let (t0, d) = span(s, len);
                     out.add(Severity::Warning, FindingKind::Clipped, file, Some(name), Some(src.rows[s]), len as u64, t0, d, format!("{len} identical samples at the series' extreme {extreme} from {}: sensor saturated", src.locate(src.rows[s])));
                 }
@@ -230,7 +235,15 @@ pub(crate) fn check_channel(
         }
     }
     if !units::wraps(name) && name != "gps_fix" {
-        for (i, z) in spikes(values, settings.spike_window, settings.spike_z) {
+        // The onset and end of a clipped run are kinks, not spikes: samples within two of
+        // one are not reported (the run itself is).
+        let near_clip = |i: usize| {
+            clipped
+                .iter()
+                .any(|&(s, len)| i + 2 >= s && i <= s + len + 1)
+        };
+        let found = spikes(values, settings.spike_window, settings.spike_z);
+        for (i, z) in found.into_iter().filter(|(i, _)| !near_clip(*i)) {
             out.add(
                 Severity::Warning,
                 FindingKind::Spike,
@@ -241,7 +254,7 @@ pub(crate) fn check_channel(
                 Some(t[i]),
                 None,
                 format!(
-                    "value {} is {z:.1} robust sigmas from its rolling median at {}; kept",
+                    "value {} stands {z:.1} robust sigmas off the lines through its neighbours at {}; kept",
                     values[i],
                     src.locate(src.rows[i])
                 ),
@@ -253,26 +266,37 @@ pub(crate) fn check_channel(
 /// Consistency constant of the MAD for a Gaussian, 1/Φ⁻¹(3/4).
 const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
 
-/// Residual of `x[i]` from the mean of its two neighbours (1 ≤ i < len − 1): the height of
-/// a one-sample spike, and nearly zero on a smooth motion sampled well above its band.
-fn residual(x: &[f64], i: usize) -> f64 {
-    x[i] - 0.5 * (x[i - 1] + x[i + 1])
+/// Error of predicting `x[i]` by extending the line through `x[i-2]` and `x[i-1]`
+/// (`i ≥ 2`): the second difference, about `σ√6` for white noise of sigma `σ`.
+fn left_error(x: &[f64], i: usize) -> f64 {
+    x[i] - (2.0 * x[i - 1] - x[i - 2])
+}
+
+/// Height of a one-sample spike at `x[i]` (2 ≤ i < len − 2): the smaller of the errors of
+/// extending the lines from both sides onto it, when they agree in sign, else 0. A spike of
+/// `h` gives `h`; a kink (a slam pulse's end), a step, a clipped plateau's edge or a gap
+/// gives about 0, because the sample lies on the line from one side.
+fn spike_height(x: &[f64], i: usize) -> f64 {
+    let l = left_error(x, i);
+    let r = x[i] - (2.0 * x[i + 1] - x[i + 2]);
+    if l * r > 0.0 {
+        l.signum() * l.abs().min(r.abs())
+    } else {
+        0.0
+    }
 }
 
 /// Spikes of `x`: isolated samples far from their neighbours. Returns (index, z).
 ///
-/// A sample's residual `r = x[i] - (x[i-1] + x[i+1]) / 2` is its height above the line
-/// through its neighbours. Its scale is the robust sigma (`1.4826 MAD`) of the residuals in
-/// the centred `window`, floored at that of the whole series: a Hampel identifier (Pearson,
-/// "Outliers in process modeling and identification", IEEE TCST 10(1), 2002) on residuals
-/// rather than values, so that a steep but smooth motion is not taken for noise, and a slam
-/// (many samples of large curvature) raises its own scale. A sample is a spike when
-/// `|r| > z_max` scales and its neighbours agree with each other better than with it
-/// (`|x[i+1] - x[i-1]| < |r|`): the edge of a step, a clipped plateau or a gap is not a
-/// spike; of adjacent candidates only the one with the largest residual is (a spike's
-/// neighbours have residuals of half its height). The first and last samples are not tested.
+/// A sample's spike height (see `spike_height`) is measured against the robust sigma
+/// (`1.4826 MAD`) of the one-sided prediction errors in the centred `window`, floored at that
+/// of the whole series: a Hampel identifier (Pearson, "Outliers in process modeling and
+/// identification", IEEE TCST 10(1), 2002) on prediction errors rather than values, so that
+/// a steep but smooth motion is not taken for noise and a slam (many samples of large
+/// curvature) raises its own scale. A sample whose height exceeds `z_max` scales is a spike.
+/// The first and last two samples are not tested.
 ///
-/// Only samples whose residual exceeds `z_max` series scales get a local scale, which keeps
+/// Only samples whose height exceeds `z_max` series scales get a local scale, which keeps
 /// the test linear in the length of a 10⁷-sample log.
 ///
 /// # Example
@@ -285,36 +309,33 @@ fn residual(x: &[f64], i: usize) -> f64 {
 /// ```
 pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
     let n = x.len();
-    if n < window.max(3) {
+    if n < window.max(5) {
         return Vec::new();
     }
-    let r: Vec<f64> = (1..n - 1).map(|i| residual(x, i)).collect();
-    let Some(floor) = robust_sigma(&r) else {
+    // e[k] is the prediction error of sample k + 2.
+    let e: Vec<f64> = (2..n).map(|i| left_error(x, i)).collect();
+    let Some(floor) = robust_sigma(&e) else {
         return Vec::new();
     };
     let half = window / 2;
     let mut out = Vec::new();
     let mut buf = Vec::with_capacity(window);
-    for i in 1..n - 1 {
-        let ri = r[i - 1];
-        // NaN compares false: samples next to a NaN are not tested.
-        if !(ri.abs() > z_max * floor && (x[i + 1] - x[i - 1]).abs() < ri.abs()) {
+    for i in 2..n - 2 {
+        let h = spike_height(x, i);
+        // NaN compares false: samples near a NaN are not tested.
+        if !(h.abs() > z_max * floor) {
             continue;
         }
-        // A spike's neighbours have residuals of half its height: keep the largest only.
-        let louder = |k: Option<&f64>| k.is_some_and(|v| v.abs() > ri.abs());
-        if louder(i.checked_sub(2).and_then(|k| r.get(k))) || louder(r.get(i)) {
-            continue;
-        }
-        let (a, b) = (i.saturating_sub(half).max(1), (i + half + 1).min(n - 1));
+        let k = i - 2;
+        let (a, b) = (k.saturating_sub(half), (k + half + 1).min(e.len()));
         buf.clear();
-        buf.extend(r[a - 1..b - 1].iter().copied().filter(|v| v.is_finite()));
+        buf.extend(e[a..b].iter().copied().filter(|v| v.is_finite()));
         let local = if buf.len() >= 5 {
             mad_sigma(&mut buf)
         } else {
             0.0
         };
-        let z = ri.abs() / local.max(floor);
+        let z = h.abs() / local.max(floor);
         if z > z_max {
             out.push((i, z));
         }
