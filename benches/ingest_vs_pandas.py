@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Ingest of a >= 500 MB CSV log by seakeep beside pandas.read_csv on the same file.
 
-    python3 benches/ingest_vs_pandas.py [--mb 520] [--repeats 3]
+    python3 benches/ingest_vs_pandas.py [--mb 520] [--repeats 3] [--exe target/release/seakeep]
 
 Writes (once) a 200 Hz IMU log of 7 float columns to $TMPDIR/seakeep-bench/imu_big.csv,
 a trial for it, then times
@@ -54,10 +54,23 @@ def write_log(path: Path, mb: int) -> None:
             k0 += rows_per_chunk
 
 
+def time_cli(exe: str, trial: Path, repeats: int) -> dict:
+    """Best wall time of `exe ingest trial --json` (process start included), and its report."""
+    best = float("inf")
+    report = {}
+    for _ in range(max(repeats, 1)):
+        start = time.perf_counter()
+        out = subprocess.run([exe, "ingest", str(trial), "--json"], capture_output=True, text=True, check=True)
+        best = min(best, time.perf_counter() - start)
+        report = json.loads(out.stdout)
+    return {"seconds": best, "rows": report["samples"], "findings": len(report["findings"])}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--mb", type=int, default=520)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--exe", help="time `EXE ingest TRIAL` (a built seakeep binary) instead of the bench harness")
     args = ap.parse_args()
 
     work = Path(os.environ.get("TMPDIR", tempfile.gettempdir())) / "seakeep-bench"
@@ -74,9 +87,12 @@ def main() -> int:
     trial.write_text(f'id = "bench"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FRD"\n'
                      f'time = {{ column = "time_s", unit = "s" }}\n[source.channels]\n{channels}\n')
 
-    out = subprocess.run(["cargo", "bench", "--quiet", "--bench", "ingest_csv", "--", str(trial), str(args.repeats)],
-                         cwd=ROOT, capture_output=True, text=True, check=True)
-    ours = json.loads(out.stdout.strip().splitlines()[-1])
+    if args.exe:
+        ours = time_cli(args.exe, trial, args.repeats)
+    else:
+        out = subprocess.run(["cargo", "bench", "--quiet", "--bench", "ingest_csv", "--", str(trial), str(args.repeats)],
+                             cwd=ROOT, capture_output=True, text=True, check=True)
+        ours = json.loads(out.stdout.strip().splitlines()[-1])
 
     best_pd = float("inf")
     for _ in range(args.repeats):
@@ -88,7 +104,7 @@ def main() -> int:
 
     print(f"file: {log} ({size_mb:.0f} MB, {rows} rows, 7 columns)")
     print(f"pandas.read_csv        : {best_pd:8.3f} s  (best of {args.repeats}, pandas {pd.__version__})")
-    print(f"seakeep ingest::load   : {ours['seconds']:8.3f} s  (best of {args.repeats}, bench profile, "
+    print(f"seakeep ingest::load   : {ours['seconds']:8.3f} s  (best of {args.repeats}, {'CLI ' + args.exe if args.exe else 'bench harness'}, "
           f"{ours['rows']} rows, {ours['findings']} findings)")
     print(f"ratio pandas / seakeep : {best_pd / ours['seconds']:8.2f} x  (target >= 3)")
     return 0

@@ -71,7 +71,7 @@ fn read_frame(
         .with_columns(Some(names.into()))
         .with_schema_overwrite(Some(schema.into()))
         .with_ignore_errors(true)
-        .with_rechunk(true)
+        .with_rechunk(false)
         .with_parse_options(
             CsvParseOptions::default()
                 .with_separator(spec.delimiter_byte())
@@ -88,22 +88,21 @@ fn floats(df: &DataFrame, name: &str, path: &Path) -> Result<(Vec<f64>, Vec<usiz
         .column(name)
         .and_then(|c| c.f64())
         .map_err(|e| polars_error(path, e))?;
-    if ca.null_count() == 0
-        && let Ok(s) = ca.cont_slice()
-    {
-        return Ok((s.to_vec(), Vec::new()));
-    }
+    // One copy, chunk by chunk (the reader's chunks are not concatenated first).
+    let mut values = Vec::with_capacity(ca.len());
     let mut nulls = Vec::new();
-    let values = ca
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            v.unwrap_or_else(|| {
-                nulls.push(i);
-                f64::NAN
-            })
-        })
-        .collect();
+    for arr in ca.downcast_iter() {
+        let start = values.len();
+        values.extend_from_slice(arr.values().as_slice());
+        if let Some(validity) = arr.validity().filter(|v| v.unset_bits() > 0) {
+            for (i, valid) in validity.iter().enumerate() {
+                if !valid {
+                    values[start + i] = f64::NAN;
+                    nulls.push(start + i);
+                }
+            }
+        }
+    }
     Ok((values, nulls))
 }
 

@@ -6,14 +6,15 @@ use std::collections::BTreeMap;
 use std::f64::consts::{PI, TAU};
 use std::path::PathBuf;
 
-use polars::prelude::{Column, DataFrame};
+use polars::prelude::{Column, DataFrame, Float64Chunked, IntoSeries};
+use rayon::prelude::*;
 
 use super::align::{self, TimeBase};
 use super::quality::{self, Findings};
 use super::{
     ChannelMeta, Finding, FindingKind, Format, Frame, IngestError, IngestMeta, Ingested,
-    QualityReport, RawSource, Severity, SourceSpec, SourceSummary, TrialSpec, csv, mcap, nmea,
-    units,
+    QualityReport, QualitySettings, RawSource, Severity, SourceSpec, SourceSummary, TrialSpec, csv,
+    mcap, nmea, units,
 };
 
 /// Times at or above this are taken as Unix epoch seconds (1973-03-03); below as relative.
@@ -77,11 +78,7 @@ fn prepare<'a>(
     }
     anchor_relative_clock(&mut raw, trial.date.as_deref().and_then(date_time_epoch_s));
     let dt_s = quality::check_time(&mut raw, settings, out);
-    for ch in 0..raw.channels.len() {
-        let mut values = std::mem::take(&mut raw.channels[ch].values);
-        quality::check_channel(&raw, ch, &mut values, settings, out);
-        raw.channels[ch].values = values;
-    }
+    check_channels(&mut raw, settings, out);
     quality::check_stuck_gps(&raw, settings, out);
     Ok(Prepared {
         spec: source,
@@ -89,6 +86,29 @@ fn prepare<'a>(
         dt_s,
         conversions,
     })
+}
+
+/// Checks every channel of a source, in parallel; findings in channel order.
+fn check_channels(raw: &mut RawSource, settings: &QualitySettings, out: &mut Findings) {
+    let mut values: Vec<Vec<f64>> = raw
+        .channels
+        .iter_mut()
+        .map(|c| std::mem::take(&mut c.values))
+        .collect();
+    let src: &RawSource = raw;
+    let found: Vec<Findings> = values
+        .par_iter_mut()
+        .enumerate()
+        .map(|(ch, v)| {
+            let mut local = Findings::default();
+            quality::check_channel(src, ch, v, settings, &mut local);
+            local
+        })
+        .collect();
+    found.into_iter().for_each(|f| out.merge(f));
+    for (c, v) in raw.channels.iter_mut().zip(values) {
+        c.values = v;
+    }
 }
 
 /// Converts each channel to its canonical unit and to FLU, in place; returns
@@ -349,6 +369,8 @@ impl FrameBuilder {
         }
         let values = std::mem::take(&mut ch.values);
         let column = match placement {
+            // Every grid point has its sample: the values are the column, as they are.
+            Some(idx) if idx.len() == self.grid.len() => values,
             Some(idx) => align::place(&values, idx, self.grid.len()),
             None => {
                 let wrap = match ch.name.as_str() {
@@ -395,10 +417,14 @@ impl FrameBuilder {
                 f
             })
             .collect();
-        let mut frame_cols = vec![Column::new("t".into(), std::mem::take(&mut self.grid))];
+        // `from_vec` moves the buffers into the frame (`Column::new` would copy them).
+        let column = |name: &str, v: Vec<f64>| {
+            Column::from(Float64Chunked::from_vec(name.into(), v).into_series())
+        };
+        let mut frame_cols = vec![column("t", std::mem::take(&mut self.grid))];
         for name in units::CANONICAL_CHANNELS {
             if let Some(v) = self.columns.remove(*name) {
-                frame_cols.push(Column::new((*name).into(), v));
+                frame_cols.push(column(name, v));
             }
         }
         let frame = DataFrame::new(base.len, frame_cols).map_err(|e| IngestError::Read {

@@ -185,13 +185,26 @@ pub(crate) fn check_channel(
     let bad = &src.channels[ch].parse_failed;
     let span = |s: usize, len: usize| (Some(t[s]), Some(t[s + len - 1] - t[s]));
 
-    let mut is_bad = vec![false; values.len()];
-    for &b in bad {
-        if let Some(x) = is_bad.get_mut(b) {
-            *x = true;
-        }
+    // One pass first: a clean channel (the usual case) skips the NaN and range scans.
+    let (lo, hi) = units::plausible_range(name);
+    let (min, max) = min_max(values);
+    let any_nan = values.iter().any(|v| v.is_nan());
+    if !any_nan && lo <= min && max <= hi {
+        check_extremes(src, ch, values, (min, max), settings, out);
+        return;
     }
-    for (s, len) in runs(values.iter().zip(&is_bad).map(|(v, b)| v.is_nan() && !b)) {
+    let nan_runs = if bad.is_empty() {
+        runs(values.iter().map(|v| v.is_nan()))
+    } else {
+        let mut is_bad = vec![false; values.len()];
+        for &b in bad {
+            if let Some(x) = is_bad.get_mut(b) {
+                *x = true;
+            }
+        }
+        runs(values.iter().zip(&is_bad).map(|(v, b)| v.is_nan() && !b))
+    };
+    for (s, len) in nan_runs {
         let (t0, d) = span(s, len);
         out.add(
             Severity::Warning,
@@ -206,19 +219,39 @@ pub(crate) fn check_channel(
         );
     }
 
-    let (lo, hi) = units::plausible_range(name);
     for (s, len) in runs(values.iter().map(|v| v.is_finite() && (*v < lo || *v > hi))) {
         let (t0, d) = span(s, len);
         out.add(Severity::Error, FindingKind::OutOfRange, file, Some(name), Some(src.rows[s]), len as u64, t0, d, format!("{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) from {}; set to NaN", values[s], src.locate(src.rows[s])));
         values[s..s + len].fill(f64::NAN);
     }
 
-    let (min, max) = values
+    let extremes = min_max(values);
+    check_extremes(src, ch, values, extremes, settings, out);
+}
+
+/// Smallest and largest finite value (`(inf, -inf)` when there is none).
+fn min_max(values: &[f64]) -> (f64, f64) {
+    values
         .iter()
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(*v), b.max(*v))
-        });
+        })
+}
+
+/// Clipping (runs at the series' extremes `(min, max)`) and spikes of one channel.
+fn check_extremes(
+    src: &RawSource,
+    ch: usize,
+    values: &[f64],
+    (min, max): (f64, f64),
+    settings: &QualitySettings,
+    out: &mut Findings,
+) {
+    let name = src.channels[ch].name.as_str();
+    let file = src.file.as_path();
+    let t = &src.t_s;
+    let span = |s: usize, len: usize| (Some(t[s]), Some(t[s + len - 1] - t[s]));
     // Saturation is an inertial sensor's: a GNSS course or speed repeats at its extreme when
     // it is quantised and slow, which is no clipping.
     let inertial = name.starts_with("accel_") || name.starts_with("gyro_");
@@ -312,9 +345,7 @@ pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
     if n < window.max(5) {
         return Vec::new();
     }
-    // e[k] is the prediction error of sample k + 2.
-    let e: Vec<f64> = (2..n).map(|i| left_error(x, i)).collect();
-    let Some(floor) = robust_sigma(&e) else {
+    let Some(floor) = robust_sigma(n - 2, |k| left_error(x, k + 2)) else {
         return Vec::new();
     };
     let half = window / 2;
@@ -322,14 +353,13 @@ pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
     let mut buf = Vec::with_capacity(window);
     for i in 2..n - 2 {
         let h = spike_height(x, i);
-        // NaN compares false: samples near a NaN are not tested.
-        if !(h.abs() > z_max * floor) {
+        // Samples near a NaN have a NaN height and are not tested.
+        if h.is_nan() || h.abs() <= z_max * floor {
             continue;
         }
-        let k = i - 2;
-        let (a, b) = (k.saturating_sub(half), (k + half + 1).min(e.len()));
+        let (a, b) = (i.saturating_sub(half).max(2), (i + half + 1).min(n));
         buf.clear();
-        buf.extend(e[a..b].iter().copied().filter(|v| v.is_finite()));
+        buf.extend((a..b).map(|j| left_error(x, j)).filter(|v| v.is_finite()));
         let local = if buf.len() >= 5 {
             mad_sigma(&mut buf)
         } else {
@@ -343,17 +373,25 @@ pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
     out
 }
 
-/// `1.4826 MAD` of the finite values of `v` (subsampled like [`median`]); for quantised,
-/// mostly flat data whose MAD is zero, the smallest non-zero |value|; `None` if all are zero.
-fn robust_sigma(v: &[f64]) -> Option<f64> {
-    let med = median(v.iter().copied(), v.len())?;
-    let mad = median(v.iter().map(|x| (x - med).abs()), v.len())?;
-    if mad > 0.0 {
-        return Some(MAD_TO_SIGMA * mad);
+/// `1.4826 MAD` of the finite values `f(0..len)` (a strided subsample of at most
+/// [`MEDIAN_SAMPLE`], as [`median`]); for quantised, mostly flat data whose MAD is zero, the
+/// smallest non-zero |value|; `None` if there is none.
+fn robust_sigma(len: usize, f: impl Fn(usize) -> f64) -> Option<f64> {
+    let stride = len.div_ceil(MEDIAN_SAMPLE).max(1);
+    let mut v: Vec<f64> = (0..len)
+        .step_by(stride)
+        .map(&f)
+        .filter(|x| x.is_finite())
+        .collect();
+    if v.is_empty() {
+        return None;
     }
-    let step = v
-        .iter()
-        .map(|x| x.abs())
+    let sigma = mad_sigma(&mut v);
+    if sigma > 0.0 {
+        return Some(sigma);
+    }
+    let step = (0..len)
+        .map(|i| f(i).abs())
         .filter(|x| *x > 0.0)
         .fold(f64::INFINITY, f64::min);
     step.is_finite().then_some(step)

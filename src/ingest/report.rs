@@ -147,6 +147,19 @@ impl Findings {
         });
     }
 
+    /// Adds another collector's findings after this one's (caps counted over both).
+    pub fn merge(&mut self, other: Findings) {
+        for f in other.list {
+            self.push(f);
+        }
+        for (key, (severity, n, rows)) in other.overflow {
+            *self.counts.entry(key.clone()).or_insert(0) += n as usize;
+            let e = self.overflow.entry(key).or_insert((severity, 0, 0));
+            e.1 += n;
+            e.2 += rows;
+        }
+    }
+
     /// Whether a finding of `kind` for `file` was added.
     pub fn contains(&self, file: &Path, kind: FindingKind) -> bool {
         self.counts.keys().any(|(f, _, k)| f == file && *k == kind)
