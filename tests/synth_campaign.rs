@@ -6,8 +6,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use seakeep::synth::boat::BoatParams;
-use seakeep::synth::campaign::{GpsFormat, ImuFormat, RunSpec, plan, simulate_run};
+use seakeep::synth::campaign::{GpsFormat, ImuFormat, RunSpec, plan};
 use seakeep::synth::encounter::Heading;
+use seakeep::synth::run::simulate_run;
 use seakeep::synth::{Fault, generate_runs};
 
 fn tmp_dir(name: &str) -> PathBuf {

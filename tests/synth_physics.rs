@@ -6,7 +6,8 @@ use std::f64::consts::PI;
 
 use seakeep::dsp::spectral::{dominant_frequency, welch};
 use seakeep::synth::boat::{BoatParams, SeaConditions, synthesise_motion};
-use seakeep::synth::campaign::{RunSpec, plan, simulate_run};
+use seakeep::synth::campaign::{RunSpec, plan};
+use seakeep::synth::run::simulate_run;
 use seakeep::synth::sea::{Spectrum, SpectrumKind, elevation_fixed};
 use seakeep::synth::seeded_rng;
 use seakeep::synth::sensors::{Triad, TriadModel};

@@ -8,8 +8,10 @@
 use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use seakeep::synth::boat::{BoatParams, Motion};
-use seakeep::synth::campaign::{ImuFormat, R_REF_ACCEL_M, RunData, RunSpec, plan, simulate_run};
+use seakeep::synth::boat::BoatParams;
+use seakeep::synth::campaign::{ImuFormat, R_REF_ACCEL_M, RunSpec, plan};
+use seakeep::synth::kinematics::Motion;
+use seakeep::synth::run::{RunData, simulate_run};
 use seakeep::synth::write::write_run;
 
 const G: f64 = 9.80665;

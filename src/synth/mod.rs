@@ -1,14 +1,16 @@
 //! Synthetic seakeeping trials with known truth: `seakeep synth`. Owns the sea
-//! ([`sea`]), the encounter ([`encounter`]), the boat's response ([`boat`]), the
-//! sensors ([`sensors`]), the 40-run campaign ([`campaign`]) and writing it in the
-//! trial format of `trials/FORMAT.md` ([`write`], [`ros2_msgs`]). It does not
+//! ([`sea`]), the encounter ([`encounter`]), the boat's response ([`boat`], [`slam`],
+//! [`kinematics`]),
+//! the sensors ([`sensors`]), the 40-run campaign ([`campaign`]), the simulation of one
+//! run ([`run`]) and writing it in the trial format of `trials/FORMAT.md` ([`write`],
+//! [`logs`], [`ros2_msgs`]). It does not
 //! read logs back (that is `ingest`'s job) nor process them (`dsp`, `motion`).
 //! The physics and its references are in `src/synth/PHYSICS.md`.
 //!
 //! ```
-//! use seakeep::synth::{campaign, boat::BoatParams};
+//! use seakeep::synth::{boat::BoatParams, campaign, run};
 //! let spec = &campaign::plan(1, 20.0, 100.0, 7)[0];
-//! let run = campaign::simulate_run(spec, &BoatParams::default()).unwrap();
+//! let run = run::simulate_run(spec, &BoatParams::default()).unwrap();
 //! assert_eq!(run.truth.heave[0].len(), 2000);
 //! // the accelerometer reads about +g on z (FLU)
 //! let mean_az = run.accel.values.iter().map(|v| v[2]).sum::<f64>() / 2000.0;
@@ -18,9 +20,13 @@
 pub mod boat;
 pub mod campaign;
 pub mod encounter;
+pub mod kinematics;
+pub mod logs;
 pub mod ros2_msgs;
+pub mod run;
 pub mod sea;
 pub mod sensors;
+pub mod slam;
 pub mod write;
 
 use std::path::{Path, PathBuf};
@@ -180,7 +186,7 @@ pub fn generate_runs(
     let entries = specs
         .par_iter()
         .map(|spec| {
-            let run = campaign::simulate_run(spec, &boat)?;
+            let run = run::simulate_run(spec, &boat)?;
             write::write_run(&run, out_dir)
         })
         .collect::<Result<Vec<_>, _>>()?;

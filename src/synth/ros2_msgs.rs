@@ -1,7 +1,7 @@
-//! ROS 2 message types written to MCAP: `sensor_msgs/msg/Imu` and
-//! `sensor_msgs/msg/NavSatFix` as serde structs in field order (CDR is positional),
-//! with the `ros2msg` schema text an MCAP reader needs. Writing the file is
-//! [`super::write`]'s job. (Ingest may later share these definitions.)
+//! ROS 2 logs: `sensor_msgs/msg/Imu` and `sensor_msgs/msg/NavSatFix` as serde structs in
+//! field order (CDR is positional), the `ros2msg` schema text an MCAP reader needs, and
+//! the writer of a run's MCAP log (`/imu/data`, `/gps/fix`). Which runs are MCAP is
+//! [`super::write`]'s choice. (Ingest may later share these definitions.)
 //!
 //! ```
 //! use seakeep::synth::ros2_msgs::{Time, encode_cdr};
@@ -10,9 +10,16 @@
 //! assert_eq!(bytes, [0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0]);
 //! ```
 
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
 use serde::{Deserialize, Serialize};
 
 use super::SynthError;
+use super::campaign::GpsFormat;
+use super::run::RunData;
 
 /// `builtin_interfaces/msg/Time`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -173,4 +180,138 @@ pub fn encode_cdr<T: Serialize>(msg: &T) -> Result<Vec<u8>, SynthError> {
 /// [`SynthError::Encode`] naming what the decoder said.
 pub fn decode_cdr<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, SynthError> {
     cdr::deserialize(bytes).map_err(|e| SynthError::Encode(e.to_string()))
+}
+
+/// Writes the IMU (and, for MCAP GNSS, the NavSatFix) messages into a chunked,
+/// zstd-compressed MCAP file, profile `ros2`, in log-time order.
+pub(super) fn write_mcap(run: &RunData, path: &Path, start_s: i64) -> Result<(), SynthError> {
+    let mc = |e: mcap::McapError| SynthError::Mcap {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let file = BufWriter::new(File::create(path).map_err(|e| SynthError::io(path, e))?);
+    // single-threaded compression: the same bytes whatever the machine's core count
+    let opts = mcap::WriteOptions::new()
+        .profile("ros2")
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_threads(0)
+        .chunk_size(Some(mcap::WriteOptions::DEFAULT_CHUNK_SIZE));
+    let mut w = opts.create(file).map_err(mc)?;
+    let imu_schema_id = w
+        .add_schema(IMU_SCHEMA_NAME, "ros2msg", imu_schema().as_bytes())
+        .map_err(mc)?;
+    let imu_ch = w
+        .add_channel(imu_schema_id, "/imu/data", "cdr", &BTreeMap::new())
+        .map_err(mc)?;
+    let gps_ch = if run.spec.gps_format == GpsFormat::Mcap {
+        let id = w
+            .add_schema(
+                NAVSATFIX_SCHEMA_NAME,
+                "ros2msg",
+                navsatfix_schema().as_bytes(),
+            )
+            .map_err(mc)?;
+        Some(
+            w.add_channel(id, "/gps/fix", "cdr", &BTreeMap::new())
+                .map_err(mc)?,
+        )
+    } else {
+        None
+    };
+    let start_ns = start_s as u64 * 1_000_000_000;
+    let stamp = |t_s: f64| -> (Time, u64) {
+        let ns = start_ns + (t_s * 1e9).round() as u64;
+        (
+            Time {
+                sec: (ns / 1_000_000_000) as i32,
+                nanosec: (ns % 1_000_000_000) as u32,
+            },
+            ns,
+        )
+    };
+    let mut fixes = run.gnss.iter().enumerate().peekable();
+    let (mut seq_imu, mut seq_gps) = (0u32, 0u32);
+    let cov_unknown = {
+        let mut c = [0.0; 9];
+        c[0] = -1.0;
+        c
+    };
+    for k in 0..run.accel.values.len() {
+        let t_s = k as f64 / run.spec.fs_hz;
+        while let (Some(ch), Some((_, fix))) = (gps_ch, fixes.peek())
+            && fix.t_s <= t_s
+        {
+            let (time, ns) = stamp(fix.t_s);
+            let msg = NavSatFix {
+                header: Header {
+                    stamp: time,
+                    frame_id: "gps_link".into(),
+                },
+                status: NavSatStatus {
+                    status: 0,
+                    service: 1,
+                },
+                latitude: fix.lat_deg,
+                longitude: fix.lon_deg,
+                altitude: fix.alt_m,
+                position_covariance: [2.5, 0.0, 0.0, 0.0, 2.5, 0.0, 0.0, 0.0, 4.0],
+                position_covariance_type: 2,
+            };
+            let header = mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: seq_gps,
+                log_time: ns + 2_000_000,
+                publish_time: ns + 2_000_000,
+            };
+            w.write_to_known_channel(&header, &encode_cdr(&msg)?)
+                .map_err(mc)?;
+            seq_gps += 1;
+            fixes.next();
+        }
+        if let Some((a, b)) = run.imu_gap
+            && (a..b).contains(&k)
+        {
+            continue;
+        }
+        let (time, ns) = stamp(t_s);
+        let [ax, ay, az] = run.accel.values[k];
+        let [gx, gy, gz] = run.gyro.values[k];
+        let msg = Imu {
+            header: Header {
+                stamp: time,
+                frame_id: "imu_link".into(),
+            },
+            orientation: Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.0,
+                w: 1.0,
+            },
+            orientation_covariance: cov_unknown,
+            angular_velocity: Vector3 {
+                x: gx,
+                y: gy,
+                z: gz,
+            },
+            angular_velocity_covariance: [0.0; 9],
+            linear_acceleration: Vector3 {
+                x: ax,
+                y: ay,
+                z: az,
+            },
+            linear_acceleration_covariance: [0.0; 9],
+        };
+        // logged 1 ms after acquisition, as a ROS driver would
+        let header = mcap::records::MessageHeader {
+            channel_id: imu_ch,
+            sequence: seq_imu,
+            log_time: ns + 1_000_000,
+            publish_time: ns + 1_000_000,
+        };
+        w.write_to_known_channel(&header, &encode_cdr(&msg)?)
+            .map_err(mc)?;
+        seq_imu += 1;
+    }
+    w.finish().map_err(mc)?;
+    Ok(())
 }

@@ -17,8 +17,8 @@
 use rand_distr::{Distribution, StandardNormal};
 
 use super::SynthRng;
-use super::boat::{Motion, mat_vec};
 use super::encounter::KNOT_M_S;
+use super::kinematics::{Motion, mat_vec};
 
 /// Mean Earth radius used for the flat-Earth track, m (IUGG).
 const EARTH_RADIUS_M: f64 = 6_371_008.8;

@@ -1,34 +1,20 @@
-//! Writing a simulated run in the formats of a real campaign: the trial TOML of
-//! `trials/FORMAT.md`, IMU logs as CSV (three logger styles) or MCAP (ROS 2 CDR),
-//! GNSS as CSV, NMEA 0183 or MCAP, the truth (`truth.csv`, `truth.json`) and the
-//! campaign manifest. Simulating is [`super::campaign`]'s job; reading back is ingest's.
-//!
-//! ```
-//! use seakeep::synth::write::nmea_sentence;
-//! // the checksum is the XOR of the bytes between `$` and `*`; the textbook GGA example
-//! // (NMEA 0183 references quote it with checksum 47)
-//! let body = "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,";
-//! assert_eq!(nmea_sentence(body), format!("${body}*47\r\n"));
-//! ```
+//! Writing a simulated run as a trial of `trials/FORMAT.md`: which files each run has,
+//! the trial description (`trial.toml`, paths relative to it, sensor positions in FLU
+//! metres from the reference point per source), the campaign manifest with its
+//! `[run.expect]`, and the run's start time. The files themselves are [`super::logs`]'.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-
-use serde::Serialize;
 
 use super::SynthError;
 use super::campaign::{
-    GpsFormat, ImuFormat, MATRIX, R_REF_ACCEL_M, R_REF_GNSS_M, R_REF_GYRO_M, RunData, RunSpec,
+    GpsFormat, ImuFormat, MATRIX, R_REF_ACCEL_M, R_REF_GNSS_M, R_REF_GYRO_M, RunSpec,
 };
-use super::ros2_msgs::{
-    Header, IMU_SCHEMA_NAME, Imu, NAVSATFIX_SCHEMA_NAME, NavSatFix, NavSatStatus, Quaternion, Time,
-    Vector3, encode_cdr, imu_schema, navsatfix_schema,
+use super::logs::{
+    csv_style, write_file, write_gps_csv, write_imu_csv, write_mcap, write_nmea, write_truth_csv,
+    write_truth_json,
 };
-use super::sea::G_M_S2;
-use super::sensors::{GnssFix, m_s_to_kn};
+use super::run::RunData;
 use crate::checks::RequirementSet;
 
 /// Unix time of the first campaign day, 2026-06-01T06:00:00Z, s.
@@ -223,52 +209,6 @@ fn source_head(s: &mut String, path: &str, format: &str, frame: &str, pos: [f64;
     );
 }
 
-/// Column names, units, delimiter and frame of each CSV logger style.
-struct CsvStyle {
-    delimiter: char,
-    frame: &'static str,
-    time: Option<(&'static str, &'static str)>,
-    columns: [&'static str; 6],
-    accel_unit: &'static str,
-    gyro_unit: &'static str,
-}
-
-fn csv_style(style: ImuFormat) -> CsvStyle {
-    match style {
-        ImuFormat::CsvMarine => CsvStyle {
-            delimiter: ';',
-            frame: "FRD",
-            time: Some(("t_ms", "ms")),
-            columns: [
-                "acc_x_g",
-                "acc_y_g",
-                "acc_z_g",
-                "rate_x_dps",
-                "rate_y_dps",
-                "rate_z_dps",
-            ],
-            accel_unit: "g",
-            gyro_unit: "deg/s",
-        },
-        ImuFormat::CsvNoTime => CsvStyle {
-            delimiter: ',',
-            frame: "FLU",
-            time: None,
-            columns: ["AccX", "AccY", "AccZ", "GyrX", "GyrY", "GyrZ"],
-            accel_unit: "g",
-            gyro_unit: "deg/s",
-        },
-        _ => CsvStyle {
-            delimiter: ',',
-            frame: "FLU",
-            time: Some(("time", "s")),
-            columns: ["ax", "ay", "az", "gx", "gy", "gz"],
-            accel_unit: "m/s^2",
-            gyro_unit: "rad/s",
-        },
-    }
-}
-
 fn imu_csv_source(s: &mut String, style: ImuFormat, fs_hz: f64, offset_s: Option<i64>) {
     let st = csv_style(style);
     source_head(s, "imu.csv", "csv", st.frame, R_REF_ACCEL_M);
@@ -292,387 +232,6 @@ fn imu_csv_source(s: &mut String, style: ImuFormat, fs_hz: f64, offset_s: Option
         let unit = if i < 3 { st.accel_unit } else { st.gyro_unit };
         let _ = writeln!(s, "{ch} = {{ column = \"{col}\", unit = \"{unit}\" }}");
     }
-}
-
-/// Writes the IMU log as CSV in the given logger style, skipping a dropout's rows.
-fn write_imu_csv(run: &RunData, path: &Path, style: ImuFormat) -> Result<(), SynthError> {
-    let st = csv_style(style);
-    let d = st.delimiter as u8;
-    let mut w = create(path)?;
-    let mut line = Vec::with_capacity(128);
-    if let Some((col, _)) = st.time {
-        line.extend_from_slice(col.as_bytes());
-        line.push(d);
-    }
-    line.extend_from_slice(st.columns.join(&st.delimiter.to_string()).as_bytes());
-    line.push(b'\n');
-    let frd = st.frame == "FRD";
-    let (acc_scale, gyro_scale) = if st.accel_unit == "g" {
-        (1.0 / G_M_S2, 1f64.to_degrees())
-    } else {
-        (1.0, 1.0)
-    };
-    let (acc_dec, gyro_dec) = if st.accel_unit == "g" { (6, 4) } else { (5, 6) };
-    for k in 0..run.accel.values.len() {
-        if let Some((a, b)) = run.imu_gap
-            && (a..b).contains(&k)
-        {
-            continue;
-        }
-        let t_s = k as f64 / run.spec.fs_hz;
-        match st.time {
-            Some((_, "ms")) => push_fixed(&mut line, t_s * 1e3, 3),
-            Some(_) => push_fixed(&mut line, t_s, 6),
-            None => {}
-        }
-        if st.time.is_some() {
-            line.push(d);
-        }
-        let mut vals = [0.0; 6];
-        vals[..3].copy_from_slice(&run.accel.values[k]);
-        vals[3..].copy_from_slice(&run.gyro.values[k]);
-        if frd {
-            // FLU → FRD: y and z change sign
-            for i in [1, 2, 4, 5] {
-                vals[i] = -vals[i];
-            }
-        }
-        for (i, v) in vals.iter().enumerate() {
-            if i < 3 {
-                push_fixed(&mut line, v * acc_scale, acc_dec);
-            } else {
-                push_fixed(&mut line, v * gyro_scale, gyro_dec);
-            }
-            line.push(if i < 5 { d } else { b'\n' });
-        }
-        if line.len() > 60_000 {
-            w.write_all(&line).map_err(|e| SynthError::io(path, e))?;
-            line.clear();
-        }
-    }
-    w.write_all(&line).map_err(|e| SynthError::io(path, e))?;
-    w.flush().map_err(|e| SynthError::io(path, e))
-}
-
-/// Writes GNSS fixes as CSV: `time,lat,lon,sog_kn,cog_deg,alt_m`.
-fn write_gps_csv(fixes: &[GnssFix], path: &Path) -> Result<(), SynthError> {
-    let mut line = b"time,lat,lon,sog_kn,cog_deg,alt_m\n".to_vec();
-    for f in fixes {
-        for (v, dec, sep) in [
-            (f.t_s, 3, b','),
-            (f.lat_deg, 8, b','),
-            (f.lon_deg, 8, b','),
-            (m_s_to_kn(f.sog_m_s), 3, b','),
-            (f.cog_deg, 2, b','),
-            (f.alt_m, 2, b'\n'),
-        ] {
-            push_fixed(&mut line, v, dec);
-            line.push(sep);
-        }
-    }
-    write_file(path, &line)
-}
-
-/// Writes GNSS fixes as NMEA 0183: GGA, RMC and VTG per fix, talker GP, CRLF.
-fn write_nmea(fixes: &[GnssFix], path: &Path, start_s: i64) -> Result<(), SynthError> {
-    let mut out = String::with_capacity(fixes.len() * 200);
-    for f in fixes {
-        let t_ms = start_s * 1000 + (f.t_s * 1000.0).round() as i64;
-        let (day_s, ms) = (t_ms.div_euclid(1000), t_ms.rem_euclid(1000));
-        let sod = day_s.rem_euclid(86_400);
-        let hms = format!(
-            "{:02}{:02}{:02}.{:02}",
-            sod / 3600,
-            sod / 60 % 60,
-            sod % 60,
-            ms / 10
-        );
-        let (y, mo, d) = civil_from_days(day_s.div_euclid(86_400));
-        let lat = nmea_angle(f.lat_deg, 2, ['N', 'S']);
-        let lon = nmea_angle(f.lon_deg, 3, ['E', 'W']);
-        let kn = m_s_to_kn(f.sog_m_s);
-        out.push_str(&nmea_sentence(&format!(
-            "GPGGA,{hms},{lat},{lon},1,12,0.8,{:.1},M,-32.0,M,,",
-            f.alt_m
-        )));
-        out.push_str(&nmea_sentence(&format!(
-            "GPRMC,{hms},A,{lat},{lon},{kn:.2},{:.1},{d:02}{mo:02}{:02},,,A",
-            f.cog_deg,
-            y % 100
-        )));
-        out.push_str(&nmea_sentence(&format!(
-            "GPVTG,{:.1},T,,M,{kn:.2},N,{:.2},K,A",
-            f.cog_deg,
-            kn * 1.852
-        )));
-    }
-    write_file(path, out.as_bytes())
-}
-
-/// `ddmm.mmmmm,H` (latitude, 2 degree digits) or `dddmm.mmmmm,H` (longitude, 3).
-fn nmea_angle(deg: f64, width: usize, hemi: [char; 2]) -> String {
-    let h = if deg >= 0.0 { hemi[0] } else { hemi[1] };
-    let total_min_e5 = (deg.abs() * 60.0 * 1e5).round() as u64;
-    let (d, m_e5) = (total_min_e5 / 6_000_000, total_min_e5 % 6_000_000);
-    format!("{d:0width$}{:02}.{:05},{h}", m_e5 / 100_000, m_e5 % 100_000)
-}
-
-/// A full NMEA sentence from its body (between `$` and `*`): `$body*HH\r\n`, the
-/// checksum being the XOR of the body's bytes in two upper-case hex digits (NMEA 0183 v4.11).
-pub fn nmea_sentence(body: &str) -> String {
-    let cs = body.bytes().fold(0u8, |a, b| a ^ b);
-    format!("${body}*{cs:02X}\r\n")
-}
-
-/// Writes the IMU (and, for MCAP GNSS, the NavSatFix) messages into a chunked,
-/// zstd-compressed MCAP file, profile `ros2`, in log-time order.
-fn write_mcap(run: &RunData, path: &Path, start_s: i64) -> Result<(), SynthError> {
-    let mc = |e: mcap::McapError| SynthError::Mcap {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let file = BufWriter::new(File::create(path).map_err(|e| SynthError::io(path, e))?);
-    // single-threaded compression: the same bytes whatever the machine's core count
-    let opts = mcap::WriteOptions::new()
-        .profile("ros2")
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_threads(0)
-        .chunk_size(Some(mcap::WriteOptions::DEFAULT_CHUNK_SIZE));
-    let mut w = opts.create(file).map_err(mc)?;
-    let imu_schema_id = w
-        .add_schema(IMU_SCHEMA_NAME, "ros2msg", imu_schema().as_bytes())
-        .map_err(mc)?;
-    let imu_ch = w
-        .add_channel(imu_schema_id, "/imu/data", "cdr", &BTreeMap::new())
-        .map_err(mc)?;
-    let gps_ch = if run.spec.gps_format == GpsFormat::Mcap {
-        let id = w
-            .add_schema(
-                NAVSATFIX_SCHEMA_NAME,
-                "ros2msg",
-                navsatfix_schema().as_bytes(),
-            )
-            .map_err(mc)?;
-        Some(
-            w.add_channel(id, "/gps/fix", "cdr", &BTreeMap::new())
-                .map_err(mc)?,
-        )
-    } else {
-        None
-    };
-    let start_ns = start_s as u64 * 1_000_000_000;
-    let stamp = |t_s: f64| -> (Time, u64) {
-        let ns = start_ns + (t_s * 1e9).round() as u64;
-        (
-            Time {
-                sec: (ns / 1_000_000_000) as i32,
-                nanosec: (ns % 1_000_000_000) as u32,
-            },
-            ns,
-        )
-    };
-    let mut fixes = run.gnss.iter().enumerate().peekable();
-    let (mut seq_imu, mut seq_gps) = (0u32, 0u32);
-    let cov_unknown = {
-        let mut c = [0.0; 9];
-        c[0] = -1.0;
-        c
-    };
-    for k in 0..run.accel.values.len() {
-        let t_s = k as f64 / run.spec.fs_hz;
-        while let (Some(ch), Some((_, fix))) = (gps_ch, fixes.peek())
-            && fix.t_s <= t_s
-        {
-            let (time, ns) = stamp(fix.t_s);
-            let msg = NavSatFix {
-                header: Header {
-                    stamp: time,
-                    frame_id: "gps_link".into(),
-                },
-                status: NavSatStatus {
-                    status: 0,
-                    service: 1,
-                },
-                latitude: fix.lat_deg,
-                longitude: fix.lon_deg,
-                altitude: fix.alt_m,
-                position_covariance: [2.5, 0.0, 0.0, 0.0, 2.5, 0.0, 0.0, 0.0, 4.0],
-                position_covariance_type: 2,
-            };
-            let header = mcap::records::MessageHeader {
-                channel_id: ch,
-                sequence: seq_gps,
-                log_time: ns + 2_000_000,
-                publish_time: ns + 2_000_000,
-            };
-            w.write_to_known_channel(&header, &encode_cdr(&msg)?)
-                .map_err(mc)?;
-            seq_gps += 1;
-            fixes.next();
-        }
-        if let Some((a, b)) = run.imu_gap
-            && (a..b).contains(&k)
-        {
-            continue;
-        }
-        let (time, ns) = stamp(t_s);
-        let [ax, ay, az] = run.accel.values[k];
-        let [gx, gy, gz] = run.gyro.values[k];
-        let msg = Imu {
-            header: Header {
-                stamp: time,
-                frame_id: "imu_link".into(),
-            },
-            orientation: Quaternion {
-                x: 0.0,
-                y: 0.0,
-                z: 0.0,
-                w: 1.0,
-            },
-            orientation_covariance: cov_unknown,
-            angular_velocity: Vector3 {
-                x: gx,
-                y: gy,
-                z: gz,
-            },
-            angular_velocity_covariance: [0.0; 9],
-            linear_acceleration: Vector3 {
-                x: ax,
-                y: ay,
-                z: az,
-            },
-            linear_acceleration_covariance: [0.0; 9],
-        };
-        // logged 1 ms after acquisition, as a ROS driver would
-        let header = mcap::records::MessageHeader {
-            channel_id: imu_ch,
-            sequence: seq_imu,
-            log_time: ns + 1_000_000,
-            publish_time: ns + 1_000_000,
-        };
-        w.write_to_known_channel(&header, &encode_cdr(&msg)?)
-            .map_err(mc)?;
-        seq_imu += 1;
-    }
-    w.finish().map_err(mc)?;
-    Ok(())
-}
-
-/// Writes the truth at the reference point, one row per IMU sample (dropouts included).
-fn write_truth_csv(run: &RunData, path: &Path) -> Result<(), SynthError> {
-    let t = &run.truth;
-    let mut w = create(path)?;
-    let mut line =
-        b"t_s,heave_m,heave_rate_m_s,heave_acc_m_s2,roll_rad,roll_rate_rad_s,roll_acc_rad_s2,\
-pitch_rad,pitch_rate_rad_s,pitch_acc_rad_s2,wave_elevation_m\n"
-            .to_vec();
-    for k in 0..t.wave_m.len() {
-        push_fixed(&mut line, k as f64 / run.spec.fs_hz, 6);
-        for col in t.heave.iter().chain(&t.roll).chain(&t.pitch) {
-            line.push(b',');
-            push_fixed(&mut line, col[k], 7);
-        }
-        line.push(b',');
-        push_fixed(&mut line, t.wave_m[k], 6);
-        line.push(b'\n');
-        if line.len() > 60_000 {
-            w.write_all(&line).map_err(|e| SynthError::io(path, e))?;
-            line.clear();
-        }
-    }
-    w.write_all(&line).map_err(|e| SynthError::io(path, e))?;
-    w.flush().map_err(|e| SynthError::io(path, e))
-}
-
-#[derive(Serialize)]
-struct TruthJson<'a> {
-    id: &'a str,
-    seed: u64,
-    reference: &'static str,
-    paper_like: bool,
-    exceeds: &'a [String],
-    peaks: Peaks,
-    slams: usize,
-    slam_max_g: f64,
-    faults: Vec<FaultJson>,
-}
-
-#[derive(Serialize)]
-struct Peaks {
-    heave_m: f64,
-    roll_rad: f64,
-    pitch_rad: f64,
-}
-
-#[derive(Serialize)]
-struct FaultJson {
-    kind: &'static str,
-    source: &'static str,
-    file: &'static str,
-    channel: String,
-    t_start_s: f64,
-    t_end_s: f64,
-    sample: usize,
-    samples: usize,
-}
-
-/// Writes `truth.json`: peaks, exceedances, impacts and the injected faults with
-/// source file, channel, time span and sample range.
-fn write_truth_json(run: &RunData, exceeds: &[String], path: &Path) -> Result<(), SynthError> {
-    let [h, r, p] = run.truth.peaks();
-    let imu_file = if run.spec.imu_format == ImuFormat::Mcap {
-        "log.mcap"
-    } else {
-        "imu.csv"
-    };
-    let gps_file = match run.spec.gps_format {
-        GpsFormat::Csv => "gps.csv",
-        GpsFormat::Nmea => "gps.nmea",
-        GpsFormat::Mcap => "log.mcap",
-    };
-    let doc = TruthJson {
-        id: &run.spec.id,
-        seed: run.spec.seed,
-        reference: "pilot seat",
-        paper_like: run.spec.is_paper_like(),
-        exceeds,
-        peaks: Peaks {
-            heave_m: round_to(h, 6),
-            roll_rad: round_to(r, 6),
-            pitch_rad: round_to(p, 6),
-        },
-        slams: run.motion.slams.len(),
-        slam_max_g: round_to(
-            run.motion
-                .slams
-                .iter()
-                .fold(0.0f64, |m, s| m.max(s.peak_m_s2))
-                / G_M_S2,
-            3,
-        ),
-        faults: run
-            .faults
-            .iter()
-            .map(|f| FaultJson {
-                kind: f.fault.as_str(),
-                source: f.source,
-                file: if f.source == "imu" {
-                    imu_file
-                } else {
-                    gps_file
-                },
-                channel: f.channel.clone(),
-                t_start_s: round_to(f.t_start_s, 6),
-                t_end_s: round_to(f.t_end_s, 6),
-                sample: f.sample,
-                samples: f.samples,
-            })
-            .collect(),
-    };
-    let mut text =
-        serde_json::to_string_pretty(&doc).map_err(|e| SynthError::Encode(e.to_string()))?;
-    text.push('\n');
-    write_file(path, text.as_bytes())
 }
 
 /// Unix start time of a run: day = sea state − 1 (+5 days per repeat of the plan),
@@ -701,7 +260,7 @@ pub fn iso_utc(unix_s: i64) -> String {
 
 /// Proleptic Gregorian (year, month, day) of a day count since 1970-01-01
 /// (H. Hinnant, "chrono-compatible low-level date algorithms").
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
+pub(super) fn civil_from_days(z: i64) -> (i64, u32, u32) {
     let z = z + 719_468;
     let era = z.div_euclid(146_097);
     let doe = z.rem_euclid(146_097);
@@ -711,51 +270,6 @@ fn civil_from_days(z: i64) -> (i64, u32, u32) {
     let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
     let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
     (yoe + era * 400 + i64::from(m <= 2), m, d)
-}
-
-/// Appends `x` with `dec` decimals (round half away from zero on `x·10^dec`), fast and
-/// deterministic; never prints `-0`.
-pub fn push_fixed(out: &mut Vec<u8>, x: f64, dec: u32) {
-    let scale = 10f64.powi(dec as i32);
-    let v = (x * scale).round();
-    if !v.is_finite() || v.abs() >= 9.0e15 {
-        let _ = write!(out, "{x:.*}", dec as usize);
-        return;
-    }
-    let i = v as i64;
-    if i < 0 {
-        out.push(b'-');
-    }
-    let u = i.unsigned_abs();
-    let p = 10u64.pow(dec);
-    let (int, frac) = (u / p, u % p);
-    let mut digits = [0u8; 20];
-    let mut n = 0;
-    let mut q = int;
-    loop {
-        digits[n] = b'0' + (q % 10) as u8;
-        n += 1;
-        q /= 10;
-        if q == 0 {
-            break;
-        }
-    }
-    out.extend(digits[..n].iter().rev());
-    if dec > 0 {
-        out.push(b'.');
-        let mut f = [b'0'; 20];
-        let mut q = frac;
-        for j in (0..dec as usize).rev() {
-            f[j] = b'0' + (q % 10) as u8;
-            q /= 10;
-        }
-        out.extend_from_slice(&f[..dec as usize]);
-    }
-}
-
-fn round_to(x: f64, dec: i32) -> f64 {
-    let s = 10f64.powi(dec);
-    (x * s).round() / s
 }
 
 /// A TOML basic string.
@@ -780,17 +294,6 @@ fn quote(s: &str) -> String {
 fn str_list<S: AsRef<str>>(items: &[S]) -> String {
     let inner: Vec<String> = items.iter().map(|s| quote(s.as_ref())).collect();
     format!("[{}]", inner.join(", "))
-}
-
-fn create(path: &Path) -> Result<BufWriter<File>, SynthError> {
-    Ok(BufWriter::with_capacity(
-        1 << 16,
-        File::create(path).map_err(|e| SynthError::io(path, e))?,
-    ))
-}
-
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), SynthError> {
-    std::fs::write(path, bytes).map_err(|e| SynthError::io(path, e))
 }
 
 /// The directory of a run inside the output directory.
