@@ -1,14 +1,30 @@
 //! Speed of `seakeep synth`: the whole default campaign (40 runs × 300 s at 200 Hz, every
 //! file written), reported as ratios: simulated seconds per wall second (real-time
-//! factor), and the time against an I/O floor (writing the same bytes to the same number
-//! of files with `std::fs::write`), on all cores and on one.
+//! factor), the time against an I/O floor (writing the same bytes to the same number
+//! of files with `std::fs::write`), on all cores and on one, and the share of the time
+//! spent simulating (no files) against simulating and writing. CPU time (user + system,
+//! from getrusage) is printed beside wall time, because a shared machine inflates wall
+//! time.
 //!
 //! Run: `cargo bench --bench synth_campaign` (optional argument: repetitions, default 3).
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use rayon::prelude::*;
+use seakeep::synth::boat::BoatParams;
+use seakeep::synth::campaign::plan;
+use seakeep::synth::run::simulate_run;
 use seakeep::synth::{CampaignOptions, generate_campaign};
+
+/// User + system CPU time of this process so far, s.
+fn cpu_s() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(u.ru_utime) + tv(u.ru_stime)
+}
 
 fn files_under(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
@@ -48,7 +64,25 @@ fn main() {
         t0.elapsed()
     };
     let threads = rayon::current_num_threads();
+    let cpu0 = cpu_s();
     let all_cores = best_of(reps, run_once);
+    let cpu_per_campaign = (cpu_s() - cpu0) / reps as f64;
+    let specs = plan(opts.runs, opts.duration_s, opts.fs_hz, opts.seed);
+    let simulate_only = best_of(reps, || {
+        let t0 = Instant::now();
+        let n: usize = specs
+            .par_iter()
+            .map(|s| {
+                simulate_run(s, &BoatParams::default())
+                    .expect("run")
+                    .accel
+                    .values
+                    .len()
+            })
+            .sum();
+        assert!(n > 0);
+        t0.elapsed()
+    });
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -101,5 +135,10 @@ fn main() {
     println!(
         "  I/O floor (same bytes, same file count): {:.3} s",
         s(io_floor)
+    );
+    println!(
+        "  CPU time per campaign (all threads): {cpu_per_campaign:.3} s; simulating without files: {:.3} s wall ({:.0} % of the whole)",
+        s(simulate_only),
+        100.0 * s(simulate_only) / s(all_cores)
     );
 }
