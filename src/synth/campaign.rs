@@ -62,7 +62,8 @@ pub enum Fault {
     Dropout,
     /// Half a second of IMU samples missing (the logger stalled).
     Gap,
-    /// Accelerometer clipping at a ±2 g range during slams.
+    /// Accelerometer clipping at a ±2 g range: the peaks of the vertical acceleration
+    /// (slams, and the steepest encounters at speed) clip.
     Saturation,
     /// One gyro_x sample off by 3 rad/s.
     Spike,

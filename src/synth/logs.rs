@@ -177,12 +177,12 @@ pub(super) fn write_nmea(fixes: &[GnssFix], path: &Path, start_s: i64) -> Result
             f.alt_m
         )));
         out.push_str(&nmea_sentence(&format!(
-            "GPRMC,{hms},A,{lat},{lon},{kn:.2},{:.1},{d:02}{mo:02}{:02},,,A",
+            "GPRMC,{hms},A,{lat},{lon},{kn:.2},{:.2},{d:02}{mo:02}{:02},,,A",
             f.cog_deg,
             y % 100
         )));
         out.push_str(&nmea_sentence(&format!(
-            "GPVTG,{:.1},T,,M,{kn:.2},N,{:.2},K,A",
+            "GPVTG,{:.2},T,,M,{kn:.2},N,{:.2},K,A",
             f.cog_deg,
             kn * 1.852
         )));

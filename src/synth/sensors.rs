@@ -69,7 +69,7 @@ impl TriadModel {
 
     /// A DAQ-grade MEMS accelerometer like the paper's A1, m/s²: 150 µg/√Hz,
     /// 5 mg turn-on bias, 0.1 mg bias instability (100 s), 5e-4 m/s²/√s random walk,
-    /// 0.3 % scale, 0.1° misalignment, 16 bit over ±`range_g` g.
+    /// 0.3 % scale, 0.1° misalignment, a 24-bit data-acquisition ADC over ±`range_g` g.
     pub fn mems_accelerometer(range_g: f64) -> Self {
         let g = super::sea::G_M_S2;
         TriadModel {
@@ -80,7 +80,7 @@ impl TriadModel {
             random_walk: 5e-4,
             scale_sigma: 3e-3,
             misalign_sigma_rad: 0.1f64.to_radians(),
-            lsb: 2.0 * range_g * g / 65536.0,
+            lsb: 2.0 * range_g * g / 16_777_216.0,
             range: range_g * g,
         }
     }
@@ -200,13 +200,14 @@ pub struct GnssModel {
     pub pos_slow_corr_s: f64,
     /// Altitude noise, m.
     pub alt_m: f64,
-    /// Speed-over-ground noise, m/s.
+    /// Velocity noise per horizontal axis, m/s: it makes the speed over ground and the
+    /// course over ground noisy (σ_cog ≈ σ_v / sog).
     pub sog_m_s: f64,
 }
 
 impl Default for GnssModel {
     /// A 5 Hz single-frequency receiver: 0.5 m white + 1.5 m slow (60 s) per axis,
-    /// 2 m altitude, 0.05 m/s speed (u-blox class, as on small-craft trials).
+    /// 2 m altitude, 0.05 m/s velocity per axis (u-blox class, as on small-craft trials).
     fn default() -> Self {
         GnssModel {
             rate_hz: 5.0,
@@ -273,9 +274,9 @@ pub fn gnss_fixes(
         let e = x * fwd.0 + p.pos_m[1] * port.0 + slow[0] + model.pos_white_m * normal(rng);
         let nn = x * fwd.1 + p.pos_m[1] * port.1 + slow[1] + model.pos_white_m * normal(rng);
         let vx = motion.speed_m_s + p.vel_m_s[0];
-        let ve = vx * fwd.0 + p.vel_m_s[1] * port.0;
-        let vn = vx * fwd.1 + p.vel_m_s[1] * port.1;
-        let sog_m_s = ((ve * ve + vn * vn).sqrt() + model.sog_m_s * normal(rng)).max(0.0);
+        let ve = vx * fwd.0 + p.vel_m_s[1] * port.0 + model.sog_m_s * normal(rng);
+        let vn = vx * fwd.1 + p.vel_m_s[1] * port.1 + model.sog_m_s * normal(rng);
+        let sog_m_s = (ve * ve + vn * vn).sqrt();
         let cog_deg = ve.atan2(vn).to_degrees().rem_euclid(360.0);
         fixes.push(GnssFix {
             t_s,
