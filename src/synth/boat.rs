@@ -18,7 +18,8 @@ use num_complex::Complex64;
 use realfft::RealFftPlanner;
 
 use super::encounter::{KNOT_M_S, encounter_omega, wave_number};
-use super::kinematics::Motion;
+// Paths of the first version of this module, where the kinematics lived.
+pub use super::kinematics::{Motion, PointState, rotation_zyx};
 use super::sea::{G_M_S2, Spectrum, WaveComponent};
 use super::slam::{Slam, draw_slams};
 use super::{SynthError, SynthRng};

@@ -16,6 +16,9 @@ use super::encounter::Heading;
 use super::sea::{DEFAULT_GAMMA, Spectrum, SpectrumKind, uniform01};
 use super::{SynthError, seeded_rng};
 
+// Paths of the first version of this module, where simulating a run lived.
+pub use super::run::{FaultRecord, RunData, Truth, simulate_run};
+
 /// The random stream of the plan's condition jitter (the run's others are in [`super::run`]).
 const STREAM_PLAN: u64 = 5;
 
