@@ -10,12 +10,21 @@ pub enum Error {
     /// A filter design, filtering, integration or spectrum error.
     #[error(transparent)]
     Dsp(#[from] crate::dsp::DspError),
+    /// A motion reconstruction error.
+    #[error(transparent)]
+    Motion(#[from] crate::motion::MotionError),
     /// A platform file, pose, trajectory or platform mechanics error.
     #[error(transparent)]
     Platform(#[from] crate::platform::PlatformError),
     /// A synthetic-campaign parameter or output error.
     #[error(transparent)]
     Synth(#[from] crate::synth::SynthError),
+    /// A washout spec, cueing or fitting error.
+    #[error(transparent)]
+    Washout(#[from] crate::washout::WashoutError),
+    /// A figure, PDF or HTML report error.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -3,6 +3,7 @@
 mod filter;
 mod platform;
 mod synth;
+mod washout;
 
 use std::process::ExitCode;
 
@@ -26,6 +27,8 @@ enum Command {
     Platform(platform::Args),
     /// Generate the built-in synthetic campaign (40 runs with truth) or one run.
     Synth(synth::SynthArgs),
+    /// Motion cueing: does a trajectory fit the platform raw, or only washed out?
+    Washout(washout::Args),
 }
 
 /// Parses the command line and runs the subcommand; the exit code is chosen here.
@@ -35,5 +38,6 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
         Command::Platform(args) => platform::run(args),
         Command::Synth(args) => synth::run(args).map(|()| ExitCode::SUCCESS),
+        Command::Washout(args) => washout::run(args),
     }
 }
