@@ -11,8 +11,8 @@ pub mod dsp;
 pub mod error;
 pub mod motion;
 pub mod platform;
-pub mod synth;
 pub mod report;
+pub mod synth;
 pub mod table;
 pub mod washout;
 
