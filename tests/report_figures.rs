@@ -2,7 +2,7 @@
 //! SVG parses and carries the title; text is drawn from the embedded font; the two
 //! formats look alike; decimation keeps every peak on screen; bad input is an error.
 
-mod report_common;
+use crate::report_common;
 
 use report_common as common;
 use seakeep::report::{Axis, Figure, ReportError, Series, Size, TimeSeries, fonts};

@@ -3,7 +3,7 @@
 //! column header (driven by the page's `#sort=` hook) sorts the rows. The browser
 //! checks skip, saying so, when Chromium is not installed.
 
-mod report_common;
+use crate::report_common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

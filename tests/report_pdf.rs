@@ -2,7 +2,7 @@
 //! a long table continues on the next page under its repeated header; page 1 rendered
 //! by pdftoppm is not blank. Poppler checks skip, saying so, when it is not installed.
 
-mod report_common;
+use crate::report_common;
 
 use std::path::Path;
 use std::process::Command;

@@ -1,7 +1,7 @@
 //! Washout channels against their analytic responses, and tilt coordination within its
 //! rate limit; fidelity metrics on a cue of known error.
 
-mod washout_support;
+use crate::washout_support;
 
 use std::f64::consts::TAU;
 

@@ -1,6 +1,6 @@
 //! Washout fitting: verdicts on the shipped platform, the campaign answer, bad input.
 
-mod washout_support;
+use crate::washout_support;
 
 use std::path::Path;
 

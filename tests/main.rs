@@ -1,0 +1,37 @@
+//! The integration tests, one binary.
+//!
+//! Each file under `tests/` is a module here rather than its own test binary: every
+//! binary links the whole library (polars included), and thirty of them cost minutes of
+//! linking and gigabytes of disk. `cargo test` runs them all; `cargo test --test
+//! integration MODULE::` runs one file.
+
+mod report_common;
+mod washout_support;
+
+mod cli_batch;
+mod cli_filter;
+mod cli_synth;
+mod cli_washout;
+mod dsp_golden;
+mod dsp_properties;
+mod ingest_cli;
+mod ingest_csv;
+mod ingest_mcap;
+mod ingest_nmea;
+mod ingest_quality;
+mod ingest_synth;
+mod ingest_trial;
+mod motion_reconstruct;
+mod motion_synth;
+mod platform_dynamics;
+mod platform_kinematics;
+mod platform_spans;
+mod platform_workspace;
+mod report_figures;
+mod report_html;
+mod report_pdf;
+mod synth_campaign;
+mod synth_physics;
+mod synth_truth;
+mod washout_channels;
+mod washout_fit;
