@@ -44,13 +44,27 @@ fn a_small_campaign_is_batched_skipped_and_sharded() {
     assert_eq!(summary["processed"], 4);
     assert_eq!(summary["failed"], 0);
     let run = &summary["runs"][0]["summary"];
-    assert_eq!(run["schema"], "seakeep.run-summary/1");
+    assert_eq!(run["schema"], "seakeep.run-summary/2");
     assert_eq!(run["checks"].as_array().unwrap().len(), 3);
     assert!(run["input_hash"].as_str().unwrap().len() == 64);
+    // The washout analysis ran (filters/washout-classical.toml is the batch default):
+    // these calm runs fit raw and need none, and the campaign's answer counts them.
+    assert_eq!(run["methods"]["washout"], "filters/washout-classical.toml");
+    assert_eq!(run["washout"]["verdict"], "fits_raw");
+    assert!(run["washout"]["washout"].is_null());
+    assert_eq!(summary["washout"]["runs"], 4);
+    assert_eq!(summary["washout"]["fit_raw"], 4);
+    let table = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "washout").unwrap();
+    let first: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first[col], "fits_raw");
     let id = summary["runs"][0]["id"].as_str().unwrap();
     for f in [
         "motion.csv",
         "platform.csv",
+        "cues.csv",
+        "figures/cues.svg",
         "figures/heave.png",
         "figures/heave.svg",
         "figures/actuators.svg",

@@ -33,5 +33,6 @@ mod report_pdf;
 mod synth_campaign;
 mod synth_physics;
 mod synth_truth;
+mod washout_campaign;
 mod washout_channels;
 mod washout_fit;

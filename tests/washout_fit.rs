@@ -307,3 +307,39 @@ fn bad_trajectories_are_refused_with_the_row() {
         "{e}"
     );
 }
+
+#[test]
+fn a_decimated_search_is_as_faithful_as_the_full_rate_one_and_holds_at_full_rate() {
+    let platform = hsb();
+    let traj = large_trial(200.0, 30.0);
+    let boat = BoatMotion {
+        trajectory: &traj,
+        surge_sway_mps2: None,
+    };
+    let mut full = spec();
+    full.fit.search_rate_hz = None;
+    let mut coarse = spec();
+    coarse.fit.search_rate_hz = Some(50.0);
+    let a = analyse(&boat, &platform, &full).unwrap();
+    let b = analyse(&boat, &platform, &coarse).unwrap();
+    assert_eq!(a.analysis.verdict, Verdict::FitsWithWashout);
+    assert_eq!(b.analysis.verdict, Verdict::FitsWithWashout);
+    let (wa, wb) = (
+        a.analysis.washout.as_ref().unwrap(),
+        b.analysis.washout.as_ref().unwrap(),
+    );
+    // Grid points whose scores are close may swap; what the search maximises, the
+    // fidelity at the full rate, is within 0.02 of the full-rate search's.
+    assert!(
+        (wa.fidelity.score - wb.fidelity.score).abs() <= 0.02,
+        "{:?} {} / {:?} {}",
+        wa.params,
+        wa.fidelity.score,
+        wb.params,
+        wb.fidelity.score
+    );
+    // The decimated choice, run at 200 Hz, keeps the limits tightened by the margin.
+    let tight = seakeep::washout::fit::tightened(&platform, coarse.fit.margin).unwrap();
+    assert_eq!(b.sim.rows.len(), traj.rows.len());
+    assert!(seakeep::washout::fit::fits(&tight, &b.sim));
+}

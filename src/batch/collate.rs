@@ -18,7 +18,7 @@ use super::campaign::run_dir;
 pub struct RunEntry {
     /// Trial id.
     pub id: String,
-    /// Its summary (schema `seakeep.run-summary/1`), when it was processed.
+    /// Its summary (schema `seakeep.run-summary/2`), when it was processed.
     pub summary: Option<Value>,
     /// Why it has no summary.
     pub error: Option<String>,
@@ -41,6 +41,12 @@ impl RunEntry {
             .as_array()?
             .iter()
             .find(|c| c["channel"] == channel)
+    }
+
+    /// The run's washout analysis, when it ran and reads back.
+    pub fn washout(&self) -> Option<crate::washout::RunAnalysis> {
+        let v = self.summary.as_ref()?.get("washout")?;
+        serde_json::from_value(v.clone()).ok()
     }
 
     /// A leg-envelope value over the three legs: `min` or `max` of `key` (e.g.
@@ -73,6 +79,9 @@ pub struct CampaignResult {
     pub requirement_failed: usize,
     /// Runs whose motion the platform cannot follow within its limits.
     pub platform_misfits: usize,
+    /// The campaign's washout answer over the runs that were analysed (`None`: none was):
+    /// how many need washout, and what stroke would make them all fit raw.
+    pub washout: Option<crate::washout::CampaignWashout>,
 }
 
 /// Reads every run's result from `out_dir`.
@@ -109,6 +118,8 @@ pub fn collate(campaign: &Campaign, out_dir: &Path) -> Result<CampaignResult> {
         });
     }
     let count = |f: &dyn Fn(&RunEntry) -> bool| runs.iter().filter(|r| f(r)).count();
+    let analysed: Vec<_> = runs.iter().filter_map(RunEntry::washout).collect();
+    let washout = (!analysed.is_empty()).then(|| crate::washout::campaign(&analysed));
     Ok(CampaignResult {
         name: campaign
             .header
@@ -124,12 +135,13 @@ pub fn collate(campaign: &Campaign, out_dir: &Path) -> Result<CampaignResult> {
                 .as_ref()
                 .is_some_and(|s| s["platform"]["fits"] == Value::Bool(false))
         }),
+        washout,
         runs,
     })
 }
 
 /// Columns of `summary.csv`.
-pub const SUMMARY_COLUMNS: [&str; 24] = [
+pub const SUMMARY_COLUMNS: [&str; 27] = [
     "id",
     "status",
     "verdict",
@@ -151,6 +163,9 @@ pub const SUMMARY_COLUMNS: [&str; 24] = [
     "force_max_n",
     "power_max_w",
     "platform_fits",
+    "washout",
+    "washout_scale",
+    "washout_fidelity",
     "quality_errors",
     "quality_warnings",
     "error",
@@ -194,6 +209,9 @@ pub fn summary_row(r: &RunEntry) -> Vec<String> {
         num(r.legs("force_max_n", true)),
         num(r.legs("power_max_w", true)),
         s.map_or(String::new(), |s| value_cell(&s["platform"]["fits"])),
+        s.map_or(String::new(), |s| value_cell(&s["washout"]["verdict"])),
+        num(s.and_then(|s| s["washout"]["washout"]["params"]["scale"].as_f64())),
+        num(s.and_then(|s| s["washout"]["washout"]["fidelity"]["score"].as_f64())),
         quality("error"),
         quality("warning"),
         r.error.clone().unwrap_or_default(),

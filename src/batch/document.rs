@@ -62,7 +62,7 @@ pub fn campaign_document(
     } else {
         Tone::Pass
     };
-    doc.heading(1, format!("Campaign {}", result.name), Some("cover"));
+    doc.heading(1, "Verdict", Some("cover"));
     doc.verdict(
         tone,
         format!(
@@ -70,6 +70,9 @@ pub fn campaign_document(
             result.requirement_failed, result.platform_misfits, result.failed
         ),
     );
+    if let Some(w) = &result.washout {
+        doc.paragraph(washout_answer(w));
+    }
     doc.paragraph(format!(
         "Manifest {}. Processed by seakeep {}. Requirement checks, actuator envelopes and quality findings per run below; summary.csv and summary.json hold the same numbers.",
         result.manifest,
@@ -80,15 +83,14 @@ pub fn campaign_document(
         &[
             "run",
             "verdict",
-            "sea state",
-            "speed kn",
-            "heading",
+            "conditions",
             "heave mm",
             "roll deg",
             "pitch deg",
             "stroke m",
-            "force kN",
+            "peak force kN",
             "platform",
+            "washout",
             "quality",
         ],
     );
@@ -113,9 +115,23 @@ pub fn campaign_document(
             _ => "-".into(),
         };
         let force = match (r.legs("force_min_n", false), r.legs("force_max_n", true)) {
-            (Some(a), Some(b)) => format!("{:.2}..{:.2}", a / 1e3, b / 1e3),
+            (Some(a), Some(b)) => {
+                // Past 10 MN a force only says the motion went through a singular pose.
+                let peak = a.abs().max(b.abs()) / 1e3;
+                if peak < 1e4 {
+                    format!("{peak:.2}")
+                } else {
+                    format!("{peak:.1e}")
+                }
+            }
             _ => "-".into(),
         };
+        let conditions = format!(
+            "SS{} {} kn {}",
+            cond("sea_state"),
+            cond("speed_kn"),
+            cond("heading")
+        );
         let fits = s.map(|s| s["platform"]["fits"] == true);
         let findings = s
             .and_then(|s| s["quality"]["findings"].as_array())
@@ -123,9 +139,7 @@ pub fn campaign_document(
         table.row(vec![
             Cell::new(r.id.clone()).link(format!("#run-{}", r.id)),
             Cell::new(r.verdict()).tone(tone_of(r)),
-            Cell::new(cond("sea_state")),
-            Cell::new(cond("speed_kn")),
-            Cell::new(cond("heading")),
+            Cell::new(conditions),
             cell("heave"),
             cell("roll"),
             cell("pitch"),
@@ -136,10 +150,11 @@ pub fn campaign_document(
                 Some(false) => Cell::new("exceeds").tone(Tone::Fail),
                 None => Cell::new("-"),
             },
-            Cell::new(if findings == 0 {
-                "clean".into()
-            } else {
-                format!("{findings} findings")
+            washout_cell(r),
+            Cell::new(match findings {
+                0 => "clean".into(),
+                1 => "1 finding".into(),
+                n => format!("{n} findings"),
             })
             .tone(if findings == 0 {
                 Tone::Neutral
@@ -201,9 +216,28 @@ pub fn campaign_document(
         .iter()
         .map(|r| r.legs("force_max_n", true).unwrap_or(0.0) / 1e3)
         .collect();
-    for (title, unit, vals) in [
-        ("Actuator stroke used per run", "m", strokes),
-        ("Largest actuator force per run", "kN", forces),
+    let (forces, clipped) = clip_outliers(&ids, forces);
+    let force_caption = if clipped.is_empty() {
+        "Largest actuator force per run".to_string()
+    } else {
+        format!(
+            "Largest actuator force per run; bars at ten times the median are clipped there (motion through near-singular poses): {}",
+            clipped.join(", ")
+        )
+    };
+    for (title, unit, vals, caption) in [
+        (
+            "Actuator stroke used per run",
+            "m",
+            strokes,
+            "Actuator stroke used per run".to_string(),
+        ),
+        (
+            "Largest actuator force per run",
+            "kN",
+            forces,
+            force_caption,
+        ),
     ] {
         let fig = Figure::Bars(Bars {
             title: title.into(),
@@ -216,7 +250,10 @@ pub fn campaign_document(
             }],
             limits: vec![],
         });
-        doc.figure(FigureBlock::from_figure(&fig, title)?);
+        doc.figure(FigureBlock::from_figure(&fig, caption)?);
+    }
+    if let Some(w) = &result.washout {
+        washout_section(&mut doc, result, w);
     }
     if !heave_filters.is_empty() {
         doc.heading(2, "Filters", Some("filters"));
@@ -319,6 +356,9 @@ pub fn campaign_document(
             }
             doc.table(q);
         }
+        if let Some(w) = r.washout() {
+            doc.table(run_washout_table(&w));
+        }
         let dir = super::campaign::run_dir(out_dir, &r.id).join("figures");
         for (stem, caption) in FIGURES {
             let path = dir.join(format!("{stem}.svg"));
@@ -333,6 +373,199 @@ pub fn campaign_document(
         }
     }
     Ok(doc)
+}
+
+/// Bars above ten times the median are clipped to it (a run whose motion passes near a
+/// singular pose needs forces of meganewtons and would flatten every other bar); returns
+/// the values and, for each clipped run, `id = value` to name in the title.
+fn clip_outliers(ids: &[String], vals: Vec<f64>) -> (Vec<f64>, Vec<String>) {
+    let mut sorted: Vec<f64> = vals.iter().copied().filter(|v| *v > 0.0).collect();
+    sorted.sort_by(f64::total_cmp);
+    let Some(&median) = sorted.get(sorted.len() / 2) else {
+        return (vals, Vec::new());
+    };
+    let cap = 10.0 * median;
+    let mut clipped = Vec::new();
+    let vals = vals
+        .into_iter()
+        .zip(ids)
+        .map(|(v, id)| {
+            if v > cap {
+                clipped.push(format!("{id} {v:.2e} kN"));
+                cap
+            } else {
+                v
+            }
+        })
+        .collect();
+    (vals, clipped)
+}
+
+/// The campaign's washout answer in a sentence or two.
+fn washout_answer(w: &crate::washout::CampaignWashout) -> String {
+    let stroke = match (w.stroke_needed_m, w.stroke_with_margin_m) {
+        (Some([a, b]), Some([am, bm])) => format!(
+            " To fit every run raw the actuators would have to range over {a:.3} to {b:.3} m in length{}{}.",
+            if am > 0.0 {
+                format!(" ({am:.3} to {bm:.3} m with the margin kept free at each end)")
+            } else {
+                " (no stroke can keep the margin below a length of zero: the largest runs need washout whatever the stroke)".into()
+            },
+            if w.other_limits_exceeded.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", if the other limits they exceed ({}) were raised too",
+                    w.other_limits_exceeded
+                        .iter()
+                        .map(|k| limit_name(*k))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        ),
+        _ => " Some run's raw poses do not assemble on this platform: no stroke alone makes it fit raw.".into(),
+    };
+    format!(
+        "Washout: {} of {} analysed runs fit the platform raw, {} fit only washed out, {} do not fit even washed out.{stroke}",
+        w.fit_raw, w.runs, w.need_washout, w.do_not_fit
+    )
+}
+
+fn washout_cell(r: &RunEntry) -> Cell {
+    use crate::washout::Verdict as W;
+    match r.washout() {
+        Some(a) => match (a.verdict, &a.washout) {
+            (W::FitsRaw, _) => Cell::new("none").tone(Tone::Pass),
+            (W::FitsWithWashout, Some(x)) => {
+                Cell::new(format!("scale {:.2}", x.params.scale)).tone(Tone::Warn)
+            }
+            _ => Cell::new("does not fit").tone(Tone::Fail),
+        },
+        None => Cell::new("-"),
+    }
+}
+
+/// The washout section: the campaign's answer and the parameters of every run.
+fn washout_section(
+    doc: &mut Document,
+    result: &CampaignResult,
+    w: &crate::washout::CampaignWashout,
+) {
+    doc.heading(2, "Washout", Some("washout"));
+    doc.paragraph(format!(
+        "{} Classical washout (Reid and Nahon 1985): the heave specific force scaled, limited and high-pass filtered, the roll and pitch rates scaled and high-pass filtered, tilt coordination of the low-frequency surge and sway. For a run that does not fit raw, the search picks the scale and cut-offs that keep every actuator limit with the margin and give the best cue fidelity at the rider's head (1 is perfect).",
+        washout_answer(w)
+    ));
+    let mut t = Table::new(
+        "Washout per run",
+        &[
+            "run",
+            "verdict",
+            "limits exceeded raw",
+            "scale",
+            "heave HP Hz",
+            "rotation HP Hz",
+            "fidelity",
+            "stroke margin m",
+        ],
+    );
+    t.sortable = true;
+    for r in &result.runs {
+        let Some(a) = r.washout() else { continue };
+        let exceeded = a
+            .raw
+            .exceeded
+            .iter()
+            .map(|s| limit_name(s.limit))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let (scale, hc, rc, fid, m) = match &a.washout {
+            Some(x) => (
+                Some(x.params.scale),
+                Some(x.params.heave_cutoff_hz),
+                Some(x.params.rotation_cutoff_hz),
+                Some(x.fidelity.score),
+                stroke_margin(&x.margins),
+            ),
+            None => (
+                None,
+                None,
+                None,
+                Some(a.raw_fidelity.score),
+                a.raw.margins.as_ref().and_then(stroke_margin),
+            ),
+        };
+        t.row(vec![
+            Cell::new(r.id.clone()).link(format!("#run-{}", r.id)),
+            washout_cell(r),
+            Cell::new(if exceeded.is_empty() {
+                "-".into()
+            } else {
+                exceeded
+            }),
+            Cell::new(fmt(scale, 2)),
+            Cell::new(fmt(hc, 2)),
+            Cell::new(fmt(rc, 2)),
+            Cell::new(fmt(fid, 3)),
+            Cell::new(fmt(m, 3)),
+        ]);
+    }
+    doc.table(t);
+}
+
+/// A limit's name as `summary.json` writes it (`stroke_max`, `velocity`, ...).
+fn limit_name(k: crate::platform::LimitKind) -> String {
+    serde_json::to_value(k)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
+}
+
+/// The smaller of the two stroke margins, m.
+fn stroke_margin(m: &crate::washout::Margins) -> Option<f64> {
+    match (m.stroke_low_m, m.stroke_high_m) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// A run's washout: the verdict, parameters, fidelity per cue and margins.
+fn run_washout_table(a: &crate::washout::RunAnalysis) -> Table {
+    let title = match &a.washout {
+        Some(w) => format!(
+            "Washout needed: scale {:.2}, heave high-pass {} Hz, rotation high-pass {} Hz; cue fidelity {:.3} at the rider's head",
+            w.params.scale, w.params.heave_cutoff_hz, w.params.rotation_cutoff_hz, w.fidelity.score
+        ),
+        None if a.verdict == crate::washout::Verdict::FitsRaw => format!(
+            "No washout needed: the raw motion fits; cue fidelity of the raw replay {:.3}",
+            a.raw_fidelity.score
+        ),
+        None => {
+            "Does not fit the platform even washed out at the smallest scale; raw replay".into()
+        }
+    };
+    let mut t = Table::new(
+        title,
+        &[
+            "cue",
+            "correlation",
+            "RMS error",
+            "RMS boat",
+            "RMS simulator",
+        ],
+    );
+    let fid = a.washout.as_ref().map_or(&a.raw_fidelity, |w| &w.fidelity);
+    for c in &fid.channels {
+        t.row(vec![
+            Cell::new(c.channel.clone()),
+            Cell::new(fmt(c.correlation, 3)),
+            Cell::new(fmt(Some(c.rms_error), 3)),
+            Cell::new(fmt(Some(c.rms_boat), 3)),
+            Cell::new(fmt(Some(c.rms_sim), 3)),
+        ]);
+    }
+    t
 }
 
 /// Writes `report.pdf` and `index.html` into `out_dir`; returns the PDF's page count.

@@ -13,7 +13,7 @@ use crate::report::{
 use super::trial::RunOutput;
 
 /// Figure stems, in report order, with their captions.
-pub const FIGURES: [(&str, &str); 7] = [
+pub const FIGURES: [(&str, &str); 8] = [
     (
         "heave-accel",
         "World-vertical acceleration: raw and band-limited (paper Figs. 5-6)",
@@ -35,6 +35,10 @@ pub const FIGURES: [(&str, &str); 7] = [
     (
         "envelope",
         "Roll against pitch: the trial's poses and the requirement box",
+    ),
+    (
+        "cues",
+        "Cues at the rider's head, boat against simulator (washed out when the raw motion does not fit)",
     ),
 ];
 
@@ -295,6 +299,9 @@ pub fn run_figures(run: &RunOutput) -> Vec<(&'static str, Figure)> {
         }),
         _ => None,
     };
+    if let Some(o) = &run.washout {
+        figs.push(("cues", cue_figure(id, o)));
+    }
     figs.push((
         "envelope",
         Figure::Envelope(Envelope {
@@ -307,6 +314,51 @@ pub fn run_figures(run: &RunOutput) -> Vec<(&'static str, Figure)> {
         }),
     ));
     figs
+}
+
+/// Boat against simulator cues: surge and vertical specific force, roll and pitch rate.
+fn cue_figure(id: &str, o: &crate::washout::Outcome) -> Figure {
+    let t: Vec<f64> = o.sim.rows.iter().map(|r| r.t_s).collect();
+    let deg = 180.0 / std::f64::consts::PI;
+    let how = match &o.analysis.washout {
+        Some(w) => format!(
+            "washed out: scale {:.2}, high-pass {} Hz heave, {} Hz rotation",
+            w.params.scale, w.params.heave_cutoff_hz, w.params.rotation_cutoff_hz
+        ),
+        None => "raw replay".into(),
+    };
+    let pair = |c: usize, scale: f64| {
+        vec![
+            series("boat", &t, &o.boat_cues.channel(c), scale),
+            series("simulator", &t, &o.sim_cues.channel(c), scale),
+        ]
+    };
+    let none = || (vec![], vec![]);
+    Figure::TimeSeries(TimeSeries {
+        title: format!("{id}: cues at the head ({how})"),
+        x_axis: Axis::new("time", "s"),
+        panels: vec![
+            panel(
+                "specific force, vertical",
+                Axis::new("f_z", "m/s²"),
+                pair(2, 1.0),
+                none(),
+            ),
+            panel(
+                "specific force, surge",
+                Axis::new("f_x", "m/s²"),
+                pair(0, 1.0),
+                none(),
+            ),
+            panel("roll rate", Axis::new("ω_x", "deg/s"), pair(3, deg), none()),
+            panel(
+                "pitch rate",
+                Axis::new("ω_y", "deg/s"),
+                pair(4, deg),
+                none(),
+            ),
+        ],
+    })
 }
 
 /// Renders the run's figures into `dir/figures/`; returns the written SVG paths by stem.

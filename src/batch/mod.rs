@@ -14,5 +14,44 @@ pub mod trial;
 pub use campaign::{BatchOptions, RunRecord, RunStatus, parse_shard, run_campaign, shard_runs};
 pub use collate::{CampaignResult, RunEntry, collate, write_tables};
 pub use document::{campaign_document, write_reports};
+pub use figures::write_figures;
 pub use summary::{RunSummary, Verdict};
-pub use trial::{ProcessOptions, RunOutput, process, write_outputs};
+pub use trial::{ProcessOptions, RunOutput, StageTimes, process, write_outputs};
+
+use std::path::Path;
+
+use crate::error::Result;
+use crate::ingest::Campaign;
+
+/// The campaign report from the run directories in `out`: `summary.csv`, `summary.json`,
+/// `report.pdf`, `index.html` (the filter figure from the first run's heave filters in
+/// `filters`).
+///
+/// # Errors
+/// A summary is not valid JSON; a report cannot be rendered or written.
+pub fn summarize(campaign: &Campaign, out: &Path, filters: &Path) -> Result<CampaignResult> {
+    let result = collate(campaign, out)?;
+    write_tables(&result, out)?;
+    let heave_filters = campaign
+        .runs
+        .first()
+        .map(|r| r.spec.processing.heave_filters.clone())
+        .unwrap_or_default()
+        .into_iter()
+        .filter_map(|n| {
+            let spec = crate::dsp::spec::FilterSpec::by_name(filters, &n)
+                .ok()?
+                .to_iir()
+                .ok()?;
+            Some((n, spec))
+        })
+        .collect::<Vec<_>>();
+    let fs = result
+        .runs
+        .iter()
+        .find_map(|r| r.summary.as_ref().and_then(|s| s["fs_hz"].as_f64()))
+        .unwrap_or(200.0);
+    let doc = campaign_document(&result, out, &heave_filters, fs)?;
+    write_reports(&doc, out)?;
+    Ok(result)
+}

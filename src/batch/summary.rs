@@ -8,9 +8,10 @@ use crate::ingest::QualityReport;
 use crate::ingest::trial::Conditions;
 use crate::motion::MotionInfo;
 use crate::platform::{LegNeeds, Unreachable, ViolationSpan};
+use crate::washout::RunAnalysis;
 
 /// Schema id written in every summary.
-pub const SCHEMA: &str = "seakeep.run-summary/1";
+pub const SCHEMA: &str = "seakeep.run-summary/2";
 
 /// Everything one run produced, except the time series.
 #[derive(Debug, Clone, Serialize)]
@@ -48,6 +49,9 @@ pub struct RunSummary {
     pub verdict: Verdict,
     /// The platform stage.
     pub platform: PlatformSummary,
+    /// The washout analysis (`null` when it did not run): fits raw, or only washed out,
+    /// with which parameters, fidelity and margins.
+    pub washout: Option<RunAnalysis>,
     /// The ingest quality report.
     pub quality: QualityReport,
 }
@@ -85,6 +89,8 @@ pub struct Methods {
     pub requirements: String,
     /// The platform file (`built-in` for the spec's default without limits).
     pub platform: String,
+    /// The washout spec's file, when the washout analysis ran.
+    pub washout: Option<String>,
     /// Samples excluded at each end from statistics and checks (filter and window edges), s.
     pub edge_s: f64,
 }

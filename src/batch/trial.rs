@@ -1,5 +1,6 @@
-//! One trial from its description to its outputs: ingest → motion → platform → checks,
-//! and the files of `seakeep process` (`motion.csv`, `platform.csv`, `summary.json`).
+//! One trial from its description to its outputs: ingest → motion → platform → checks
+//! (→ washout, when asked), and the files of `seakeep process` (`motion.csv`,
+//! `platform.csv`, `cues.csv`, `summary.json`).
 
 use std::path::{Path, PathBuf};
 
@@ -8,7 +9,8 @@ use crate::dsp::spec::FilterSpec;
 use crate::error::{Error, Result};
 use crate::ingest::{self, Ingested, TrialSpec};
 use crate::motion::{self, Band, ChainFilters, HeaveMethod, ImuInput, Motion, MotionOptions};
-use crate::platform::{Platform, Sample, trajectory_from_columns, violation_spans};
+use crate::platform::{Platform, Sample, Trajectory, trajectory_from_columns, violation_spans};
+use crate::washout::{self, BoatMotion, WashoutSpec};
 
 use super::summary::{Methods, NamedStats, PlatformSummary, RunSummary, SCHEMA, Verdict};
 
@@ -27,6 +29,9 @@ pub struct ProcessOptions {
     pub band: Option<Band>,
     /// Override of the attitude method.
     pub attitude: Option<motion::AttitudeMethod>,
+    /// The washout spec and the name of its file: with a platform, each run is also
+    /// analysed for washout (does it fit raw, or only washed out). `None`: skipped.
+    pub washout: Option<(WashoutSpec, String)>,
 }
 
 impl ProcessOptions {
@@ -39,8 +44,25 @@ impl ProcessOptions {
             heave: None,
             band: None,
             attitude: None,
+            washout: None,
         }
     }
+}
+
+/// Wall time of each stage of [`process`], for benchmarks (never written to a summary:
+/// summaries stay byte-identical between runs).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StageTimes {
+    /// Reading and aligning the logs.
+    pub ingest: std::time::Duration,
+    /// Reconstructing the motion.
+    pub motion: std::time::Duration,
+    /// Statistics, impacts and requirement checks.
+    pub checks: std::time::Duration,
+    /// Inverse kinematics and dynamics, needs and violations.
+    pub platform: std::time::Duration,
+    /// The washout analysis (its search included).
+    pub washout: std::time::Duration,
 }
 
 /// A processed run: its summary and the series behind it.
@@ -59,6 +81,11 @@ pub struct RunOutput {
     /// The platform's reachable roll/pitch at zero heave, as polygons in degrees (x pitch,
     /// y roll), for figures.
     pub platform_envelope: Vec<crate::report::Series>,
+    /// The washout analysis with the boat's and simulator's cues, when it ran; its time
+    /// base is `t_s` inside the edges.
+    pub washout: Option<washout::Outcome>,
+    /// How long each stage took.
+    pub timings: StageTimes,
 }
 
 /// Processes one trial.
@@ -67,7 +94,14 @@ pub struct RunOutput {
 /// The trial's files cannot be read (ingest), a filter it names does not exist, the IMU
 /// channels are missing or unusable, the motion cannot be reconstructed.
 pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
+    let mut timings = StageTimes::default();
+    let mut clock = std::time::Instant::now();
+    let mut lap = |d: &mut std::time::Duration| {
+        *d = clock.elapsed();
+        clock = std::time::Instant::now();
+    };
     let data = ingest::load(spec).map_err(|e| Error::input(trial_path(spec), e.to_string()))?;
+    lap(&mut timings.ingest);
     let motion_opts = motion_options(spec, opts)?;
     let input = imu_input(spec, &data)?;
     let motion = motion::reconstruct(&input, &motion_opts).map_err(|e| {
@@ -76,6 +110,7 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
             format!("cannot reconstruct the motion: {e}"),
         )
     })?;
+    lap(&mut timings.motion);
     let t_s = data.t_s().to_vec();
     let fs = data.fs_hz();
     let edge_s = edge_seconds(&motion, t_s.len() as f64 / fs, &motion_opts);
@@ -94,12 +129,30 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
     } else {
         Verdict::Fail
     };
-    let (platform, platform_samples, platform_name) = match &opts.platform {
+    lap(&mut timings.checks);
+    let (platform, platform_samples, platform_name, washed) = match &opts.platform {
         Some((p, name)) => {
-            let (summary, samples) = platform_stage(p, &t_s, &motion, inner.clone());
-            (summary, samples, name.clone())
+            let traj = boat_trajectory(&t_s, &motion, inner.clone());
+            let (summary, samples) = platform_stage(p, &traj);
+            lap(&mut timings.platform);
+            let washed = match &opts.washout {
+                Some((w, _)) => {
+                    let surge_sway = surge_sway(&data, &traj, inner.clone(), p);
+                    let boat = BoatMotion {
+                        trajectory: &traj,
+                        surge_sway_mps2: surge_sway.as_deref(),
+                    };
+                    let outcome = washout::analyse(&boat, p, w).map_err(|e| {
+                        Error::input(trial_path(spec), format!("washout analysis: {e}"))
+                    })?;
+                    lap(&mut timings.washout);
+                    Some(outcome)
+                }
+                None => None,
+            };
+            (summary, samples, name.clone(), washed)
         }
-        None => (PlatformSummary::skipped(), Vec::new(), "none".into()),
+        None => (PlatformSummary::skipped(), Vec::new(), "none".into(), None),
     };
     let summary = RunSummary {
         schema: SCHEMA,
@@ -117,6 +170,10 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
             heave_filters: spec.processing.heave_filters.clone(),
             requirements: opts.requirements.name.clone(),
             platform: platform_name,
+            washout: washed
+                .as_ref()
+                .and(opts.washout.as_ref())
+                .map(|(_, name)| name.clone()),
             edge_s: edge as f64 / fs,
         },
         stats,
@@ -124,6 +181,7 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
         checks,
         verdict,
         platform,
+        washout: washed.as_ref().map(|o| o.analysis.clone()),
         quality: data.quality.clone(),
     };
     let (platform_limits, platform_envelope) = match &opts.platform {
@@ -137,6 +195,8 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
         platform_samples,
         platform_limits,
         platform_envelope,
+        washout: washed,
+        timings,
     })
 }
 
@@ -261,13 +321,8 @@ fn stats_of(motion: &Motion, inner: std::ops::Range<usize>, fs: f64) -> Result<V
         .collect()
 }
 
-/// Runs the motion (inside the edges) through the platform.
-fn platform_stage(
-    platform: &Platform,
-    t_s: &[f64],
-    m: &Motion,
-    inner: std::ops::Range<usize>,
-) -> (PlatformSummary, Vec<Sample>) {
+/// The reconstructed motion inside the edges, as the platform layer's trajectory.
+fn boat_trajectory(t_s: &[f64], m: &Motion, inner: std::ops::Range<usize>) -> Trajectory {
     let c = |x: &[f64]| x[inner.clone()].to_vec();
     let (h, r, p) = (
         c(&m.heave.position_m),
@@ -284,13 +339,40 @@ fn platform_stage(
         c(&m.roll_accel_radps2),
         c(&m.pitch_accel_radps2),
     );
-    let traj = trajectory_from_columns(
+    trajectory_from_columns(
         &t_s[inner.clone()],
         [&h, &r, &p],
         [&hd, &rd, &pd],
         [&hdd, &rdd, &pdd],
-    );
-    let (samples, unreachable) = platform.run_trajectory_lenient(&traj);
+    )
+}
+
+/// Surge and sway acceleration for the washout's tilt coordination, from the
+/// accelerometer's body-axis specific force (`accel_x`, `accel_y`, its lever arm
+/// neglected: tilt coordination keeps only what is below its low-pass, a fraction of a
+/// hertz). Missing samples (dropouts, gaps) are interpolated as the motion layer does
+/// for its own channels. `None` when the log has no such channels or none is usable.
+fn surge_sway(
+    data: &Ingested,
+    traj: &Trajectory,
+    inner: std::ops::Range<usize>,
+    platform: &Platform,
+) -> Option<Vec<[f64; 2]>> {
+    let mut fx = data.channel("accel_x")?[inner.clone()].to_vec();
+    let mut fy = data.channel("accel_y")?[inner].to_vec();
+    motion::attitude::fill_gaps(&mut fx).ok()?;
+    motion::attitude::fill_gaps(&mut fy).ok()?;
+    let f: Vec<[f64; 2]> = fx.into_iter().zip(fy).map(|(x, y)| [x, y]).collect();
+    Some(washout::surge_sway_from_specific_force(
+        &traj.rows,
+        &f,
+        platform.config().gravity_mps2,
+    ))
+}
+
+/// Runs the boat's trajectory through the platform.
+fn platform_stage(platform: &Platform, traj: &Trajectory) -> (PlatformSummary, Vec<Sample>) {
+    let (samples, unreachable) = platform.run_trajectory_lenient(traj);
     let needs = platform.needs(&samples);
     let violations = violation_spans(&needs, 0.1);
     let summary = PlatformSummary {
@@ -349,7 +431,8 @@ impl PlatformSummary {
     }
 }
 
-/// Writes `motion.csv`, `platform.csv` (when the stage ran) and `summary.json` into `dir`.
+/// Writes `motion.csv`, `platform.csv` (when the stage ran), `cues.csv` (when the washout
+/// ran) and `summary.json` into `dir`.
 ///
 /// # Errors
 /// The directory or a file cannot be written.
@@ -358,6 +441,11 @@ pub fn write_outputs(dir: &Path, run: &RunOutput) -> Result<()> {
     write_motion_csv(&dir.join("motion.csv"), &run.t_s, &run.motion)?;
     if !run.platform_samples.is_empty() {
         crate::platform::write_samples_csv(&dir.join("platform.csv"), &run.platform_samples)?;
+    }
+    if let Some(outcome) = &run.washout {
+        let path = dir.join("cues.csv");
+        washout::io::write_cues_csv(&path, outcome)
+            .map_err(|e| Error::input(&path, e.to_string()))?;
     }
     let path = dir.join("summary.json");
     let json = serde_json::to_string_pretty(&run.summary)

@@ -48,6 +48,13 @@ pub struct Common {
     /// Directory of the filter files.
     #[arg(long, default_value = "filters")]
     pub filters: PathBuf,
+    /// Washout spec for the washout analysis of every run (default:
+    /// FILTERS/washout-classical.toml when present and a platform is used).
+    #[arg(long)]
+    pub washout: Option<PathBuf>,
+    /// Leave out the washout analysis.
+    #[arg(long, conflicts_with = "washout")]
+    pub no_washout: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -88,6 +95,16 @@ fn platform_for(campaign: &Campaign, common: &Common) -> Option<PathBuf> {
         .or_else(|| Some(PathBuf::from("trials/hsb-platform.toml")).filter(|p| p.exists()))
 }
 
+fn washout_for(common: &Common, platform: Option<&PathBuf>) -> Option<PathBuf> {
+    if common.no_washout || platform.is_none() {
+        return None;
+    }
+    common
+        .washout
+        .clone()
+        .or_else(|| Some(common.filters.join("washout-classical.toml")).filter(|p| p.exists()))
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (processing_failed, requirement_failed) = run_batch(args)?;
     Ok(exit_code(processing_failed, requirement_failed))
@@ -98,6 +115,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
     let campaign = Campaign::from_path(&args.manifest)?;
     let platform = platform_for(&campaign, &args.common);
+    let washout = washout_for(&args.common, platform.as_ref());
     let process = options(
         args.common.requirements.as_ref(),
         platform.as_ref(),
@@ -105,6 +123,7 @@ fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
         None,
         None,
         None,
+        washout.as_ref(),
     )?;
     if let Some(j) = args.common.jobs {
         rayon::ThreadPoolBuilder::new()
@@ -159,7 +178,7 @@ fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
     let processing_failed = records.iter().any(|r| r.failed());
     let requirement_failed = records.iter().any(|r| r.requirement_failed());
     if args.shard.is_none() {
-        let result = summarize(&campaign, &args.out, &args.common.filters)?;
+        let result = batch::summarize(&campaign, &args.out, &args.common.filters)?;
         print_result(&result, &args.out);
     } else {
         println!(
@@ -184,33 +203,6 @@ fn exit_code(processing_failed: bool, requirement_failed: bool) -> ExitCode {
     }
 }
 
-fn summarize(campaign: &Campaign, out: &Path, filters: &Path) -> anyhow::Result<CampaignResult> {
-    let result = batch::collate(campaign, out)?;
-    batch::write_tables(&result, out)?;
-    let heave_filters = campaign
-        .runs
-        .first()
-        .map(|r| r.spec.processing.heave_filters.clone())
-        .unwrap_or_default()
-        .into_iter()
-        .filter_map(|n| {
-            let spec = seakeep::dsp::spec::FilterSpec::by_name(filters, &n)
-                .ok()?
-                .to_iir()
-                .ok()?;
-            Some((n, spec))
-        })
-        .collect::<Vec<_>>();
-    let fs = result
-        .runs
-        .iter()
-        .find_map(|r| r.summary.as_ref().and_then(|s| s["fs_hz"].as_f64()))
-        .unwrap_or(200.0);
-    let doc = batch::campaign_document(&result, out, &heave_filters, fs)?;
-    batch::write_reports(&doc, out)?;
-    Ok(result)
-}
-
 fn print_result(r: &CampaignResult, out: &Path) {
     println!(
         "{}: {} runs, {} processed, {} failed processing, {} exceed the requirement, {} exceed the platform",
@@ -231,7 +223,7 @@ fn print_result(r: &CampaignResult, out: &Path) {
 
 pub fn run_summarize(args: SummarizeArgs) -> anyhow::Result<ExitCode> {
     let campaign = Campaign::from_path(&args.manifest)?;
-    let result = summarize(&campaign, &args.out, &args.filters)?;
+    let result = batch::summarize(&campaign, &args.out, &args.filters)?;
     print_result(&result, &args.out);
     Ok(exit_code(result.failed > 0, result.requirement_failed > 0))
 }
@@ -260,6 +252,8 @@ pub fn run_demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
             requirements: None,
             platform: None,
             filters: PathBuf::from("filters"),
+            washout: None,
+            no_washout: false,
             jobs: None,
         },
     })?;

@@ -16,7 +16,7 @@ use seakeep::platform::Platform;
 pub struct Args {
     /// The trial description (trials/FORMAT.md).
     pub trial: PathBuf,
-    /// Output directory: motion.csv, platform.csv, summary.json.
+    /// Output directory: motion.csv, platform.csv, cues.csv, summary.json.
     #[arg(long)]
     pub out: PathBuf,
     /// Requirement set file (default: the paper's roll/pitch ±15°, heave ±250 mm).
@@ -38,8 +38,12 @@ pub struct Args {
     #[arg(long, value_parser = ["complementary", "gyro"])]
     pub attitude: Option<String>,
     /// Leave out the platform stage.
-    #[arg(long, conflicts_with = "platform")]
+    #[arg(long, conflicts_with_all = ["platform", "washout"])]
     pub no_platform: bool,
+    /// Washout spec (e.g. filters/washout-classical.toml): also analyse whether the run
+    /// fits the platform raw or only washed out (summary.json `washout`, cues.csv).
+    #[arg(long)]
+    pub washout: Option<PathBuf>,
     /// Exit 0 even when a requirement fails.
     #[arg(long)]
     pub no_fail: bool,
@@ -69,6 +73,7 @@ pub fn options(
     method: Option<&str>,
     band: Option<&str>,
     attitude: Option<&str>,
+    washout: Option<&PathBuf>,
 ) -> anyhow::Result<ProcessOptions> {
     let mut opts = ProcessOptions::new(filters);
     if let Some(path) = requirements {
@@ -83,6 +88,10 @@ pub fn options(
         _ => HeaveMethod::Fft,
     });
     opts.band = band.map(parse_band).transpose()?;
+    if let Some(path) = washout {
+        let spec = seakeep::washout::WashoutSpec::from_path(path)?;
+        opts.washout = Some((spec, path.display().to_string()));
+    }
     opts.attitude = attitude.map(|a| match a {
         "gyro" => AttitudeMethod::Gyro,
         _ => AttitudeMethod::Complementary(Complementary::default()),
@@ -98,6 +107,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.method.as_deref(),
         args.band.as_deref(),
         args.attitude.as_deref(),
+        args.washout.as_ref(),
     )?;
     if args.no_platform {
         opts.platform = None;
@@ -133,6 +143,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             s.platform.violations.len(),
             s.platform.unreachable.len()
         );
+    }
+    if let Some(w) = &s.washout {
+        let how = match &w.washout {
+            Some(x) => format!(
+                ": scale {:.2}, heave high-pass {} Hz, rotation high-pass {} Hz, fidelity {:.3}",
+                x.params.scale,
+                x.params.heave_cutoff_hz,
+                x.params.rotation_cutoff_hz,
+                x.fidelity.score
+            ),
+            None => String::new(),
+        };
+        println!("  washout: {:?}{how}", w.verdict);
     }
     println!("  verdict: {:?}; wrote {}", s.verdict, args.out.display());
     Ok(if s.verdict == Verdict::Fail && !args.no_fail {

@@ -91,7 +91,7 @@ pub struct Sample {
 }
 
 /// What one actuator needs over a trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct LegNeeds {
     /// Shortest length, m.
     pub stroke_min_m: f64,

@@ -24,7 +24,7 @@ const SCAN_STEP_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
 const BOX_GRID: usize = 9;
 
 /// A limit of the `[limits]` table (or the mechanism's own singularity).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LimitKind {
     /// Actuator shorter than `stroke_min_m` (or the link lengths allow).

@@ -107,7 +107,7 @@ pub(crate) fn draw<DB: DrawingBackend>(
         .disable_x_mesh()
         .x_labels(0)
         .y_desc(f.y_axis.text())
-        .y_label_formatter(&|v| style::tick(*v))
+        .y_label_formatter(&|v| style::tick_on(*v, y_range))
         .label_style(style::font(TICK_PX))
         .axis_desc_style(style::font(LABEL_PX))
         .light_line_style(GRID.mix(0.0))

@@ -131,7 +131,7 @@ pub(crate) fn draw<DB: DrawingBackend>(
             .x_desc(x_desc)
             .y_desc(y_desc)
             .x_label_formatter(&|v| style::tick(*v))
-            .y_label_formatter(&|v| style::tick(*v))
+            .y_label_formatter(&|v| style::tick_on(*v, y_range))
             .label_style(style::font(TICK_PX))
             .axis_desc_style(style::font(LABEL_PX))
             .light_line_style(GRID.mix(0.0))

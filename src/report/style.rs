@@ -105,6 +105,16 @@ pub(crate) fn log_padded(e: Option<(f64, f64)>, factor: f64) -> (f64, f64) {
     }
 }
 
+/// A tick label on an axis spanning `range`: a value within a billionth of the span of
+/// zero is the zero tick, whatever rounding the tick placement left (`5.6e-17`).
+pub(crate) fn tick_on(v: f64, range: (f64, f64)) -> String {
+    let span = (range.1 - range.0).abs();
+    if v.abs() <= 1e-9 * span {
+        return "0".into();
+    }
+    tick(v)
+}
+
 /// Tick labels with up to 4 significant digits, no trailing zeros, no `-0`.
 pub(crate) fn tick(v: f64) -> String {
     if v == 0.0 {
@@ -283,5 +293,20 @@ impl<DB: DrawingBackend> Drawable<DB> for Swatch {
             SwatchKind::Box => backend.draw_rect((x, y - 8), (x + 28, y + 8), s, true),
             SwatchKind::Dot => backend.draw_circle((x + 14, y), 5, s, true),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{tick, tick_on};
+
+    #[test]
+    fn rounding_residue_at_zero_is_the_zero_tick_but_small_axes_keep_their_values() {
+        assert_eq!(tick_on(5.551115123125783e-17, (-0.4, 0.4)), "0");
+        assert_eq!(tick_on(-5.6e-17, (-0.3, 0.3)), "0");
+        assert_eq!(tick_on(0.2, (-0.4, 0.4)), "0.2");
+        // An axis whose whole span is 1e-10: 2e-11 is a real tick, not zero.
+        assert_eq!(tick_on(2e-11, (0.0, 1e-10)), tick(2e-11));
+        assert_ne!(tick_on(2e-11, (0.0, 1e-10)), "0");
     }
 }

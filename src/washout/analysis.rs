@@ -4,18 +4,21 @@
 //! `summary.json`. The pieces are [`super::fit`]'s, [`super::cueing`]'s and
 //! [`super::fidelity`]'s.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::cueing::{SimMotion, Washout, WashoutParams};
 use super::cues::{Cues, boat_cues, sim_cues};
 use super::fidelity::{Fidelity, fidelity};
-use super::fit::{GridPoint, LimitSummary, Margins, limit_summaries, margins, search, tightened};
+use super::fit::{
+    GridPoint, LimitSummary, Margins, fits, largest_scale, limit_summaries, margins, search,
+    tightened,
+};
 use super::spec::WashoutSpec;
 use super::{BoatMotion, WashoutError, sample_rate};
 use crate::platform::{LegNeeds, Needs, Platform, Trajectory};
 
 /// The verdict of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
     /// The boat's motion, replayed as it is, keeps every limit with the margin.
@@ -27,7 +30,7 @@ pub enum Verdict {
 }
 
 /// The raw replay of the boat's heave, roll and pitch.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RawFit {
     /// Whether it keeps every limit tightened by the margin.
     pub fits: bool,
@@ -41,7 +44,7 @@ pub struct RawFit {
 }
 
 /// The washed-out motion chosen by the search.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WashedOut {
     /// Scale and cut-offs chosen.
     pub params: WashoutParams,
@@ -60,7 +63,7 @@ pub struct WashedOut {
 }
 
 /// The washout analysis of one run, for `summary.json`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunAnalysis {
     /// The verdict.
     pub verdict: Verdict,
@@ -133,8 +136,12 @@ pub fn analyse(
             sim_cues: raw_cue,
         });
     }
-    let found = search(boat, &tight, spec, fs_hz)?;
-    let (Some(params), Some(fid)) = (found.best, found.fidelity) else {
+    let found = search_at_rate(boat, &tight, spec, fs_hz)?;
+    let chosen = match found.best {
+        Some(p) => confirm_at_full_rate(boat, &tight, spec, fs_hz, p)?,
+        None => None,
+    };
+    let Some((params, fid)) = chosen else {
         analysis.verdict = Verdict::DoesNotFit;
         return Ok(Outcome {
             analysis,
@@ -170,6 +177,62 @@ pub fn analyse(
         boat_cues: boat_cue,
         sim_cues: sim_cue,
     })
+}
+
+/// The grid search, on a decimated copy of `boat` when the spec's `fit.search_rate_hz`
+/// asks for one (the fidelity scores of the grid are then those of the decimated run).
+fn search_at_rate(
+    boat: &BoatMotion<'_>,
+    tight: &Platform,
+    spec: &WashoutSpec,
+    fs_hz: f64,
+) -> Result<super::fit::Search, WashoutError> {
+    let k = spec
+        .fit
+        .search_rate_hz
+        .map_or(1, |r| (fs_hz / r).floor().max(1.0) as usize);
+    if k == 1 || boat.trajectory.rows.len() / k < super::MIN_SAMPLES {
+        return search(boat, tight, spec, fs_hz);
+    }
+    let coarse = Trajectory::from(
+        boat.trajectory
+            .rows
+            .iter()
+            .step_by(k)
+            .copied()
+            .collect::<Vec<_>>(),
+    );
+    let surge_sway: Option<Vec<[f64; 2]>> = boat
+        .surge_sway_mps2
+        .map(|s| s.iter().step_by(k).copied().collect());
+    let coarse_boat = BoatMotion {
+        trajectory: &coarse,
+        surge_sway_mps2: surge_sway.as_deref(),
+    };
+    search(&coarse_boat, tight, spec, fs_hz / k as f64)
+}
+
+/// The search's choice run at the full rate: kept if it keeps every tightened limit,
+/// else its scale bisected down at the full rate (`None`: not even `scale_min` fits);
+/// with its fidelity at the full rate.
+fn confirm_at_full_rate(
+    boat: &BoatMotion<'_>,
+    tight: &Platform,
+    spec: &WashoutSpec,
+    fs_hz: f64,
+    params: WashoutParams,
+) -> Result<Option<(WashoutParams, Fidelity)>, WashoutError> {
+    let g = tight.config().gravity_mps2;
+    let at = |scale| WashoutParams { scale, ..params };
+    let scale = largest_scale(&spec.fit, params.scale, |s| {
+        let sim = Washout::with_params(spec, &at(s), fs_hz, g)?.run(boat)?;
+        Ok(fits(tight, &sim.trajectory))
+    })?;
+    let Some(scale) = scale else { return Ok(None) };
+    let sim = Washout::with_params(spec, &at(scale), fs_hz, g)?.run(boat)?;
+    let cue = sim_cues(&sim.trajectory.rows, &spec.head_position_m, g);
+    let fid = fidelity(&boat_cues(boat, g), &cue, spec.fidelity.band_hz, fs_hz)?;
+    Ok(Some((at(scale), fid)))
 }
 
 /// The raw replay against the tightened limits; needs on the untightened platform.

@@ -35,7 +35,7 @@
 //! of linear self motion*, J. Vestibular Research 14 (2004) 375–385 (tilt-rate threshold).
 
 use num_complex::Complex64 as C64;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::spec::WashoutSpec;
 use super::{BoatMotion, WashoutError};
@@ -48,7 +48,7 @@ use crate::platform::{Trajectory, TrajectoryRow, Vector3};
 const DC_ZERO_TOL: f64 = 1e-9;
 
 /// The parameters a fit chooses: scale and the two high-pass cut-offs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WashoutParams {
     /// Cue scale `k` of every channel.
     pub scale: f64,

@@ -11,7 +11,7 @@
 //! Following the evaluation of Reid & Nahon (UTIAS Report 296, 1985) of specific force and
 //! angular rate at the pilot's head.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::WashoutError;
 use super::cues::{CHANNELS, Cues};
@@ -19,7 +19,7 @@ use crate::dsp::design::{BandType, butter};
 use crate::dsp::sos::sosfiltfilt;
 
 /// One channel's agreement in the perception band.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelFidelity {
     /// Channel name (see [`CHANNELS`]).
     pub channel: String,
@@ -34,7 +34,7 @@ pub struct ChannelFidelity {
 }
 
 /// Fidelity of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fidelity {
     /// The perception band, Hz.
     pub band_hz: [f64; 2],

@@ -14,7 +14,7 @@
 //! scale falls below 1. Cost: `grid × (1 + log2(1/scale_tol))` washout-and-platform runs,
 //! each stopping at its first exceeded limit.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::cueing::{Washout, WashoutParams};
 use super::cues::{boat_cues, sim_cues};
@@ -24,7 +24,7 @@ use super::{BoatMotion, WashoutError};
 use crate::platform::{LimitKind, Limits, Needs, Platform, Trajectory};
 
 /// How a limit was exceeded over a run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LimitSummary {
     /// The limit.
     pub limit: LimitKind,
@@ -35,17 +35,25 @@ pub struct LimitSummary {
     /// Leg (1-based) of the worst excess.
     pub worst_leg: usize,
     /// The worst value found (SI: m, m/s, N, rad).
+    #[serde(deserialize_with = "nan_if_null")]
     pub worst_value: f64,
     /// The bound it exceeds (tightened by the margin).
+    #[serde(deserialize_with = "nan_if_null")]
     pub bound: f64,
     /// How far beyond the bound, SI: `|worst_value - bound|` (`|worst_value| - bound` for
     /// the velocity limit, which bounds the speed).
+    #[serde(deserialize_with = "nan_if_null")]
     pub worst_excess: f64,
+}
+
+/// JSON has no NaN: serde_json writes it as `null`, read back here as NaN.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// Room left to each limit by a motion that keeps them, SI (rad for θ); `None` where the
 /// platform file sets no such limit. Negative: the limit is exceeded by that much.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Margins {
     /// Shortest actuator length minus the stroke minimum, m.
     pub stroke_low_m: Option<f64>,
@@ -234,7 +242,7 @@ pub fn margins(platform: &Platform, needs: &Needs) -> Margins {
 }
 
 /// One point of the search grid.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GridPoint {
     /// Heave cut-off, Hz.
     pub heave_cutoff_hz: f64,
@@ -287,7 +295,7 @@ pub fn search(
                 heave_cutoff_hz,
                 rotation_cutoff_hz,
             };
-            let scale = largest_scale(&spec.fit, |s| feasible(&at(s)))?;
+            let scale = largest_scale(&spec.fit, 1.0, |s| feasible(&at(s)))?;
             let mut point = GridPoint {
                 heave_cutoff_hz,
                 rotation_cutoff_hz,
@@ -315,19 +323,20 @@ pub fn search(
     })
 }
 
-/// The largest scale in `[scale_min, 1]` with `ok(scale)`, by bisection; `None` when
+/// The largest scale in `[scale_min, top]` with `ok(scale)`, by bisection; `None` when
 /// `scale_min` fails.
-fn largest_scale(
+pub(super) fn largest_scale(
     fit: &super::spec::FitSpec,
+    top: f64,
     mut ok: impl FnMut(f64) -> Result<bool, WashoutError>,
 ) -> Result<Option<f64>, WashoutError> {
-    if ok(1.0)? {
-        return Ok(Some(1.0));
+    if ok(top)? {
+        return Ok(Some(top));
     }
-    if !ok(fit.scale_min)? {
+    if top <= fit.scale_min || !ok(fit.scale_min)? {
         return Ok(None);
     }
-    let (mut lo, mut hi) = (fit.scale_min, 1.0);
+    let (mut lo, mut hi) = (fit.scale_min, top);
     while hi - lo > fit.scale_tol {
         let mid = 0.5 * (lo + hi);
         if ok(mid)? { lo = mid } else { hi = mid }

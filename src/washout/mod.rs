@@ -223,7 +223,11 @@ pub fn sample_rate(boat: &BoatMotion<'_>) -> Result<f64, WashoutError> {
         ];
         if let Some(&(what, value)) = values.iter().find(|(_, v)| !v.is_finite()) {
             return Err(WashoutError::NonFinite {
-                path: t.path.clone(),
+                path: if t.path.as_os_str().is_empty() {
+                    PathBuf::from("in-memory trajectory")
+                } else {
+                    t.path.clone()
+                },
                 line: r.line,
                 t_s: r.t_s,
                 what,

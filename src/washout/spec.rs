@@ -116,6 +116,12 @@ pub struct FitSpec {
     pub scale_min: f64,
     /// The scale is bisected to this absolute resolution.
     pub scale_tol: f64,
+    /// Optional rate, Hz, at which the grid is searched: a run sampled faster is decimated
+    /// (every k-th sample, `k = floor(fs / search_rate_hz)`) for the search, and the
+    /// choice is then checked at the full rate (the scale lowered if needed). Unset: the
+    /// search runs at the full rate.
+    #[serde(default)]
+    pub search_rate_hz: Option<f64>,
 }
 
 impl WashoutSpec {
@@ -293,6 +299,15 @@ impl FitSpec {
                 "fit.scale_tol",
                 self.scale_tol.to_string(),
                 "must be in (0, 0.5)",
+            ));
+        }
+        if let Some(r) = self.search_rate_hz
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(bad(
+                "fit.search_rate_hz",
+                r.to_string(),
+                "must be a positive rate, Hz",
             ));
         }
         Ok(())

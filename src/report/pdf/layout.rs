@@ -288,8 +288,10 @@ pub(super) fn ink_of(tone: Tone) -> Rgb {
     }
 }
 
-/// Greedy word wrap; a word longer than the line is broken between characters.
+/// Greedy word wrap; a word longer than the line is broken after its hyphens (run ids,
+/// ranges), and a piece still too long between characters.
 pub(crate) fn wrap(m: &Metrics, text: &str, size: f32, bold: bool, width: f32) -> Vec<String> {
+    let fits = |s: &str| m.width_pt(s, size, bold) <= width;
     let mut out = Vec::new();
     for para in text.split('\n') {
         let mut line = String::new();
@@ -299,18 +301,28 @@ pub(crate) fn wrap(m: &Metrics, text: &str, size: f32, bold: bool, width: f32) -
             } else {
                 format!("{line} {word}")
             };
-            if m.width_pt(&candidate, size, bold) <= width {
+            if fits(&candidate) {
                 line = candidate;
                 continue;
             }
             if !line.is_empty() {
                 out.push(std::mem::take(&mut line));
             }
-            for ch in word.chars() {
-                line.push(ch);
-                if m.width_pt(&line, size, bold) > width && line.chars().count() > 1 {
-                    let last = line.pop().unwrap_or(ch);
-                    out.push(std::mem::replace(&mut line, last.to_string()));
+            for piece in word.split_inclusive('-') {
+                let joined = format!("{line}{piece}");
+                if fits(&joined) {
+                    line = joined;
+                    continue;
+                }
+                if !line.is_empty() {
+                    out.push(std::mem::take(&mut line));
+                }
+                for ch in piece.chars() {
+                    line.push(ch);
+                    if !fits(&line) && line.chars().count() > 1 {
+                        let last = line.pop().unwrap_or(ch);
+                        out.push(std::mem::replace(&mut line, last.to_string()));
+                    }
                 }
             }
         }

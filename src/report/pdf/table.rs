@@ -103,56 +103,44 @@ impl Layouter {
     }
 }
 
-/// Column widths: natural widths when they fit, else narrow columns keep theirs and
-/// the wide ones share what is left in proportion (their text then wraps).
+/// Column widths as a browser's automatic table layout sets them: natural widths (the
+/// longest line) when they fit; else every column gets at least its longest word (a
+/// hyphen may end a line), so no word is broken between letters, and the room left is shared in proportion to what each column would
+/// still take. Only when the longest words alone do not fit are they scaled down.
 fn column_widths(m: &Metrics, t: &Table) -> Vec<f32> {
-    let natural: Vec<f32> = (0..t.header.len())
+    let pad = 2.0 * PAD_X + 0.5;
+    let texts = |c: usize| {
+        let head = std::iter::once((t.header[c].as_str(), true));
+        head.chain(
+            t.rows
+                .iter()
+                .filter_map(move |r| r.get(c))
+                .map(|cell| (cell.text.as_str(), cell.tone != Tone::Neutral)),
+        )
+    };
+    let (natural, least): (Vec<f32>, Vec<f32>) = (0..t.header.len())
         .map(|c| {
-            let cells = t
-                .rows
-                .iter()
-                .filter_map(|r| r.get(c))
-                .map(|cell| m.width_pt(&cell.text, TABLE_PT, cell.tone != Tone::Neutral));
-            let head = m.width_pt(&t.header[c], TABLE_PT, true);
-            cells.fold(head, f32::max) + 2.0 * PAD_X + 0.5
-        })
-        .collect();
-    let mut widths = natural.clone();
-    let mut fixed = vec![false; widths.len()];
-    // A few rounds settle it: each fixes the columns narrower than their fair share.
-    for _ in 0..widths.len() {
-        let free: f32 = CONTENT_W
-            - widths
-                .iter()
-                .zip(&fixed)
-                .filter(|(_, f)| **f)
-                .map(|(w, _)| w)
-                .sum::<f32>();
-        let wide: f32 = natural
-            .iter()
-            .zip(&fixed)
-            .filter(|(_, f)| !**f)
-            .map(|(w, _)| w)
-            .sum();
-        if wide <= free {
-            break;
-        }
-        let open = fixed.iter().filter(|f| !**f).count().max(1) as f32;
-        let mut changed = false;
-        for (c, w) in natural.iter().enumerate() {
-            if !fixed[c] && *w <= free / open {
-                fixed[c] = true;
-                changed = true;
-            }
-        }
-        if !changed {
-            for (c, w) in natural.iter().enumerate() {
-                if !fixed[c] {
-                    widths[c] = w / wide * free;
+            let (mut nat, mut word) = (0.0f32, 0.0f32);
+            for (text, bold) in texts(c) {
+                nat = nat.max(m.width_pt(text, TABLE_PT, bold));
+                for w in text.split_whitespace().flat_map(|w| w.split_inclusive('-')) {
+                    word = word.max(m.width_pt(w, TABLE_PT, bold));
                 }
             }
-            break;
-        }
+            (nat + pad, word + pad)
+        })
+        .unzip();
+    let (sum_nat, sum_least): (f32, f32) = (natural.iter().sum(), least.iter().sum());
+    if sum_nat <= CONTENT_W {
+        return natural;
     }
-    widths
+    if sum_least >= CONTENT_W {
+        return least.iter().map(|w| w * CONTENT_W / sum_least).collect();
+    }
+    let share = (CONTENT_W - sum_least) / (sum_nat - sum_least);
+    natural
+        .iter()
+        .zip(&least)
+        .map(|(n, l)| l + (n - l) * share)
+        .collect()
 }
