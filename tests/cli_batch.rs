@@ -71,6 +71,51 @@ fn a_small_campaign_is_batched_skipped_and_sharded() {
     ] {
         assert!(out.join("runs").join(id).join(f).exists(), "{f}");
     }
+    // Every figure of every run: the PNG decodes at the report's width, the SVG parses.
+    let mut figures = 0;
+    for r in summary["runs"].as_array().unwrap() {
+        let fig_dir = out
+            .join("runs")
+            .join(r["id"].as_str().unwrap())
+            .join("figures");
+        for (stem, _) in seakeep::batch::figures::FIGURES {
+            let png = fig_dir.join(format!("{stem}.png"));
+            let decoder = png::Decoder::new(std::io::BufReader::new(
+                std::fs::File::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display())),
+            ));
+            let info = decoder.read_info().unwrap();
+            assert_eq!(
+                info.info().width,
+                seakeep::report::DEFAULT_WIDTH_PX,
+                "{}",
+                png.display()
+            );
+            assert!(info.info().height > 200);
+            let svg = std::fs::read_to_string(fig_dir.join(format!("{stem}.svg"))).unwrap();
+            usvg::Tree::from_str(&svg, &usvg::Options::default()).unwrap();
+            figures += 1;
+        }
+    }
+    assert_eq!(figures, 4 * seakeep::batch::figures::FIGURES.len());
+    // The PDF: a cover and tables, then at least two pages per run.
+    let pdf = std::fs::read(out.join("report.pdf")).unwrap();
+    assert!(seakeep::report::pdf::count_pages(&pdf) >= 2 + 4 * 2);
+    // The HTML table's numbers are the summaries' (heave peak in mm to 0.1, verdict).
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for r in summary["runs"].as_array().unwrap() {
+        let id = r["id"].as_str().unwrap();
+        let start = html
+            .find(&format!("<tr><td><a href=\"#run-{id}\">"))
+            .unwrap_or_else(|| panic!("{id} row"));
+        let row = &html[start..start + html[start..].find("</tr>").unwrap()];
+        let checks = r["summary"]["checks"].as_array().unwrap();
+        let heave = checks.iter().find(|c| c["channel"] == "heave").unwrap();
+        let peak = format!(">{:.1}<", heave["peak"].as_f64().unwrap());
+        assert!(row.contains(&peak), "{row} lacks {peak}");
+        let verdict = format!(">{}<", r["summary"]["verdict"].as_str().unwrap());
+        assert!(row.contains(&verdict), "{row} lacks {verdict}");
+    }
+
     // 60 s at 200 Hz minus the edges: the motion file has one row per sample.
     assert_eq!(
         csv_rows(&out.join("runs").join(id).join("motion.csv")),

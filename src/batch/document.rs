@@ -14,8 +14,15 @@ use crate::report::{
 use super::collate::{CampaignResult, RunEntry};
 use super::figures::FIGURES;
 
+/// `digits` decimals, `-` for none; a value that rounds to zero prints without a sign.
 fn fmt(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+    v.map_or("-".into(), |x| {
+        let s = format!("{x:.digits$}");
+        match s.strip_prefix('-') {
+            Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+            _ => s,
+        }
+    })
 }
 
 fn tone_of(r: &RunEntry) -> Tone {
@@ -576,4 +583,30 @@ pub fn write_reports(doc: &Document, out_dir: &Path) -> Result<usize> {
     let pages = report::pdf::write(doc, &out_dir.join("report.pdf"))?;
     report::html::write(doc, &out_dir.join("index.html"))?;
     Ok(pages)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{clip_outliers, fmt};
+
+    #[test]
+    fn numbers_that_round_to_zero_have_no_sign() {
+        assert_eq!(fmt(Some(-0.0), 2), "0.00");
+        assert_eq!(fmt(Some(-0.004), 2), "0.00");
+        assert_eq!(fmt(Some(-0.006), 2), "-0.01");
+        assert_eq!(fmt(Some(-12.5), 1), "-12.5");
+        assert_eq!(fmt(None, 1), "-");
+    }
+
+    #[test]
+    fn bars_beyond_ten_medians_are_clipped_and_named() {
+        let ids: Vec<String> = ["a", "b", "c", "d"].map(String::from).to_vec();
+        let (v, clipped) = clip_outliers(&ids, vec![4.0, 5.0, 6.0, 8.0e6]);
+        // Median of the four (upper middle) is 6: the cap is 60.
+        assert_eq!(v, vec![4.0, 5.0, 6.0, 60.0]);
+        assert_eq!(clipped, vec!["d 8.00e6 kN".to_string()]);
+        let (v, clipped) = clip_outliers(&ids, vec![4.0, 5.0, 6.0, 7.0]);
+        assert_eq!(v, vec![4.0, 5.0, 6.0, 7.0]);
+        assert!(clipped.is_empty());
+    }
 }

@@ -321,10 +321,7 @@ fn cue_figure(id: &str, o: &crate::washout::Outcome) -> Figure {
     let t: Vec<f64> = o.sim.rows.iter().map(|r| r.t_s).collect();
     let deg = 180.0 / std::f64::consts::PI;
     let how = match &o.analysis.washout {
-        Some(w) => format!(
-            "washed out: scale {:.2}, high-pass {} Hz heave, {} Hz rotation",
-            w.params.scale, w.params.heave_cutoff_hz, w.params.rotation_cutoff_hz
-        ),
+        Some(w) => format!("washout scale {:.2}", w.params.scale),
         None => "raw replay".into(),
     };
     let pair = |c: usize, scale: f64| {
