@@ -88,7 +88,7 @@ impl Table {
         Ok(Table { names, columns })
     }
 
-    /// Writes the table as CSV with a header row; numbers in Rust's shortest round-trip form.
+    /// Writes the table as CSV with a header row; numbers in their shortest round-trip form.
     ///
     /// # Errors
     /// The file cannot be written.
@@ -105,13 +105,14 @@ impl Table {
     pub fn write_to(&self, mut w: impl Write) -> std::io::Result<()> {
         writeln!(w, "{}", self.names.join(","))?;
         let mut line = String::new();
+        let mut buf = ryu::Buffer::new();
         for row in 0..self.n_rows() {
             line.clear();
             for (j, c) in self.columns.iter().enumerate() {
                 if j > 0 {
                     line.push(',');
                 }
-                line.push_str(&c[row].to_string());
+                line.push_str(buf.format(c[row]));
             }
             writeln!(w, "{line}")?;
         }
@@ -142,5 +143,57 @@ impl Table {
     /// Number of rows.
     pub fn n_rows(&self) -> usize {
         self.columns.first().map_or(0, Vec::len)
+    }
+}
+
+/// Writes `values` as the fields of one CSV record, in their shortest round-trip form
+/// (`ryu`; `NaN`, `inf`, `-inf` for the others), without allocating per number, then
+/// ends the record when `end` (pass `false` to append text fields first).
+///
+/// # Errors
+/// The writer fails.
+pub fn write_f64_fields<W: Write>(
+    w: &mut csv::Writer<W>,
+    values: impl IntoIterator<Item = f64>,
+    end: bool,
+) -> csv::Result<()> {
+    let mut buf = ryu::Buffer::new();
+    for v in values {
+        w.write_field(buf.format(v))?;
+    }
+    if end {
+        w.write_record(None::<&[u8]>)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_f64_fields;
+
+    #[test]
+    fn fields_round_trip_bit_for_bit_and_text_fields_can_follow() {
+        let values = [
+            0.1,
+            1e-7,
+            -0.0,
+            123456789.125,
+            f64::MIN_POSITIVE,
+            2.0f64.sqrt(),
+        ];
+        let mut w = csv::WriterBuilder::new()
+            .flexible(true)
+            .from_writer(Vec::new());
+        write_f64_fields(&mut w, values, true).unwrap();
+        write_f64_fields(&mut w, [f64::NAN, f64::INFINITY], false).unwrap();
+        w.write_field("stroke_max").unwrap();
+        w.write_record(None::<&[u8]>).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let back: Vec<f64> = lines[0].split(',').map(|s| s.parse().unwrap()).collect();
+        for (a, b) in values.iter().zip(&back) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{a} -> {b}");
+        }
+        assert_eq!(lines[1], "NaN,inf,stroke_max");
     }
 }

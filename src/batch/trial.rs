@@ -486,8 +486,7 @@ fn write_motion_csv(path: &Path, t_s: &[f64], m: &Motion) -> Result<()> {
         &m.a_up_mps2,
     ];
     for i in 0..t_s.len() {
-        let row: Vec<String> = cols.iter().map(|c| c[i].to_string()).collect();
-        w.write_record(&row).map_err(err)?;
+        crate::table::write_f64_fields(&mut w, cols.iter().map(|c| c[i]), true).map_err(err)?;
     }
     w.flush().map_err(|e| Error::io(path, e))
 }

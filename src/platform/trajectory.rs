@@ -453,11 +453,11 @@ pub fn write_samples_csv(path: &Path, samples: &[Sample]) -> Result<()> {
     }
     header.extend(["condition_number".to_string(), "violation".to_string()]);
     writer.write_record(&header).map_err(err)?;
-    let mut fields: Vec<String> = Vec::with_capacity(header.len());
+    let mut fields: Vec<f64> = Vec::with_capacity(header.len());
     for s in samples {
         fields.clear();
         let r = &s.row;
-        fields.extend([r.t_s, r.heave_m, r.roll_rad, r.pitch_rad].map(|x| x.to_string()));
+        fields.extend([r.t_s, r.heave_m, r.roll_rad, r.pitch_rad]);
         let legs = &s.dynamics.legs;
         type Field = fn(&super::dynamics::LegDynamics) -> f64;
         let groups: [Field; 7] = [
@@ -470,11 +470,13 @@ pub fn write_samples_csv(path: &Path, samples: &[Sample]) -> Result<()> {
             |d| d.slider_m,
         ];
         for get in groups {
-            fields.extend(legs.iter().map(|d| get(d).to_string()));
+            fields.extend(legs.iter().map(get));
         }
-        fields.push(s.condition_number.to_string());
-        fields.push(s.violation.map_or(String::new(), |v| v.to_string()));
-        writer.write_record(&fields).map_err(err)?;
+        fields.push(s.condition_number);
+        crate::table::write_f64_fields(&mut writer, fields.iter().copied(), false).map_err(err)?;
+        let violation = s.violation.map_or(String::new(), |v| v.to_string());
+        writer.write_field(violation).map_err(err)?;
+        writer.write_record(None::<&[u8]>).map_err(err)?;
     }
     writer.flush().map_err(|e| PlatformError::TrajectoryRead {
         path: path.to_path_buf(),

@@ -96,7 +96,7 @@ pub fn write_cues_csv(path: &Path, outcome: &Outcome) -> Result<(), WashoutError
         fields.extend(s.specific_force_mps2[i]);
         fields.extend(b.angular_rate_radps[i]);
         fields.extend(s.angular_rate_radps[i]);
-        w.write_record(fields.iter().map(f64::to_string))
+        crate::table::write_f64_fields(&mut w, fields.iter().copied(), true)
             .map_err(|e| io(e.into()))?;
     }
     w.flush().map_err(io)
