@@ -23,6 +23,7 @@ mod ingest_synth;
 mod ingest_trial;
 mod motion_reconstruct;
 mod motion_synth;
+mod motion_verdicts;
 mod platform_dynamics;
 mod platform_kinematics;
 mod platform_spans;
