@@ -9,7 +9,7 @@ fn main() -> ExitCode {
     match cmd::run() {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("seakeep: error: {err:#}");
+            eprintln!("seakeep: error: {}", one_line(&err));
             ExitCode::from(2)
         }
     }
@@ -23,4 +23,20 @@ fn reset_sigpipe() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+}
+
+/// The error and its causes on one line, `: `-separated, leaving out a cause whose text
+/// the message before it already ends with (library errors that name their OS error).
+fn one_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if !line.ends_with(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+    }
+    line
 }

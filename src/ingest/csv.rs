@@ -19,16 +19,16 @@ use super::{IngestError, RawChannel, RawSource, RowLabel};
 /// # Errors
 /// [`IngestError::Io`] when the file cannot be read; [`IngestError::Read`] when it is empty.
 pub fn column_names(path: &Path, delimiter: u8, header: bool) -> Result<Vec<String>, IngestError> {
-    let file = std::fs::File::open(path).map_err(|source| IngestError::Io {
+    let file = std::fs::File::open(path).map_err(|error| IngestError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let mut line = String::new();
     BufReader::new(file)
         .read_line(&mut line)
-        .map_err(|source| IngestError::Io {
+        .map_err(|error| IngestError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
     let line = line.trim_end_matches(['\r', '\n']);
     if line.is_empty() {

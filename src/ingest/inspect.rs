@@ -127,9 +127,9 @@ fn stream(name: &str, kind: &str) -> Stream {
 /// [`IngestError`] when the file cannot be read as the format it looks like.
 pub fn inspect(path: &Path, delimiter: u8) -> Result<Inspection, IngestError> {
     let size_bytes = std::fs::metadata(path)
-        .map_err(|source| IngestError::Io {
+        .map_err(|error| IngestError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?
         .len();
     let ext = path
@@ -291,9 +291,9 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
 }
 
 fn inspect_nmea(path: &Path) -> Result<Vec<Stream>, IngestError> {
-    let bytes = std::fs::read(path).map_err(|source| IngestError::Io {
+    let bytes = std::fs::read(path).map_err(|error| IngestError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let text = String::from_utf8_lossy(&bytes);
     let mut types: BTreeMap<String, (Stream, Vec<f64>)> = BTreeMap::new();

@@ -31,9 +31,9 @@ fn kind_of(encoding: &str, schema: &str) -> Option<Kind> {
 
 /// Reads a whole file and checks the MCAP magic.
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, IngestError> {
-    let bytes = std::fs::read(path).map_err(|source| IngestError::Io {
+    let bytes = std::fs::read(path).map_err(|error| IngestError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(IngestError::Read {

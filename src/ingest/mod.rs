@@ -59,14 +59,16 @@ pub use units::{Frame, Unit};
 #[derive(Debug, thiserror::Error)]
 pub enum IngestError {
     /// A file could not be opened or read.
-    #[error("{}: cannot read: {source}", path.display())]
+    // The OS error is in the message, not a `#[source]`: a source would print twice
+    // under anyhow's `{:#}`, and summaries keep only the message.
+    #[error("{}: cannot read: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// What the operating system said.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
+
     /// Bad TOML, an unknown key or a wrong type in a trial or campaign file.
     #[error("{}: {message}", path.display())]
     Toml {

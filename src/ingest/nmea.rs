@@ -98,9 +98,9 @@ pub(crate) fn read(
     out: &mut Findings,
 ) -> Result<RawSource, IngestError> {
     let path = spec.path.as_path();
-    let bytes = std::fs::read(path).map_err(|source| IngestError::Io {
+    let bytes = std::fs::read(path).map_err(|error| IngestError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let text = String::from_utf8_lossy(&bytes);
     let mut fixes: Vec<Fix> = Vec::new();

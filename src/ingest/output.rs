@@ -25,9 +25,10 @@ pub fn write_frame(frame: &mut DataFrame, path: &Path) -> Result<(), IngestError
             hint: "use .parquet or .csv".into(),
         });
     }
-    let mut file = std::fs::File::create(path).map_err(|source| IngestError::Io {
+    let mut file = std::fs::File::create(path).map_err(|e| IngestError::Write {
         path: path.to_path_buf(),
-        source,
+        message: e.to_string(),
+        hint: "check that the directory exists and is writable".into(),
     })?;
     if ext == "parquet" {
         ParquetWriter::new(&mut file)

@@ -399,9 +399,9 @@ impl Default for QualitySettings {
 }
 
 pub(crate) fn read_table(path: &Path) -> Result<toml::Table, IngestError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IngestError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| IngestError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     text.parse::<toml::Table>().map_err(|e| IngestError::Toml {
         path: path.to_path_buf(),
