@@ -353,3 +353,19 @@ fn bad_signals_fail_naming_file_row_and_column() {
     );
     run("ragged.csv", "t,a\n0,1\n0.005\n", "causal", "line 3");
 }
+
+#[test]
+fn a_missing_file_is_one_line_naming_it_with_the_os_error_once() {
+    for args in [
+        &["filter", "design", "--spec", "/nonexistent/spec.toml", "--fs", "200"][..],
+        &["platform", "workspace", "--config", "/nonexistent/platform.toml"][..],
+        &["process", "/nonexistent/trial.toml", "--out", "/tmp/never"][..],
+    ] {
+        let o = seakeep(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("/nonexistent/"), "{err}");
+        assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+    }
+}
