@@ -357,8 +357,20 @@ fn bad_signals_fail_naming_file_row_and_column() {
 #[test]
 fn a_missing_file_is_one_line_naming_it_with_the_os_error_once() {
     for args in [
-        &["filter", "design", "--spec", "/nonexistent/spec.toml", "--fs", "200"][..],
-        &["platform", "workspace", "--config", "/nonexistent/platform.toml"][..],
+        &[
+            "filter",
+            "design",
+            "--spec",
+            "/nonexistent/spec.toml",
+            "--fs",
+            "200",
+        ][..],
+        &[
+            "platform",
+            "workspace",
+            "--config",
+            "/nonexistent/platform.toml",
+        ][..],
         &["process", "/nonexistent/trial.toml", "--out", "/tmp/never"][..],
     ] {
         let o = seakeep(args);
