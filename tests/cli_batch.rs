@@ -2,15 +2,8 @@
 //! every run processed, the tables and reports written, unchanged runs skipped, shards
 //! merged.
 
+use crate::common::seakeep;
 use std::path::Path;
-use std::process::Command;
-
-fn seakeep(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_seakeep"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
 
 fn csv_rows(path: &Path) -> usize {
     std::fs::read_to_string(path).unwrap().lines().count() - 1

@@ -1,19 +1,11 @@
 //! The `seakeep filter` command line: its contract (JSON, CSV in and out) and its errors.
 
+use crate::common::seakeep;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use seakeep::dsp::design::{BandType, cheby1};
 use seakeep::dsp::sos::{sosfilt, sosfiltfilt};
 use seakeep::table::Table;
-
-fn seakeep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_seakeep"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("seakeep-cli-filter-{}", std::process::id()));

@@ -1,15 +1,7 @@
 //! The `seakeep synth` command line: a campaign, a single run, and its errors.
 
+use crate::common::seakeep;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn seakeep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_seakeep"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("seakeep-cli-synth-{name}-{}", std::process::id()));

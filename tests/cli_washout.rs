@@ -1,16 +1,8 @@
 //! The `seakeep washout` command line: verdict and exit code, JSON, the cue CSV, errors.
 
+use crate::common::seakeep;
 use std::f64::consts::TAU;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn seakeep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_seakeep"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("seakeep-cli-washout-{}", std::process::id()));

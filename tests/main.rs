@@ -5,6 +5,7 @@
 //! linking and gigabytes of disk. `cargo test` runs them all; `cargo test --test
 //! integration MODULE::` runs one file.
 
+mod common;
 mod report_common;
 mod washout_support;
 
