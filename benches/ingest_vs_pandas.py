@@ -84,7 +84,7 @@ def main() -> int:
     channels = "\n".join(f'{c} = {{ column = "{s}", unit = "{u}" }}' for c, s, u in [
         ("accel_x", "ax", "m/s^2"), ("accel_y", "ay", "m/s^2"), ("accel_z", "az", "m/s^2"),
         ("gyro_x", "gx", "rad/s"), ("gyro_y", "gy", "rad/s"), ("gyro_z", "gz", "rad/s")])
-    trial.write_text(f'id = "bench"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FRD"\n'
+    trial.write_text(f'id = "bench"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FLU"\n'  # az = +g at rest: FLU
                      f'time = {{ column = "time_s", unit = "s" }}\n[source.channels]\n{channels}\n')
 
     if args.exe:
