@@ -138,10 +138,16 @@ pub fn analyse(
     }
     let found = search_at_rate(boat, &tight, spec, fs_hz)?;
     let chosen = match found.best {
-        Some(p) => confirm_at_full_rate(boat, &tight, spec, fs_hz, p)?,
+        Some(p) => confirm_at_full_rate(boat, &boat_cue, &tight, spec, fs_hz, p)?,
         None => None,
     };
-    let Some((params, fid)) = chosen else {
+    let Some(Confirmed {
+        params,
+        fidelity: fid,
+        sim,
+        cues: sim_cue,
+    }) = chosen
+    else {
         analysis.verdict = Verdict::DoesNotFit;
         return Ok(Outcome {
             analysis,
@@ -155,7 +161,7 @@ pub fn analyse(
         trajectory,
         heave_limited_samples,
         ..
-    } = Washout::with_params(spec, &params, fs_hz, g)?.run(boat)?;
+    } = sim;
     let mut samples = Vec::new();
     platform.run_trajectory(&trajectory, None, &mut samples)?;
     let needs = platform.needs(&samples);
@@ -169,7 +175,6 @@ pub fn analyse(
         grid: found.grid,
         evaluations: found.evaluations,
     });
-    let sim_cue = sim_cues(&trajectory.rows, &spec.head_position_m, g);
     Ok(Outcome {
         analysis,
         sim: trajectory,
@@ -212,27 +217,50 @@ fn search_at_rate(
     search(&coarse_boat, tight, spec, fs_hz / k as f64)
 }
 
+/// The washout chosen, run at the full rate.
+struct Confirmed {
+    params: WashoutParams,
+    fidelity: Fidelity,
+    sim: SimMotion,
+    cues: Cues,
+}
+
 /// The search's choice run at the full rate: kept if it keeps every tightened limit,
 /// else its scale bisected down at the full rate (`None`: not even `scale_min` fits);
-/// with its fidelity at the full rate.
+/// with its motion, cues and fidelity at the full rate.
 fn confirm_at_full_rate(
     boat: &BoatMotion<'_>,
+    boat_cue: &Cues,
     tight: &Platform,
     spec: &WashoutSpec,
     fs_hz: f64,
     params: WashoutParams,
-) -> Result<Option<(WashoutParams, Fidelity)>, WashoutError> {
+) -> Result<Option<Confirmed>, WashoutError> {
     let g = tight.config().gravity_mps2;
     let at = |scale| WashoutParams { scale, ..params };
+    // The last feasible run is kept, so the chosen motion is not computed again.
+    let mut kept: Option<(f64, SimMotion)> = None;
     let scale = largest_scale(&spec.fit, params.scale, |s| {
         let sim = Washout::with_params(spec, &at(s), fs_hz, g)?.run(boat)?;
-        Ok(fits(tight, &sim.trajectory))
+        let ok = fits(tight, &sim.trajectory);
+        if ok {
+            kept = Some((s, sim));
+        }
+        Ok(ok)
     })?;
     let Some(scale) = scale else { return Ok(None) };
-    let sim = Washout::with_params(spec, &at(scale), fs_hz, g)?.run(boat)?;
-    let cue = sim_cues(&sim.trajectory.rows, &spec.head_position_m, g);
-    let fid = fidelity(&boat_cues(boat, g), &cue, spec.fidelity.band_hz, fs_hz)?;
-    Ok(Some((at(scale), fid)))
+    let sim = match kept {
+        Some((s, sim)) if s == scale => sim,
+        _ => Washout::with_params(spec, &at(scale), fs_hz, g)?.run(boat)?,
+    };
+    let cues = sim_cues(&sim.trajectory.rows, &spec.head_position_m, g);
+    let fidelity = fidelity(boat_cue, &cues, spec.fidelity.band_hz, fs_hz)?;
+    Ok(Some(Confirmed {
+        params: at(scale),
+        fidelity,
+        sim,
+        cues,
+    }))
 }
 
 /// The raw replay against the tightened limits; needs on the untightened platform.
