@@ -13,7 +13,6 @@ use std::collections::BTreeSet;
 
 use rayon::prelude::*;
 use seakeep::batch::{self, ProcessOptions};
-use seakeep::ingest::Campaign;
 
 const RUN_VERDICTS_AT_LEAST: usize = 39;
 const CHANNEL_VERDICTS_AT_LEAST: usize = 117;
@@ -21,15 +20,7 @@ const CHANNEL_VERDICTS_AT_LEAST: usize = 117;
 #[test]
 fn verdicts_from_the_files_match_the_truth_the_manifest_marks() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::temp_dir().join(format!("seakeep-verdicts-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    seakeep::synth::generate_campaign(&seakeep::synth::CampaignOptions {
-        out_dir: dir.clone(),
-        duration_s: 60.0,
-        ..Default::default()
-    })
-    .unwrap();
-    let campaign = Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let (dir, campaign) = crate::common::synth_campaign("verdicts", 60.0);
     let mut opts = ProcessOptions::new(root.join("filters"));
     opts.platform = None;
     let results: Vec<(String, BTreeSet<String>, BTreeSet<String>)> = campaign

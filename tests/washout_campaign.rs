@@ -8,7 +8,6 @@ use std::path::Path;
 
 use rayon::prelude::*;
 use seakeep::batch::{self, ProcessOptions};
-use seakeep::ingest::Campaign;
 use seakeep::platform::Platform;
 use seakeep::washout::{Verdict, WashoutSpec};
 
@@ -18,15 +17,7 @@ const SLACK: f64 = 1e-9;
 #[test]
 fn every_washed_out_run_keeps_the_limits_and_raw_fits_need_none() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::temp_dir().join(format!("seakeep-washout-camp-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    seakeep::synth::generate_campaign(&seakeep::synth::CampaignOptions {
-        out_dir: dir.clone(),
-        duration_s: 60.0,
-        ..Default::default()
-    })
-    .unwrap();
-    let campaign = Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let (dir, campaign) = crate::common::synth_campaign("washout-camp", 60.0);
     assert_eq!(campaign.runs.len(), 40);
 
     let platform = Platform::from_file(&root.join("trials/hsb-platform.toml")).unwrap();

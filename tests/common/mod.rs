@@ -11,3 +11,22 @@ pub fn seakeep(args: &[&str]) -> Output {
         .output()
         .expect("the binary runs")
 }
+
+/// The built-in campaign (40 runs of `duration_s`, seed 7) generated into a fresh
+/// scratch directory named after `name`, and its manifest read back.
+pub fn synth_campaign(
+    name: &str,
+    duration_s: f64,
+) -> (std::path::PathBuf, seakeep::ingest::Campaign) {
+    let dir = std::env::temp_dir().join(format!("seakeep-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    seakeep::synth::generate_campaign(&seakeep::synth::CampaignOptions {
+        out_dir: dir.clone(),
+        duration_s,
+        ..Default::default()
+    })
+    .expect("the campaign is generated");
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml"))
+        .expect("its manifest reads back");
+    (dir, campaign)
+}
