@@ -117,7 +117,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     batch::write_outputs(&args.out, &run)?;
     let s = &run.summary;
     println!(
-        "{}: {} samples at {} Hz, {:.1} s",
+        "{}: {} samples at {:.3} Hz, {:.1} s",
         s.id, s.samples, s.fs_hz, s.duration_s
     );
     for c in &s.checks {
