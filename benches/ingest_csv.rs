@@ -1,7 +1,8 @@
 //! Times `seakeep::ingest::load` on a trial (used by `benches/ingest_vs_pandas.py`).
 //!
 //! `cargo bench --bench ingest_csv -- TRIAL.toml [REPEATS]` prints one JSON line:
-//! the best wall time of a full ingest (read, convert, check, align, build the frame), s.
+//! the best wall time of a full ingest (read, convert, check, align, build the frame), s,
+//! and of its first stage alone for a CSV source (the numeric reader), s.
 
 use std::time::Instant;
 
@@ -22,6 +23,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rows = t.frame.height();
         findings = t.quality.findings.len();
     }
-    println!("{{\"seconds\": {best}, \"rows\": {rows}, \"findings\": {findings}}}");
+    let mut read_best = f64::NAN;
+    if let Some(source) = spec
+        .sources
+        .first()
+        .filter(|s| s.format == seakeep::ingest::Format::Csv)
+    {
+        let header = source.header.unwrap_or(true);
+        let names =
+            seakeep::ingest::csv::column_names(&source.path, source.delimiter_byte(), header)?;
+        let wanted: Vec<usize> = (0..names.len()).collect();
+        for _ in 0..repeats.max(1) {
+            let start = Instant::now();
+            let cols = seakeep::ingest::numeric_csv::read(
+                &source.path,
+                source.delimiter_byte(),
+                header,
+                &wanted,
+            )?;
+            read_best = read_best.min(start.elapsed().as_secs_f64());
+            drop(cols);
+        }
+    }
+    println!(
+        "{{\"seconds\": {best}, \"read_seconds\": {read_best}, \"rows\": {rows}, \"findings\": {findings}}}"
+    );
     Ok(())
 }

@@ -6,7 +6,7 @@
 Writes (once) a 200 Hz IMU log of 7 float columns to $TMPDIR/seakeep-bench/imu_big.csv,
 a trial for it, then times
   * pandas.read_csv(path) (default C engine, all columns), best of --repeats;
-  * seakeep's full `ingest::load` of the trial (polars read of the 7 columns, unit and
+  * seakeep's full `ingest::load` of the trial (numeric CSV read of the 7 columns, unit and
     frame conversion, every quality check, time-base fit, frame build), best of --repeats,
     through the harness=false bench `benches/ingest_csv.rs` (`cargo bench`, bench profile);
 and prints both and the ratio pandas / seakeep. Target: >= 3.
@@ -106,6 +106,9 @@ def main() -> int:
     print(f"pandas.read_csv        : {best_pd:8.3f} s  (best of {args.repeats}, pandas {pd.__version__})")
     print(f"seakeep ingest::load   : {ours['seconds']:8.3f} s  (best of {args.repeats}, {'CLI ' + args.exe if args.exe else 'bench harness'}, "
           f"{ours['rows']} rows, {ours['findings']} findings)")
+    if ours.get("read_seconds") is not None:
+        print(f"  of which the reader   : {ours['read_seconds']:8.3f} s  (numeric_csv::read of all 7 columns alone; "
+              f"pandas / reader = {best_pd / ours['read_seconds']:.2f} x)")
     print(f"ratio pandas / seakeep : {best_pd / ours['seconds']:8.2f} x  (target >= 3)")
     return 0
 

@@ -262,3 +262,83 @@ fn missing_time_column_is_an_error_naming_it() {
         "{e}"
     );
 }
+
+/// The numeric fast path (`ingest::numeric_csv`) and polars' reader, which takes a file
+/// with a quoted field, give the same frame and the same findings, bit for bit.
+#[test]
+fn fast_path_and_polars_reader_give_the_same_frame() {
+    let text = std::fs::read_to_string(fixture("imu_frd.csv")).unwrap();
+    let dir = std::env::temp_dir().join(format!("seakeep-ingest-csv-{}-paths", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let variant = |name: &str, note: &str| {
+        let mut out = String::new();
+        for (i, line) in text.lines().enumerate() {
+            let mut fields: Vec<String> = line.split(';').map(str::to_string).collect();
+            // A cell that is not a number, and an empty one, in the data.
+            if i == 37 {
+                fields[1] = "n/a".into(); // ax_g
+            }
+            if i == 900 {
+                fields[3] = String::new(); // az_g
+            }
+            // First, so that the fast path meets it (it reads no further than it needs).
+            fields.insert(
+                0,
+                if i == 0 {
+                    "note".into()
+                } else {
+                    note.to_string()
+                },
+            );
+            out.push_str(&fields.join(";"));
+            out.push('\n');
+        }
+        let path = dir.join(name);
+        std::fs::write(&path, out).unwrap();
+        path
+    };
+    let plain = variant("plain.csv", "ok");
+    let quoted = variant("quoted.csv", "\"ok\"");
+    let body = frd_imu("");
+    let load_with = |path: &PathBuf| {
+        let body = body.replace(&fixture("imu_frd.csv"), &path.display().to_string());
+        load(&trial(
+            &format!("paths-{}", path.file_stem().unwrap().to_string_lossy()),
+            &body,
+        ))
+        .unwrap()
+    };
+    let (a, b) = (load_with(&plain), load_with(&quoted));
+    assert_eq!(a.frame.get_column_names(), b.frame.get_column_names());
+    for name in a.frame.get_column_names() {
+        let x = a.frame.column(name).unwrap().f64().unwrap();
+        let y = b.frame.column(name).unwrap().f64().unwrap();
+        assert_eq!(x.len(), y.len());
+        for (p, q) in x.into_no_null_iter().zip(y.into_no_null_iter()) {
+            assert!(
+                p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan()),
+                "{name}: {p} vs {q}"
+            );
+        }
+    }
+    let findings = |t: &Ingested| {
+        t.quality
+            .findings
+            .iter()
+            .map(|f| (f.kind, f.channel.clone(), f.row, f.rows, f.message.clone()))
+            .collect::<Vec<_>>()
+    };
+    let (fa, fb) = (findings(&a), findings(&b));
+    assert_eq!(fa, fb);
+    // Both name the bad cells by row and line.
+    let parse: Vec<_> = a.quality.of_kind(FindingKind::ParseError).collect();
+    assert_eq!(parse.len(), 2, "{}", a.quality);
+    assert!(parse.iter().any(|f| f.row == Some(36)
+        && f.message.contains("`n/a`")
+        && f.message.contains("line 38")));
+    assert!(
+        parse
+            .iter()
+            .any(|f| f.row == Some(899) && f.message.contains("empty"))
+    );
+}

@@ -2,6 +2,8 @@
 //! linear interpolation of slower channels onto it inside their coverage only. Checking the
 //! stamps (gaps, duplicates) is `quality`'s job, done before.
 
+use rayon::prelude::*;
+
 /// The time base of a trial.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeBase {
@@ -52,20 +54,21 @@ impl TimeBase {
 pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBase, Vec<usize>) {
     debug_assert!(t_s.len() >= 2 && dt_nominal_s > 0.0);
     let t0 = t_s[0];
-    let mut idx = Vec::with_capacity(t_s.len());
-    idx.push(0usize);
-    for w in t_s.windows(2) {
-        let steps = ((w[1] - w[0]) / dt_nominal_s).round().max(1.0) as usize;
-        idx.push(idx[idx.len() - 1] + steps);
-    }
+    let idx = grid_indices(t_s, dt_nominal_s);
     let (a, b) = least_squares_line(t_s, &idx, dt_nominal_s);
-    let mut sq = 0.0;
-    let mut max = 0.0_f64;
-    for (&k, t) in idx.iter().zip(t_s) {
-        let e = t - t0 - (a + b * k as f64);
-        sq += e * e;
-        max = max.max(e.abs());
-    }
+    let (sq, max) = fixed_chunks(t_s.len())
+        .map(|r| {
+            let (mut sq, mut max) = (0.0, 0.0_f64);
+            for (&k, t) in idx[r.clone()].iter().zip(&t_s[r]) {
+                let e = t - t0 - (a + b * k as f64);
+                sq += e * e;
+                max = max.max(e.abs());
+            }
+            (sq, max)
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold((0.0, 0.0_f64), |(s, m), (sq, max)| (s + sq, m.max(max)));
     let jitter_rms_s = (sq / t_s.len() as f64).sqrt();
     let resampled = max > tolerance * b;
     let span = t_s[t_s.len() - 1] - t0;
@@ -85,19 +88,84 @@ pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBas
     (base, idx)
 }
 
+/// Samples per chunk of the parallel passes over stamps. Fixed, so that the partial sums
+/// and their order, and with them every result bit, do not depend on the thread count.
+const CHUNK: usize = 1 << 16;
+
+/// Index ranges of `len` samples in [`CHUNK`]s, as a parallel iterator.
+fn fixed_chunks(len: usize) -> impl IndexedParallelIterator<Item = std::ops::Range<usize>> {
+    (0..len.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(move |c| c * CHUNK..((c + 1) * CHUNK).min(len))
+}
+
+/// Grid index of each stamp: the previous one plus the interval in nominal periods, rounded
+/// (at least 1). Chunks count their steps in parallel, then add the steps before them.
+fn grid_indices(t_s: &[f64], dt_s: f64) -> Vec<usize> {
+    // Intervals are positive: `+ 0.5` and truncation round half up, without a libm call.
+    let steps = |i: usize| (((t_s[i] - t_s[i - 1]) / dt_s + 0.5) as usize).max(1);
+    let mut idx = vec![0usize; t_s.len()];
+    let totals: Vec<usize> = idx
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .map(|(c, chunk)| {
+            let mut k = 0;
+            for (j, slot) in chunk.iter_mut().enumerate() {
+                let i = c * CHUNK + j;
+                if i > 0 {
+                    k += steps(i);
+                }
+                *slot = k;
+            }
+            k
+        })
+        .collect();
+    let mut offsets = Vec::with_capacity(totals.len());
+    let mut acc = 0;
+    // A chunk's first stamp already counts its step from the last stamp before it: the
+    // offset is that stamp's index.
+    for total in &totals {
+        offsets.push(acc);
+        acc += total;
+    }
+    idx.par_chunks_mut(CHUNK)
+        .zip(offsets)
+        .enumerate()
+        .for_each(|(c, (chunk, offset))| {
+            if c > 0 {
+                chunk.iter_mut().for_each(|k| *k += offset);
+            }
+        });
+    idx
+}
+
 /// Least-squares `t - t_0 ≈ a + b n` over (index, stamp) pairs, centred for accuracy;
 /// `(0, fallback_b)` when all indices are equal.
 fn least_squares_line(t_s: &[f64], idx: &[usize], fallback_b: f64) -> (f64, f64) {
     let t0 = t_s[0];
     let n = t_s.len() as f64;
-    let mean_n = idx.iter().map(|&k| k as f64).sum::<f64>() / n;
-    let mean_t = t_s.iter().map(|t| t - t0).sum::<f64>() / n;
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (&k, t) in idx.iter().zip(t_s) {
-        let dx = k as f64 - mean_n;
-        sxy += dx * (t - t0 - mean_t);
-        sxx += dx * dx;
-    }
+    let sums = |f: &(dyn Fn(usize) -> f64 + Sync)| -> f64 {
+        fixed_chunks(t_s.len())
+            .map(|r| r.map(f).sum::<f64>())
+            .collect::<Vec<_>>()
+            .iter()
+            .sum()
+    };
+    let mean_n = sums(&|i| idx[i] as f64) / n;
+    let mean_t = sums(&|i| t_s[i] - t0) / n;
+    let (sxy, sxx) = fixed_chunks(t_s.len())
+        .map(|r| {
+            let (mut sxy, mut sxx) = (0.0, 0.0);
+            for i in r {
+                let dx = idx[i] as f64 - mean_n;
+                sxy += dx * (t_s[i] - t0 - mean_t);
+                sxx += dx * dx;
+            }
+            (sxy, sxx)
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
     if sxx > 0.0 {
         let b = sxy / sxx;
         (mean_t - b * mean_n, b)

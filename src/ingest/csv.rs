@@ -1,4 +1,5 @@
-//! CSV sources, read with polars' multi-threaded reader: any one-byte delimiter, with or
+//! CSV sources, read by the numeric fast path (`numeric_csv`) when every column read is a
+//! float and no field is quoted, else by polars' multi-threaded reader: any one-byte delimiter, with or
 //! without a header, time in s/ms/us/ns or ISO 8601, or no time column and a declared rate.
 //! Units and frames are applied by `load`; checks are `quality`'s.
 
@@ -106,6 +107,76 @@ fn floats(df: &DataFrame, name: &str, path: &Path) -> Result<(Vec<f64>, Vec<usiz
     Ok((values, nulls))
 }
 
+/// The columns a CSV source reads: by the numeric fast path when every one is a float and
+/// the file is unquoted, else by polars.
+enum Table {
+    Fast {
+        names: Vec<String>,
+        columns: super::numeric_csv::NumericColumns,
+    },
+    Polars(DataFrame),
+}
+
+impl Table {
+    fn read(
+        path: &Path,
+        spec: &SourceSpec,
+        header_names: &[String],
+        fields: Vec<Field>,
+    ) -> Result<Self, IngestError> {
+        if fields.iter().all(|f| f.dtype() == &DataType::Float64) {
+            let names: Vec<String> = fields.iter().map(|f| f.name().to_string()).collect();
+            let wanted: Vec<usize> = names
+                .iter()
+                .filter_map(|n| header_names.iter().position(|h| h == n))
+                .collect();
+            if wanted.len() == names.len() {
+                let header = spec.header.unwrap_or(true);
+                if let Some(columns) =
+                    super::numeric_csv::read(path, spec.delimiter_byte(), header, &wanted)?
+                {
+                    return Ok(Table::Fast { names, columns });
+                }
+            }
+        }
+        read_frame(path, spec, fields).map(Table::Polars)
+    }
+
+    fn height(&self) -> usize {
+        match self {
+            Table::Fast { columns, .. } => columns.rows,
+            Table::Polars(df) => df.height(),
+        }
+    }
+
+    /// A float column as values (NaN where unparsable) and the unparsable rows; with `take`
+    /// the fast path's column is moved out (it cannot be asked for again).
+    fn floats(
+        &mut self,
+        name: &str,
+        take: bool,
+        path: &Path,
+    ) -> Result<(Vec<f64>, Vec<usize>), IngestError> {
+        match self {
+            Table::Fast { names, columns } => {
+                let k = names
+                    .iter()
+                    .position(|n| n == name)
+                    .ok_or_else(|| polars_error(path, format!("no column `{name}`")))?;
+                Ok(if take {
+                    (
+                        std::mem::take(&mut columns.values[k]),
+                        std::mem::take(&mut columns.failed[k]),
+                    )
+                } else {
+                    (columns.values[k].clone(), columns.failed[k].clone())
+                })
+            }
+            Table::Polars(df) => floats(df, name, path),
+        }
+    }
+}
+
 /// Strings of a column at `rows` (for messages about unparsable values).
 fn texts(path: &Path, spec: &SourceSpec, column: &str, rows: &[usize]) -> Vec<String> {
     let df = read_frame(
@@ -189,11 +260,14 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         let unit = Unit::parse(&ch.unit).unwrap_or(Unit::One);
         mapped.push((channel.clone(), column, unit));
     }
-    let df = read_frame(path, spec, fields)?;
-    let n = df.height();
+    let mut table = Table::read(path, spec, &names, fields)?;
+    let n = table.height();
 
     let (t_s, time_source) = match &time {
         Some((column, TimeUnit::Iso8601)) => {
+            let Table::Polars(df) = &table else {
+                unreachable!("ISO times are read by polars")
+            };
             let ca = df
                 .column(column)
                 .and_then(|c| c.str())
@@ -205,7 +279,9 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
             (t, format!("column `{column}` [iso8601]"))
         }
         Some((column, unit)) => {
-            let (mut t, _) = floats(&df, column, path)?;
+            // A time column also mapped as a channel is read twice: copy it here.
+            let shared = mapped.iter().any(|(_, c, _)| c == column);
+            let (mut t, _) = table.floats(column, !shared, path)?;
             let k = unit.seconds().unwrap_or(1.0);
             if k != 1.0 {
                 t.iter_mut().for_each(|x| *x *= k);
@@ -227,7 +303,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
 
     let mut channels = Vec::with_capacity(mapped.len());
     for (channel, column, unit) in mapped {
-        let (values, nulls) = floats(&df, &column, path)?;
+        let (values, nulls) = table.floats(&column, true, path)?;
         if !nulls.is_empty() {
             report_unparsable(path, spec, &channel, &column, &nulls, header, &t_s, out);
         }

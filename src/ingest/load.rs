@@ -216,7 +216,9 @@ fn time_base(p: &Prepared, trial: &TrialSpec, out: &mut Findings) -> (TimeBase, 
 /// The columns of the frame as sources are put on the time base.
 struct FrameBuilder {
     grid: Vec<f64>,
-    grid_abs: Vec<f64>,
+    /// The grid in source time, made when a source is first interpolated (a placed IMU
+    /// alone never needs it).
+    grid_abs: Option<Vec<f64>>,
     dt_s: f64,
     origin_s: f64,
     absolute: bool,
@@ -229,10 +231,9 @@ struct FrameBuilder {
 impl FrameBuilder {
     fn new(base: &TimeBase, primary_file: PathBuf) -> Self {
         let grid = base.times();
-        let grid_abs = grid.iter().map(|g| g + base.origin_s).collect();
         FrameBuilder {
             grid,
-            grid_abs,
+            grid_abs: None,
             dt_s: base.dt_s,
             origin_s: base.origin_s,
             absolute: base.origin_s >= EPOCH_THRESHOLD_S,
@@ -378,7 +379,12 @@ impl FrameBuilder {
                     "yaw" => Some((-PI, TAU)),
                     _ => None,
                 };
-                align::interpolate(&raw.t_s, &values, &self.grid_abs, max_interval_s, wrap)
+                let origin = self.origin_s;
+                let grid = &self.grid;
+                let grid_abs = self
+                    .grid_abs
+                    .get_or_insert_with(|| grid.iter().map(|g| g + origin).collect());
+                align::interpolate(&raw.t_s, &values, grid_abs, max_interval_s, wrap)
             }
         };
         let (scale, frame_sign) = p.conversions[c];

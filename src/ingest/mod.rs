@@ -32,6 +32,7 @@ pub mod inspect;
 mod load;
 pub mod mcap;
 pub mod nmea;
+pub mod numeric_csv;
 mod output;
 pub mod quality;
 mod raw;

@@ -187,8 +187,7 @@ pub(crate) fn check_channel(
 
     // One pass first: a clean channel (the usual case) skips the NaN and range scans.
     let (lo, hi) = units::plausible_range(name);
-    let (min, max) = min_max(values);
-    let any_nan = values.iter().any(|v| v.is_nan());
+    let (min, max, any_nan) = scan(values);
     if !any_nan && lo <= min && max <= hi {
         check_extremes(src, ch, values, (min, max), settings, out);
         return;
@@ -229,6 +228,72 @@ pub(crate) fn check_channel(
     check_extremes(src, ch, values, extremes, settings, out);
 }
 
+/// Smallest and largest value (infinities included, NaN ignored) and whether any is NaN:
+/// one pass in eight lanes, without branches, that the compiler vectorises.
+fn scan(values: &[f64]) -> (f64, f64, bool) {
+    const LANES: usize = 8;
+    let mut lo = [f64::INFINITY; LANES];
+    let mut hi = [f64::NEG_INFINITY; LANES];
+    let mut nan = [false; LANES];
+    let blocks = values.chunks_exact(LANES);
+    let tail = blocks.remainder();
+    for block in blocks {
+        for k in 0..LANES {
+            let v = block[k];
+            lo[k] = if v < lo[k] { v } else { lo[k] };
+            hi[k] = if v > hi[k] { v } else { hi[k] };
+            nan[k] |= v.is_nan();
+        }
+    }
+    for &v in tail {
+        lo[0] = if v < lo[0] { v } else { lo[0] };
+        hi[0] = if v > hi[0] { v } else { hi[0] };
+        nan[0] |= v.is_nan();
+    }
+    (
+        lo.iter().copied().fold(f64::INFINITY, f64::min),
+        hi.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        nan.iter().any(|n| *n),
+    )
+}
+
+/// Runs of samples equal to `max` and to `min`, as (start, length), in that order: the
+/// series is scanned in blocks, and only blocks holding an extreme are looked into.
+fn extreme_runs(values: &[f64], min: f64, max: f64) -> [Vec<(usize, usize)>; 2] {
+    const BLOCK: usize = 256;
+    let mut out = [Vec::new(), Vec::new()];
+    // (start, length) of the run in progress per extreme.
+    let mut open: [Option<(usize, usize)>; 2] = [None, None];
+    for (b, block) in values.chunks(BLOCK).enumerate() {
+        let hit = block
+            .iter()
+            .fold(false, |a, &v| a | (v == max) | (v == min));
+        if !hit {
+            for (k, run) in open.iter_mut().enumerate() {
+                if let Some(r) = run.take() {
+                    out[k].push(r);
+                }
+            }
+            continue;
+        }
+        for (j, &v) in block.iter().enumerate() {
+            let i = b * BLOCK + j;
+            for (k, extreme) in [max, min].into_iter().enumerate() {
+                match (&mut open[k], v == extreme) {
+                    (Some((_, len)), true) => *len += 1,
+                    (run @ None, true) => *run = Some((i, 1)),
+                    (run @ Some(_), false) => out[k].extend(run.take()),
+                    (None, false) => {}
+                }
+            }
+        }
+    }
+    for (k, run) in open.into_iter().enumerate() {
+        out[k].extend(run);
+    }
+    out
+}
+
 /// Smallest and largest finite value (`(inf, -inf)` when there is none).
 fn min_max(values: &[f64]) -> (f64, f64) {
     values
@@ -257,8 +322,8 @@ fn check_extremes(
     let inertial = name.starts_with("accel_") || name.starts_with("gyro_");
     let mut clipped: Vec<(usize, usize)> = Vec::new();
     if inertial && min < max {
-        for extreme in [max, min] {
-            for (s, len) in runs(values.iter().map(|v| *v == extreme)) {
+        for (extreme, found) in [max, min].into_iter().zip(extreme_runs(values, min, max)) {
+            for (s, len) in found {
                 if len >= settings.clip_min_run {
                     clipped.push((s, len));
                     let (t0, d) = span(s, len);
@@ -349,25 +414,43 @@ pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
         return Vec::new();
     };
     let half = window / 2;
+    let threshold = z_max * floor;
     let mut out = Vec::new();
     let mut buf = Vec::with_capacity(window);
-    for i in 2..n - 2 {
-        let h = spike_height(x, i);
-        // Samples near a NaN have a NaN height and are not tested.
-        if h.is_nan() || h.abs() <= z_max * floor {
+    // Blocks of samples none of which can be a spike (both one-sided errors within the
+    // threshold, or of opposite signs) are skipped by a branch-free test.
+    const BLOCK: usize = 128;
+    let mut start = 2;
+    while start < n - 2 {
+        let end = (start + BLOCK).min(n - 2);
+        let candidate = (start..end).fold(false, |a, i| {
+            let l = left_error(x, i);
+            let r = x[i] - (2.0 * x[i + 1] - x[i + 2]);
+            a | ((l > threshold) & (r > threshold)) | ((l < -threshold) & (r < -threshold))
+        });
+        let block = start..end;
+        start = end;
+        if !candidate {
             continue;
         }
-        let (a, b) = (i.saturating_sub(half).max(2), (i + half + 1).min(n));
-        buf.clear();
-        buf.extend((a..b).map(|j| left_error(x, j)).filter(|v| v.is_finite()));
-        let local = if buf.len() >= 5 {
-            mad_sigma(&mut buf)
-        } else {
-            0.0
-        };
-        let z = h.abs() / local.max(floor);
-        if z > z_max {
-            out.push((i, z));
+        for i in block {
+            let h = spike_height(x, i);
+            // Samples near a NaN have a NaN height and are not tested.
+            if h.is_nan() || h.abs() <= threshold {
+                continue;
+            }
+            let (a, b) = (i.saturating_sub(half).max(2), (i + half + 1).min(n));
+            buf.clear();
+            buf.extend((a..b).map(|j| left_error(x, j)).filter(|v| v.is_finite()));
+            let local = if buf.len() >= 5 {
+                mad_sigma(&mut buf)
+            } else {
+                0.0
+            };
+            let z = h.abs() / local.max(floor);
+            if z > z_max {
+                out.push((i, z));
+            }
         }
     }
     out
