@@ -27,6 +27,8 @@ fn every_run_of_the_campaign_is_reconstructed() {
     let mut chain_worst: f64 = 0.0;
     let mut checked = 0;
     let mut met = 0;
+    // Roll and pitch relative RMS errors of every run.
+    let mut angle_errors: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
     for spec in plan(40, 300.0, 200.0, 7) {
         let run = simulate_run(&spec, &boat).unwrap();
         let col = |m: &seakeep::synth::sensors::Measured, k: usize| -> Vec<f64> {
@@ -78,6 +80,8 @@ fn every_run_of_the_campaign_is_reconstructed() {
         )
         .unwrap();
         let ec = rel_rms(&chain.heave.position_m, &run.truth.heave[0], edge);
+        angle_errors[0].push(e[1]);
+        angle_errors[1].push(e[2]);
         chain_worst = chain_worst.max(ec);
         let fd = seakeep::dsp::dominant_frequency(
             &run.truth.heave[0][edge..run.truth.heave[0].len() - edge],
@@ -143,4 +147,23 @@ fn every_run_of_the_campaign_is_reconstructed() {
         worst[0], worst[1], worst[2], chain_worst
     );
     assert!(checked >= 7, "{checked}");
+    // Roll and pitch over the whole campaign. Measured with the level correction of the
+    // complementary filter: median 4.2 % (roll) and 4.0 % (pitch), 18 and 11 runs within
+    // the 3 %; before it, 20 % and 15 %, 1 and 0 runs. The head-sea runs whose
+    // roll is a few hundredths of a degree keep large relative errors (gyro noise).
+    for (k, name, within_at_least) in [(0, "roll", 16), (1, "pitch", 9)] {
+        let mut errors = angle_errors[k].clone();
+        errors.sort_by(f64::total_cmp);
+        let median = errors[errors.len() / 2];
+        let within = errors.iter().filter(|e| **e <= 0.03).count();
+        eprintln!("{name}: median relative RMS error {median:.4}, {within} of 40 runs within 3 %");
+        assert!(
+            median <= 0.05,
+            "{name}: median relative RMS error {median:.4}"
+        );
+        assert!(
+            within >= within_at_least,
+            "{name}: {within} runs within 3 %"
+        );
+    }
 }

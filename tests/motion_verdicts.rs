@@ -4,10 +4,11 @@
 //! compared with `[run.expect] exceeds` (computed by the generator from its truth).
 //!
 //! Issue 6 asks for every verdict to equal the truth's. Measured here: 39 of 40 run
-//! verdicts and 117 of 120 channel verdicts. The misses: a following sea whose heave
-//! lives below the integration band, and two roll/pitch peaks 0.5-2 deg past the 15 deg
-//! limit where the truth stays inside (the attitude filter overshoots). The floors below
-//! hold those figures so that a change can only improve them; raise them when it does.
+//! verdicts and 119 of 120 channel verdicts (117 before the attitude's level correction,
+//! which removed two roll/pitch peaks 0.5-2 deg past the limit where the truth stays
+//! inside). The miss: a following sea whose heave lives below the integration band. The
+//! floors below hold those figures so that a change can only improve them; raise them
+//! when it does.
 
 use std::collections::BTreeSet;
 
@@ -15,7 +16,7 @@ use rayon::prelude::*;
 use seakeep::batch::{self, ProcessOptions};
 
 const RUN_VERDICTS_AT_LEAST: usize = 39;
-const CHANNEL_VERDICTS_AT_LEAST: usize = 117;
+const CHANNEL_VERDICTS_AT_LEAST: usize = 119;
 
 #[test]
 fn verdicts_from_the_files_match_the_truth_the_manifest_marks() {
@@ -61,6 +62,7 @@ fn verdicts_from_the_files_match_the_truth_the_manifest_marks() {
         })
         .sum();
     let misses: Vec<_> = results.iter().filter(|(_, e, g)| e != g).collect();
+    eprintln!("run verdicts {runs_ok}/40, channel verdicts {channels_ok}/120; misses {misses:?}");
     assert!(
         runs_ok >= RUN_VERDICTS_AT_LEAST && channels_ok >= CHANNEL_VERDICTS_AT_LEAST,
         "run verdicts {runs_ok}/40, channel verdicts {channels_ok}/120; misses {misses:?}"

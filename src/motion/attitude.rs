@@ -10,7 +10,12 @@
 //!   `angle = tilt + HP(gyro_angle − tilt)`, with a Butterworth high-pass at the crossover
 //!   — exactly complementary, since LP = 1 − HP. Samples where the specific force's
 //!   magnitude is more than `gate_g` from 1 g (slams, hard manoeuvres) do not inform the
-//!   tilt: it is interpolated across them.
+//!   tilt: it is interpolated across them. The slow part of that estimate is then
+//!   corrected twice with the specific force rotated into its own level frame, low-passed
+//!   at twice the crossover: linear in the accelerations where the tilt of each sample is
+//!   a ratio, so sway and heave accelerations at wave frequency do not rectify into a
+//!   false mean heel or trim (on the built-in campaign: median roll error 20 % -> 4.3 %,
+//!   pitch 15 % -> 4.2 %, better on every one of the 40 runs).
 //!
 //! References: T. I. Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*,
 //! 2nd ed. (2021), eq. 2.29 (Euler-angle rates); R. Mahony, T. Hamel, J.-M. Pflimlin,
@@ -154,7 +159,68 @@ pub fn complementary(
             pitch_rad: fuse(gp, &tilt_pitch)?,
         });
     }
-    Ok(prior.expect("two passes ran"))
+    let mut att = prior.expect("two passes ran");
+    let level_hp = butter(
+        2,
+        &[LEVEL_FACTOR * opts.crossover_hz],
+        BandType::Highpass,
+        fs_hz,
+    )?;
+    for _ in 0..LEVEL_PASSES {
+        level_correction(accel, &mut att, &level_hp, g_mps2, opts.gate_g)?;
+    }
+    Ok(att)
+}
+
+/// The level correction's crossover over the fusion's.
+const LEVEL_FACTOR: f64 = 2.0;
+/// Passes of the level correction.
+const LEVEL_PASSES: usize = 2;
+
+/// Corrects the slow part of `att` with the specific force levelled by it.
+///
+/// Rotated into the yaw-free level frame of the estimate, the specific force is
+/// `a_h + g e × ẑ` horizontally, `e` the attitude error: its level components over `g`
+/// are the roll and pitch errors plus the boat's horizontal acceleration over `g`, which
+/// averages out. Low-passed at the crossover, they correct the estimate. Unlike the tilt of
+/// each sample (a ratio of body-axis components), this is linear in the accelerations, so
+/// the wave-frequency accelerations do not rectify into a mean heel or trim.
+fn level_correction(
+    accel: [&[f64]; 3],
+    att: &mut Attitude,
+    hp: &Sos,
+    g_mps2: f64,
+    gate_g: f64,
+) -> Result<(), DspError> {
+    let n = accel[0].len();
+    let (mut roll_err, mut pitch_err) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+    for i in 0..n {
+        let f = [accel[0][i], accel[1][i], accel[2][i]];
+        let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        if !(f[2] > 0.0 && ((mag - g_mps2) / g_mps2).abs() <= gate_g) {
+            continue;
+        }
+        // f_level = R_y(θ) R_x(φ) f: [0, 0, g] when the estimate is the attitude.
+        let (sr, cr) = att.roll_rad[i].sin_cos();
+        let (sp, cp) = att.pitch_rad[i].sin_cos();
+        let y = cr * f[1] - sr * f[2];
+        let z = sr * f[1] + cr * f[2];
+        let x = cp * f[0] + sp * z;
+        roll_err[i] = y / g_mps2;
+        pitch_err[i] = -x / g_mps2;
+    }
+    fill_gaps(&mut roll_err)?;
+    fill_gaps(&mut pitch_err)?;
+    for (angle, err) in [
+        (&mut att.roll_rad, roll_err),
+        (&mut att.pitch_rad, pitch_err),
+    ] {
+        let high = sosfiltfilt(hp, &err)?;
+        for ((a, e), h) in angle.iter_mut().zip(&err).zip(&high) {
+            *a += e - h;
+        }
+    }
+    Ok(())
 }
 
 /// Replaces NaN runs by linear interpolation between their neighbours (held at the ends).
@@ -271,5 +337,57 @@ mod tests {
         let mut x = [f64::NAN, 1.0, f64::NAN, f64::NAN, 4.0, f64::NAN];
         assert_eq!(fill_gaps(&mut x).unwrap(), 4);
         assert_eq!(x, [1.0, 1.0, 2.0, 3.0, 4.0, 4.0]);
+    }
+
+    /// Sway and heave accelerations in phase with each other rectify in the tilt of each
+    /// sample, `atan2(f_y, f_z)`, into a false mean heel of about `-B C / (2 g^2)`; the level
+    /// correction, linear in the accelerations, removes it.
+    #[test]
+    fn in_phase_sway_and_heave_do_not_bias_the_heel() {
+        let (fs, g) = (50.0, 9.81);
+        let n = (600.0 * fs) as usize;
+        let (heel, amp, w) = (0.05, 0.2, 2.0 * PI * 0.5);
+        let (sway, heave) = (3.0, 3.0);
+        let mut f = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut p = vec![0.0; n];
+        let mut truth = vec![0.0; n];
+        for i in 0..n {
+            let t = i as f64 / fs;
+            let roll = heel + amp * (w * t).sin();
+            truth[i] = roll;
+            p[i] = amp * w * (w * t).cos();
+            // f_body = R_x(roll)^T (a_world + g z).
+            let (y, z) = (sway * (w * t).cos(), g + heave * (w * t).cos());
+            let (sr, cr) = roll.sin_cos();
+            f[1][i] = cr * y + sr * z;
+            f[2][i] = -sr * y + cr * z;
+        }
+        let tilt_bias = (0..n)
+            .map(|i| tilt_from_specific_force([f[0][i], f[1][i], f[2][i]]).0 - truth[i])
+            .sum::<f64>()
+            / n as f64;
+        let expected = -sway * heave / (2.0 * g * g);
+        assert!(
+            (tilt_bias - expected).abs() < 0.2 * expected.abs(),
+            "{tilt_bias} vs {expected}"
+        );
+        let zeros = vec![0.0; n];
+        let att = complementary(
+            [&f[0], &f[1], &f[2]],
+            [&p, &zeros, &zeros],
+            fs,
+            g,
+            &Complementary::default(),
+        )
+        .unwrap();
+        let mid = n / 6..n - n / 6;
+        let err: Vec<f64> = mid.clone().map(|i| att.roll_rad[i] - truth[i]).collect();
+        let mean = err.iter().sum::<f64>() / err.len() as f64;
+        let rms = (err.iter().map(|e| e * e).sum::<f64>() / err.len() as f64).sqrt();
+        // The per-sample tilt is 0.047 rad off; the estimate within 2 mrad, 1/20 of it.
+        assert!(mean.abs() < 2e-3, "mean heel error {mean}");
+        assert!(rms < 3e-3, "RMS roll error {rms}");
+        let pitch = mid.map(|i| att.pitch_rad[i].abs()).fold(0.0, f64::max);
+        assert!(pitch < 2e-3, "pitch {pitch}");
     }
 }
