@@ -112,13 +112,15 @@ pub fn run_dir(out_dir: &Path, id: &str) -> PathBuf {
 }
 
 /// Hash of what a run's results depend on: the trial description, the bytes of every
-/// source file, the processing options and the seakeep version.
+/// source file, the processing options, the seakeep version and the build that runs
+/// (see [`build_id`]).
 ///
 /// # Errors
 /// A source file cannot be read.
 pub fn input_hash(run: &Run, opts: &ProcessOptions) -> Result<String> {
     let mut h = Sha256::new();
     h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update(build_id().as_bytes());
     h.update(format!("{:?}", run.spec).as_bytes());
     h.update(format!("{opts:?}").as_bytes());
     for src in &run.spec.sources {
@@ -133,6 +135,20 @@ pub fn input_hash(run: &Run, opts: &ProcessOptions) -> Result<String> {
         }
     }
     Ok(format!("{:x}", h.finalize()))
+}
+
+/// SHA-256 of the running executable, read once per process: code changed between two
+/// builds of one version (a development checkout) must not leave results of the old code
+/// standing as "unchanged". Empty when the executable cannot be read (the version alone
+/// then keys the build).
+pub fn build_id() -> &'static str {
+    static ID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    ID.get_or_init(|| {
+        std::env::current_exe()
+            .and_then(std::fs::read)
+            .map(|bytes| format!("{:x}", Sha256::digest(&bytes)))
+            .unwrap_or_default()
+    })
 }
 
 /// Verdict and hash of the summary already in `dir`, if any.
@@ -198,4 +214,15 @@ pub fn run_campaign(
             rec
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_build_id_is_the_executables_sha256() {
+        let id = super::build_id();
+        assert_eq!(id.len(), 64, "{id}");
+        assert!(id.bytes().all(|b| b.is_ascii_hexdigit()));
+        assert!(std::ptr::eq(id, super::build_id()), "read once per process");
+    }
 }
