@@ -38,7 +38,8 @@ pub struct NumericColumns {
 
 /// Reads the columns `wanted` (0-based field indices, distinct) of the CSV file `path`.
 ///
-/// Returns `Ok(None)` when the file needs the general reader (a quoted field).
+/// Returns `Ok(None)` when the file needs the general reader (a quoted field), or when
+/// `wanted` names a field twice.
 ///
 /// # Errors
 /// [`IngestError::Io`] when the file cannot be opened or mapped.
@@ -96,7 +97,9 @@ pub fn parse(
     } else {
         bytes
     };
-    let layout = Layout::new(wanted);
+    let Some(layout) = Layout::new(wanted) else {
+        return Ok(None);
+    };
     let tasks = (rayon::current_num_threads() * 4).max(1);
     let chunks = split_lines(body, body.len().div_ceil(tasks).max(1 << 16));
     // Lines per chunk first (a SIMD count), so that every chunk writes its rows in place:
@@ -135,16 +138,19 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(wanted: &[usize]) -> Self {
+    /// `None` when a field is wanted twice.
+    fn new(wanted: &[usize]) -> Option<Self> {
         let fields = wanted.iter().max().map_or(0, |m| m + 1);
         let mut slot = vec![None; fields];
         for (k, &j) in wanted.iter().enumerate() {
-            slot[j] = Some(k);
+            if slot[j].replace(k).is_some() {
+                return None;
+            }
         }
-        Layout {
+        Some(Layout {
             slot,
             count: wanted.len(),
-        }
+        })
     }
 }
 
@@ -372,7 +378,12 @@ impl Cursor<'_> {
             }
             exponent += if negative_exp { -e } else { e };
         }
-        let ends = matches!(self.at(i), b'\n' | b'\r') || self.at(i) == self.delimiter;
+        // A `\r` ends the field only before `\n`; a stray one is the slow path's (it trims).
+        let ends = match self.at(i) {
+            b'\n' => true,
+            b'\r' => self.at(i + 1) == b'\n',
+            b => b == self.delimiter,
+        };
         if ends && digits > 0 && digits <= 19 && mantissa <= 1 << 53 && exponent.abs() <= 22 {
             let m = mantissa as f64;
             let p = POW10[exponent.unsigned_abs() as usize];
@@ -526,7 +537,7 @@ mod tests {
             1 => any::<i64>().prop_map(|v| v.to_string()),
             1 => "[0-9]{15,30}(\\.[0-9]{0,30})?",
             1 => Just(String::new()),
-            1 => prop::sample::select(vec!["abc", " 1.5 ", "nan", "-inf", ".5", "5.", "-", ".", "1e", "1.5e-", "+2", "-0", "1e400", "0x1F"]).prop_map(String::from),
+            1 => prop::sample::select(vec!["abc", " 1.5 ", "2.5\r", "\r", "nan", "-inf", ".5", "5.", "-", ".", "1e", "1.5e-", "+2", "-0", "1e400", "0x1F"]).prop_map(String::from),
         ]
     }
 
@@ -597,6 +608,8 @@ mod tests {
         // Skipped, not read: still a quote, still the general reader's.
         assert!(read("a,b,c\n1,\"x,y\",2\n", &[0, 2]).is_none());
         assert!(read("a,b\n1,2\n", &[0, 1]).is_some());
+        // A field asked for twice: the general reader's.
+        assert!(read("a,b\n1,2\n", &[1, 1]).is_none());
         // A digit as delimiter cannot be told from the numbers.
         assert!(parse(b"a1b\n213\n", b'1', true, &[0]).unwrap().is_none());
     }
