@@ -27,8 +27,8 @@ fn every_run_of_the_campaign_is_reconstructed() {
     let mut chain_worst: f64 = 0.0;
     let mut checked = 0;
     let mut met = 0;
-    // Roll and pitch relative RMS errors of every run.
-    let mut angle_errors: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    // Per run, roll and pitch: (relative RMS error, truth RMS in deg, RMS error in deg).
+    let mut angle_errors: [Vec<(f64, f64, f64)>; 2] = [Vec::new(), Vec::new()];
     for spec in plan(40, 300.0, 200.0, 7) {
         let run = simulate_run(&spec, &boat).unwrap();
         let col = |m: &seakeep::synth::sensors::Measured, k: usize| -> Vec<f64> {
@@ -55,7 +55,9 @@ fn every_run_of_the_campaign_is_reconstructed() {
             ..MotionOptions::default()
         };
         let m = reconstruct(&input, &opts).unwrap();
-        let edge = (10.0 * spec.fs_hz) as usize;
+        // The edges the tool itself leaves out of its statistics and checks (30 s at most).
+        let n = run.truth.heave[0].len();
+        let edge = (m.edge_seconds(n as f64 / spec.fs_hz, &opts) * spec.fs_hz) as usize;
         let e = [
             rel_rms(&m.heave.position_m, &run.truth.heave[0], edge),
             rel_rms(&m.attitude.roll_rad, &run.truth.roll[0], edge),
@@ -80,8 +82,15 @@ fn every_run_of_the_campaign_is_reconstructed() {
         )
         .unwrap();
         let ec = rel_rms(&chain.heave.position_m, &run.truth.heave[0], edge);
-        angle_errors[0].push(e[1]);
-        angle_errors[1].push(e[2]);
+        for k in 0..2 {
+            let truth = if k == 0 {
+                &run.truth.roll[0]
+            } else {
+                &run.truth.pitch[0]
+            };
+            let rms_deg = rms(truth).to_degrees();
+            angle_errors[k].push((e[k + 1], rms_deg, e[k + 1] * rms_deg));
+        }
         chain_worst = chain_worst.max(ec);
         let fd = seakeep::dsp::dominant_frequency(
             &run.truth.heave[0][edge..run.truth.heave[0].len() - edge],
@@ -147,23 +156,39 @@ fn every_run_of_the_campaign_is_reconstructed() {
         worst[0], worst[1], worst[2], chain_worst
     );
     assert!(checked >= 7, "{checked}");
-    // Roll and pitch over the whole campaign. Measured with the level correction of the
-    // complementary filter: median 4.2 % (roll) and 4.0 % (pitch), 18 and 11 runs within
-    // the 3 %; before it, 20 % and 15 %, 1 and 0 runs. The head-sea runs whose
-    // roll is a few hundredths of a degree keep large relative errors (gyro noise).
-    for (k, name, within_at_least) in [(0, "roll", 16), (1, "pitch", 9)] {
-        let mut errors = angle_errors[k].clone();
-        errors.sort_by(f64::total_cmp);
-        let median = errors[errors.len() / 2];
-        let within = errors.iter().filter(|e| **e <= 0.03).count();
-        eprintln!("{name}: median relative RMS error {median:.4}, {within} of 40 runs within 3 %");
+    // Roll and pitch over the whole campaign, after the edges the tool leaves out. Measured
+    // with the level correction of the complementary filter, on runs whose angle moves by
+    // 0.5 deg RMS or more (26 for roll, 32 for pitch): median relative error 0.9 % (roll)
+    // and 2.7 % (pitch), 22 and 18 runs within the 3 %; on every run the RMS error
+    // is at most 0.095 deg (roll) and 0.33 deg (pitch). Before the correction, with 10-s
+    // edges: median 20 % and 15 % over all runs. Below 0.5 deg (head seas: roll of a few
+    // hundredths of a degree) a relative error says more about the gyro's noise.
+    let rows = [("roll", 0.02, 20, 0.15), ("pitch", 0.035, 16, 0.5)];
+    for (k, (name, median_max, within_at_least, abs_max_deg)) in rows.into_iter().enumerate() {
+        let mut moving: Vec<f64> = angle_errors[k]
+            .iter()
+            .filter(|(_, rms_deg, _)| *rms_deg >= 0.5)
+            .map(|(e, _, _)| *e)
+            .collect();
+        moving.sort_by(f64::total_cmp);
+        let median = moving[moving.len() / 2];
+        let within = moving.iter().filter(|e| **e <= 0.03).count();
+        let worst_deg = angle_errors[k].iter().map(|r| r.2).fold(0.0, f64::max);
+        eprintln!(
+            "{name}: {} runs move >= 0.5 deg RMS: median relative RMS error {median:.4}, {within} within 3 %; worst RMS error of all runs {worst_deg:.3} deg",
+            moving.len()
+        );
         assert!(
-            median <= 0.05,
+            median <= median_max,
             "{name}: median relative RMS error {median:.4}"
         );
         assert!(
             within >= within_at_least,
             "{name}: {within} runs within 3 %"
+        );
+        assert!(
+            worst_deg <= abs_max_deg,
+            "{name}: RMS error {worst_deg:.3} deg"
         );
     }
 }

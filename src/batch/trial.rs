@@ -113,7 +113,7 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
     lap(&mut timings.motion);
     let t_s = data.t_s().to_vec();
     let fs = data.fs_hz();
-    let edge_s = edge_seconds(&motion, t_s.len() as f64 / fs, &motion_opts);
+    let edge_s = motion.edge_seconds(t_s.len() as f64 / fs, &motion_opts);
     let edge = ((edge_s * fs) as usize).min(t_s.len() / 4);
     let inner = edge..t_s.len() - edge;
 
@@ -273,20 +273,6 @@ fn imu_input<'a>(spec: &TrialSpec, data: &'a Ingested) -> Result<ImuInput<'a>> {
         accel_position_m,
         measured_attitude,
     })
-}
-
-/// Seconds excluded at each end: the FFT integrator's window (2.5 % of the record) or
-/// three periods of the band's low edge, whichever is longer, at most a tenth.
-fn edge_seconds(motion: &Motion, duration_s: f64, opts: &MotionOptions) -> f64 {
-    let low = motion.info.band_hz.map(|b| b[0]).unwrap_or_else(|| {
-        opts.chain
-            .prefilters
-            .iter()
-            .chain(std::iter::once(&opts.chain.drift))
-            .flat_map(|s| s.cutoff_hz.iter().copied())
-            .fold(f64::INFINITY, f64::min)
-    });
-    (0.025 * duration_s).max(3.0 / low).min(0.1 * duration_s)
 }
 
 const STATS_CHANNELS: [(&str, &str); 10] = [

@@ -14,8 +14,8 @@
 //!   corrected twice with the specific force rotated into its own level frame, low-passed
 //!   at twice the crossover: linear in the accelerations where the tilt of each sample is
 //!   a ratio, so sway and heave accelerations at wave frequency do not rectify into a
-//!   false mean heel or trim (on the built-in campaign: median roll error 20 % -> 4.3 %,
-//!   pitch 15 % -> 4.2 %, better on every one of the 40 runs).
+//!   false mean heel or trim (on the built-in campaign, 10-s edges: median roll error
+//!   20 % -> 4.3 %, pitch 15 % -> 4.2 %, better on every one of the 40 runs).
 //!
 //! References: T. I. Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*,
 //! 2nd ed. (2021), eq. 2.29 (Euler-angle rates); R. Mahony, T. Hamel, J.-M. Pflimlin,

@@ -213,6 +213,22 @@ pub struct Motion {
 }
 
 impl Motion {
+    /// Seconds at each end of a record of `duration_s` where the estimate has not settled,
+    /// which statistics and checks leave out: the FFT integrator's window (2.5 % of the
+    /// record) or three periods of the band's low edge (of the chain's lowest cut-off
+    /// without a band), whichever is longer, at most a tenth of the record.
+    pub fn edge_seconds(&self, duration_s: f64, opts: &MotionOptions) -> f64 {
+        let low = self.info.band_hz.map(|b| b[0]).unwrap_or_else(|| {
+            opts.chain
+                .prefilters
+                .iter()
+                .chain(std::iter::once(&opts.chain.drift))
+                .flat_map(|s| s.cutoff_hz.iter().copied())
+                .fold(f64::INFINITY, f64::min)
+        });
+        (0.025 * duration_s).max(3.0 / low).min(0.1 * duration_s)
+    }
+
     /// The named series (`heave`, `heave_velocity`, `heave_accel`, `roll`, `roll_rate`,
     /// `roll_accel`, `pitch`, `pitch_rate`, `pitch_accel`) in SI units, as requirement
     /// checks name them.
