@@ -6,8 +6,8 @@
 //! slower than `pandas.read_csv` on this project's 2-core machine, building typed Arrow
 //! buffers with validity for every column it reads; the `csv` crate splits records but
 //! leaves the numbers to `str::parse`. Here the file is split at line ends into chunks
-//! (one per rayon task), lines are found with `memchr`, and each wanted field is parsed
-//! where it lies: plain decimals (`-12.345678`, up to 19 digits, exponent within ±22) are
+//! (one per rayon task, each writing its rows in place), and each chunk is read in one
+//! forward pass, each wanted field parsed where it lies: plain decimals (`-12.345678`, up to 19 digits, exponent within ±22) are
 //! converted exactly by Clinger's fast path (an integer of at most 53 bits times or over an
 //! exact power of ten is one correctly rounded operation), anything else by `fast-float2`
 //! (Lemire's algorithm, the parser polars uses). The values are therefore the same f64
@@ -240,15 +240,18 @@ fn parse_chunk(
             }
         }
         // `pos` is at the line end, or at the first field not read.
-        pos = memchr::memchr(b'\n', &chunk[pos..]).map_or(n, |i| pos + i + 1);
+        pos = match (chunk.get(pos), chunk.get(pos + 1)) {
+            (Some(b'\n'), _) => pos + 1,
+            (Some(b'\r'), Some(b'\n')) => pos + 2,
+            _ => memchr::memchr(b'\n', &chunk[pos.min(n)..]).map_or(n, |i| pos + i + 1),
+        };
         row += 1;
     }
     Some(Part { rows: row, failed })
 }
 
-/// Reads fields of a chunk from a position. A field ends at the delimiter, at `\r` or
-/// `\n`, or at the end of the chunk; the chunk is the rest of its lines, so an 8-byte read
-/// that stays inside it may run past the field.
+/// Reads fields of a chunk from a position. A field ends at the delimiter, at `\r\n` or
+/// `\n`, or at the end of the chunk.
 struct Cursor<'a> {
     buf: &'a [u8],
     delimiter: u8,
@@ -259,45 +262,6 @@ const POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
-
-/// 10^0 ..= 10^8 as integers.
-const POW10_U64: [u64; 9] = [
-    1,
-    10,
-    100,
-    1_000,
-    10_000,
-    100_000,
-    1_000_000,
-    10_000_000,
-    100_000_000,
-];
-
-const ZEROS: u64 = 0x3030_3030_3030_3030;
-
-/// The value of 8 ASCII digits in a little-endian word (first digit in the low byte): the
-/// SWAR reduction of pairs, quads and halves by three multiplications.
-#[inline(always)]
-fn eight_digits(word: u64) -> u64 {
-    let v = word.wrapping_sub(ZEROS);
-    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
-    let pairs = 0x0000_00FF_0000_00FF;
-    let v = (v & pairs)
-        .wrapping_mul(100 + (1_000_000 << 32))
-        .wrapping_add(((v >> 16) & pairs).wrapping_mul(1 + (10_000 << 32)));
-    v >> 32
-}
-
-/// How many of the 8 bytes of `word` (low byte first) are ASCII digits before the first
-/// one that is not. A borrow or carry only moves towards later bytes, past the first
-/// non-digit, so that byte is flagged exactly.
-#[inline(always)]
-fn leading_digits(word: u64) -> usize {
-    let below = word.wrapping_sub(ZEROS);
-    let above = word.wrapping_add(0x4646_4646_4646_4646);
-    let flags = (below | above) & 0x8080_8080_8080_8080;
-    (flags.trailing_zeros() / 8) as usize
-}
 
 impl Cursor<'_> {
     #[inline(always)]
@@ -312,37 +276,20 @@ impl Cursor<'_> {
     }
 
     /// Digits from `i`: (their value appended to `mantissa`, how many, the next position).
-    /// Stops after 24 digits (the caller falls back past 19).
+    /// Past 19 digits the value wraps; the caller then takes the slow path. (A plain loop:
+    /// 8-byte SWAR conversion measured 30 % slower on these short numbers.)
     #[inline(always)]
     fn digits(&self, mut i: usize, mut mantissa: u64) -> (u64, usize, usize) {
-        let mut count = 0;
-        while i + 8 <= self.buf.len() && count < 24 {
-            let word = u64::from_le_bytes(self.buf[i..i + 8].try_into().unwrap_or([0; 8]));
-            let n = leading_digits(word);
-            if n < 8 {
-                if n > 0 {
-                    // Shift the n digits to the top, zeros below: their value alone.
-                    let aligned = (word << (8 * (8 - n))) | (ZEROS >> (8 * n));
-                    mantissa = mantissa
-                        .wrapping_mul(POW10_U64[n])
-                        .wrapping_add(eight_digits(aligned));
-                }
-                return (mantissa, count + n, i + n);
+        let start = i;
+        while let Some(&b) = self.buf.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
             }
-            mantissa = mantissa
-                .wrapping_mul(100_000_000)
-                .wrapping_add(eight_digits(word));
-            count += 8;
-            i += 8;
-        }
-        while i < self.buf.len() && self.buf[i].is_ascii_digit() && count < 24 {
-            mantissa = mantissa
-                .wrapping_mul(10)
-                .wrapping_add(u64::from(self.buf[i] - b'0'));
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
             i += 1;
-            count += 1;
         }
-        (mantissa, count, i)
+        (mantissa, i - start, i)
     }
 
     /// The field at `pos`: its value (`None` when it is not a number) and the position of
@@ -612,24 +559,5 @@ mod tests {
         assert!(read("a,b\n1,2\n", &[1, 1]).is_none());
         // A digit as delimiter cannot be told from the numbers.
         assert!(parse(b"a1b\n213\n", b'1', true, &[0]).unwrap().is_none());
-    }
-
-    #[test]
-    fn swar_digits_match_the_scalar_value() {
-        for s in ["00000000", "12345678", "99999999", "10000001"] {
-            let word = u64::from_le_bytes(s.as_bytes().try_into().unwrap());
-            assert_eq!(eight_digits(word), s.parse::<u64>().unwrap());
-            assert_eq!(leading_digits(word), 8);
-        }
-        for (s, n) in [
-            ("123,4567", 3),
-            (",1234567", 0),
-            ("1234567\n", 7),
-            ("12.45678", 2),
-            ("9/:00000", 1),
-        ] {
-            let word = u64::from_le_bytes(s.as_bytes().try_into().unwrap());
-            assert_eq!(leading_digits(word), n, "{s}");
-        }
     }
 }
