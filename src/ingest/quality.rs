@@ -46,9 +46,17 @@ pub(crate) fn check_time(
     out: &mut Findings,
 ) -> Option<f64> {
     let n = src.t_s.len();
-    let mut keep = vec![true; n];
+    // The usual log: every time finite and after the one before. One branch-free pass
+    // says so, and the record-by-record scan below is skipped.
+    let increasing = src.t_s.first().is_none_or(|t| !t.is_nan())
+        && src.t_s.windows(2).fold(true, |all, w| all & (w[1] > w[0]));
+    let mut keep = if increasing {
+        Vec::new()
+    } else {
+        vec![true; n]
+    };
     let mut last = f64::NEG_INFINITY;
-    let mut i = 0;
+    let mut i = if increasing { n } else { 0 };
     while i < n {
         let t = src.t_s[i];
         let kind = if t.is_nan() {
@@ -121,17 +129,26 @@ pub(crate) fn check_time(
         src.retain(&keep);
     }
     let dt = median_dt(&src.t_s)?;
-    for w in 0..src.t_s.len().saturating_sub(1) {
-        let gap = src.t_s[w + 1] - src.t_s[w];
-        if gap > settings.gap_factor * dt {
-            let missing = ((gap / dt).round() as u64).saturating_sub(1).max(1);
-            let kind = if missing >= GAP_MIN_MISSING {
-                FindingKind::Gap
-            } else {
-                FindingKind::Dropout
-            };
-            let row = src.rows[w + 1];
-            out.add(
+    let limit = settings.gap_factor * dt;
+    // Blocks without a long interval (nearly all) are passed over by a branch-free test.
+    const BLOCK: usize = 256;
+    let t = &src.t_s;
+    for start in (0..t.len().saturating_sub(1)).step_by(BLOCK) {
+        let end = (start + BLOCK).min(t.len() - 1);
+        if !(start..end).fold(false, |any, w| any | (t[w + 1] - t[w] > limit)) {
+            continue;
+        }
+        for w in start..end {
+            let gap = src.t_s[w + 1] - src.t_s[w];
+            if gap > limit {
+                let missing = ((gap / dt).round() as u64).saturating_sub(1).max(1);
+                let kind = if missing >= GAP_MIN_MISSING {
+                    FindingKind::Gap
+                } else {
+                    FindingKind::Dropout
+                };
+                let row = src.rows[w + 1];
+                out.add(
                 Severity::Warning,
                 kind,
                 &src.file,
@@ -142,6 +159,7 @@ pub(crate) fn check_time(
                 Some(gap),
                 format!("no record for {gap:.4} s (about {missing} samples at {:.3} Hz) before {}; left NaN on the time base, not interpolated", 1.0 / dt, src.locate(row)),
             );
+            }
         }
     }
     Some(dt)
