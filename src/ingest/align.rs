@@ -54,8 +54,8 @@ impl TimeBase {
 pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBase, Vec<usize>) {
     debug_assert!(t_s.len() >= 2 && dt_nominal_s > 0.0);
     let t0 = t_s[0];
-    let idx = grid_indices(t_s, dt_nominal_s);
-    let (a, b) = least_squares_line(t_s, &idx, dt_nominal_s);
+    let (idx, sums) = grid_indices(t_s, dt_nominal_s);
+    let (a, b) = sums.line(dt_nominal_s);
     let (sq, max) = fixed_chunks(t_s.len())
         .map(|r| {
             let (mut sq, mut max) = (0.0, 0.0_f64);
@@ -100,8 +100,9 @@ fn fixed_chunks(len: usize) -> impl IndexedParallelIterator<Item = std::ops::Ran
 }
 
 /// Grid index of each stamp: the previous one plus the interval in nominal periods, rounded
-/// (at least 1). Chunks count their steps in parallel, then add the steps before them.
-fn grid_indices(t_s: &[f64], dt_s: f64) -> Vec<usize> {
+/// (at least 1), and the sums of the least-squares line through (index, stamp). Chunks
+/// count their steps in parallel, then add the steps before them and sum.
+fn grid_indices(t_s: &[f64], dt_s: f64) -> (Vec<usize>, LineSums) {
     // Intervals are positive: `+ 0.5` and truncation round half up, without a libm call.
     let steps = |i: usize| (((t_s[i] - t_s[i - 1]) / dt_s + 0.5) as usize).max(1);
     let mut idx = vec![0usize; t_s.len()];
@@ -120,57 +121,71 @@ fn grid_indices(t_s: &[f64], dt_s: f64) -> Vec<usize> {
             k
         })
         .collect();
-    let mut offsets = Vec::with_capacity(totals.len());
-    let mut acc = 0;
     // A chunk's first stamp already counts its step from the last stamp before it: the
     // offset is that stamp's index.
+    let mut offsets = Vec::with_capacity(totals.len());
+    let mut acc = 0;
     for total in &totals {
         offsets.push(acc);
         acc += total;
     }
-    idx.par_chunks_mut(CHUNK)
+    let t0 = t_s[0];
+    let parts: Vec<LineSums> = idx
+        .par_chunks_mut(CHUNK)
         .zip(offsets)
         .enumerate()
-        .for_each(|(c, (chunk, offset))| {
-            if c > 0 {
-                chunk.iter_mut().for_each(|k| *k += offset);
+        .map(|(c, (chunk, offset))| {
+            let mut sums = LineSums::default();
+            for (k, t) in chunk.iter_mut().zip(&t_s[c * CHUNK..]) {
+                *k += offset;
+                let (kk, dt) = (*k as u128, t - t0);
+                sums.n += 1;
+                sums.k += kk;
+                sums.kk += kk * kk;
+                sums.t += dt;
+                sums.kt += *k as f64 * dt;
             }
+            sums
+        })
+        .collect();
+    let sums = parts
+        .into_iter()
+        .fold(LineSums::default(), |a, b| LineSums {
+            n: a.n + b.n,
+            k: a.k + b.k,
+            kk: a.kk + b.kk,
+            t: a.t + b.t,
+            kt: a.kt + b.kt,
         });
-    idx
+    (idx, sums)
 }
 
-/// Least-squares `t - t_0 ≈ a + b n` over (index, stamp) pairs, centred for accuracy;
-/// `(0, fallback_b)` when all indices are equal.
-fn least_squares_line(t_s: &[f64], idx: &[usize], fallback_b: f64) -> (f64, f64) {
-    let t0 = t_s[0];
-    let n = t_s.len() as f64;
-    let sums = |f: &(dyn Fn(usize) -> f64 + Sync)| -> f64 {
-        fixed_chunks(t_s.len())
-            .map(|r| r.map(f).sum::<f64>())
-            .collect::<Vec<_>>()
-            .iter()
-            .sum()
-    };
-    let mean_n = sums(&|i| idx[i] as f64) / n;
-    let mean_t = sums(&|i| t_s[i] - t0) / n;
-    let (sxy, sxx) = fixed_chunks(t_s.len())
-        .map(|r| {
-            let (mut sxy, mut sxx) = (0.0, 0.0);
-            for i in r {
-                let dx = idx[i] as f64 - mean_n;
-                sxy += dx * (t_s[i] - t0 - mean_t);
-                sxx += dx * dx;
-            }
-            (sxy, sxx)
-        })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
-    if sxx > 0.0 {
-        let b = sxy / sxx;
-        (mean_t - b * mean_n, b)
-    } else {
-        (0.0, fallback_b)
+/// Sums for the least-squares line `t - t_0 ≈ a + b k`: the index sums exact in integers,
+/// the time sums in f64 over fixed chunks (the same bits whatever the thread count).
+#[derive(Debug, Default, Clone, Copy)]
+struct LineSums {
+    n: u128,
+    k: u128,
+    kk: u128,
+    t: f64,
+    kt: f64,
+}
+
+impl LineSums {
+    /// `(a, b)`; `(0, fallback_b)` when all indices are equal. The centred sums are formed
+    /// exactly for the indices (`n Σk² - (Σk)²` in integers) and with a 4:1 cancellation
+    /// at worst for the times, so the fit keeps about 13 digits.
+    fn line(&self, fallback_b: f64) -> (f64, f64) {
+        let n = self.n as f64;
+        let sxx_n = self.n * self.kk - self.k * self.k; // n * Σ(k - k̄)², exact
+        if sxx_n == 0 {
+            return (0.0, fallback_b);
+        }
+        let mean_k = self.k as f64 / n;
+        let mean_t = self.t / n;
+        let sxy = self.kt - mean_k * self.t;
+        let b = sxy * n / sxx_n as f64;
+        (mean_t - b * mean_k, b)
     }
 }
 
@@ -263,6 +278,38 @@ fn unwrap(values: &[f64], period: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A long epoch-stamped log whose clock runs 10⁻⁵ fast, with dropped samples and a
+    /// gap: the fitted period and origin against the generating ones, and the indices.
+    #[test]
+    fn the_grid_of_a_drifting_clock_with_gaps() {
+        let (t0, dt) = (1.78e9, 0.005 * (1.0 + 1e-5));
+        let k: Vec<usize> = (0..3_000_000)
+            .filter(|k| k % 1000 != 7 && !(1_200_000..1_200_400).contains(k))
+            .collect();
+        // Jitter of ±0.2 µs, deterministic.
+        let t: Vec<f64> = k
+            .iter()
+            .map(|&k| t0 + 0.25 + k as f64 * dt + 2e-7 * (((k * 7919) % 11) as f64 / 5.0 - 1.0))
+            .collect();
+        let (base, idx) = fit_time_base(&t, 0.005, 0.05);
+        assert_eq!(idx, k);
+        assert!(!base.resampled);
+        // Measured: period to 2.4e-15 relative, origin exact; the jitter is the ±0.2 µs put
+        // in plus the 0.24 µs resolution of f64 seconds in 2026.
+        assert!(((base.dt_s - dt) / dt).abs() < 1e-13, "{}", base.dt_s);
+        assert!(
+            (base.origin_s - (t0 + 0.25)).abs() < 2.5e-7,
+            "{}",
+            base.origin_s - t0
+        );
+        assert!(
+            base.jitter_max_s < 4.5e-7 && base.jitter_max_s > 1e-7,
+            "{}",
+            base.jitter_max_s
+        );
+        assert_eq!(base.len, 3_000_000);
+    }
 
     #[test]
     fn unwrap_crosses_north() {
