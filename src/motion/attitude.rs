@@ -133,6 +133,8 @@ pub fn complementary(
     let n = accel[0].len();
     let hp = butter(2, &[opts.crossover_hz], BandType::Highpass, fs_hz)?;
     let (mut tilt_roll, mut tilt_pitch) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+    // Why samples are turned away: (missing, upside down, magnitude off 1 g).
+    let mut rejected = (0, 0, 0);
     for i in 0..n {
         let f = [accel[0][i], accel[1][i], accel[2][i]];
         let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
@@ -141,7 +143,27 @@ pub fn complementary(
             let (r, p) = tilt_from_specific_force(f);
             tilt_roll[i] = r;
             tilt_pitch[i] = p;
+        } else if !mag.is_finite() {
+            rejected.0 += 1;
+        } else if f[2] <= 0.0 {
+            rejected.1 += 1;
+        } else {
+            rejected.2 += 1;
         }
+    }
+    if rejected.0 + rejected.1 + rejected.2 == n {
+        let (missing, upside_down, magnitude) = rejected;
+        let hint = if upside_down * 2 > n {
+            "; the accelerometer reads z <= 0 (FLU wants about +1 g on z at rest): check the source's `frame` (FLU or FRD) and the axis signs"
+        } else if magnitude * 2 > n {
+            "; check the accelerometer's unit (g or m/s^2) and its scale"
+        } else {
+            ""
+        };
+        return Err(DspError::Invalid(format!(
+            "no accelerometer sample gives a tilt: of {n}, {missing} are missing, {upside_down} have f_z <= 0 (upside down), {magnitude} are more than {} g from 1 g{hint}",
+            opts.gate_g
+        )));
     }
     fill_gaps(&mut tilt_roll)?;
     fill_gaps(&mut tilt_pitch)?;
@@ -389,5 +411,35 @@ mod tests {
         assert!(rms < 3e-3, "RMS roll error {rms}");
         let pitch = mid.map(|i| att.pitch_rad[i].abs()).fold(0.0, f64::max);
         assert!(pitch < 2e-3, "pitch {pitch}");
+    }
+
+    /// An FRD log declared FLU reads -1 g on z: the error says so and points at the frame.
+    #[test]
+    fn an_upside_down_accelerometer_is_named() {
+        let n = 4000;
+        let (x, z) = (vec![0.0; n], vec![-9.81; n]);
+        let err = complementary(
+            [&x, &x, &z],
+            [&x, &x, &x],
+            100.0,
+            9.81,
+            &Complementary::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains(&format!("{n} have f_z <= 0")), "{err}");
+        assert!(err.contains("`frame` (FLU or FRD)"), "{err}");
+        // In g instead of m/s^2: the magnitude gate, and the unit named.
+        let z = vec![1.0; n];
+        let err = complementary(
+            [&x, &x, &z],
+            [&x, &x, &x],
+            100.0,
+            9.81,
+            &Complementary::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("unit (g or m/s^2)"), "{err}");
     }
 }
