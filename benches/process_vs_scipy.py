@@ -13,7 +13,8 @@ summary:
   numpy/scipy: read the CSV (numpy.loadtxt is slow, pandas.read_csv is used), convert
            units, lever-arm transfer with np.gradient + filtfilt for the angular
            acceleration, complementary roll/pitch (tilt gated at 0.8 g, butter(2, 0.05 Hz)
-           high-pass with sosfiltfilt, linear detrend), world-vertical acceleration,
+           high-pass with sosfiltfilt, linear detrend; two level corrections low-passed
+           at 0.1 Hz), world-vertical acceleration,
            FFT band-limited integration (detrend, Tukey 5 %, raised-cosine band edges) to
            heave, velocity and band-passed acceleration, spectral derivatives of the angles,
            per-channel statistics (max, min, mean, RMS, significant amplitude, Welch
@@ -146,6 +147,18 @@ def scipy_chain(csv: Path, out: Path, fs: float):
         roll = tilt_r + sig.sosfiltfilt(hp, sig.detrend(gr - tilt_r))
         pitch = tilt_p + sig.sosfiltfilt(hp, sig.detrend(gp - tilt_p))
         prior = (roll, pitch)
+    # Level correction: the specific force rotated into the estimate's level frame,
+    # its horizontal part over g low-passed at twice the crossover, added; twice.
+    hp2 = sig.butter(2, 0.1, "high", fs=fs, output="sos")
+    for _ in range(2):
+        sr, cr, sp, cp = np.sin(roll), np.cos(roll), np.sin(pitch), np.cos(pitch)
+        y = cr * f[1] - sr * f[2]
+        z = sr * f[1] + cr * f[2]
+        x = cp * f[0] + sp * z
+        er = np.interp(idx, idx[ok], (y / G)[ok])
+        ep = np.interp(idx, idx[ok], (-x / G)[ok])
+        roll = roll + er - sig.sosfiltfilt(hp2, er)
+        pitch = pitch + ep - sig.sosfiltfilt(hp2, ep)
     a_up = -np.sin(pitch) * f[0] + np.cos(pitch) * np.sin(roll) * f[1] + np.cos(pitch) * np.cos(roll) * f[2] - G
     band = (0.5, 5.0)
     heave = fft_band(a_up, fs, band, -2)
