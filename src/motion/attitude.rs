@@ -417,29 +417,24 @@ mod tests {
     #[test]
     fn an_upside_down_accelerometer_is_named() {
         let n = 4000;
-        let (x, z) = (vec![0.0; n], vec![-9.81; n]);
-        let err = complementary(
-            [&x, &x, &z],
-            [&x, &x, &x],
-            100.0,
-            9.81,
-            &Complementary::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let x = vec![0.0; n];
+        let error_with_z = |z_value: f64| {
+            let z = vec![z_value; n];
+            complementary(
+                [&x, &x, &z],
+                [&x, &x, &x],
+                100.0,
+                9.81,
+                &Complementary::default(),
+            )
+            .unwrap_err()
+            .to_string()
+        };
+        let err = error_with_z(-9.81);
         assert!(err.contains(&format!("{n} have f_z <= 0")), "{err}");
         assert!(err.contains("`frame` (FLU or FRD)"), "{err}");
         // In g instead of m/s^2: the magnitude gate, and the unit named.
-        let z = vec![1.0; n];
-        let err = complementary(
-            [&x, &x, &z],
-            [&x, &x, &x],
-            100.0,
-            9.81,
-            &Complementary::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let err = error_with_z(1.0);
         assert!(err.contains("unit (g or m/s^2)"), "{err}");
     }
 }
