@@ -68,7 +68,8 @@ pub fn read(
     let file = std::fs::File::open(path).map_err(io)?;
     let len = file.metadata().map_err(io)?.len();
     if len == 0 {
-        return Ok(Some(parse(&[], delimiter, header, wanted)?).flatten());
+        // An empty file cannot be mapped; it has no records either way.
+        return parse(&[], delimiter, header, wanted);
     }
     // SAFETY: the map is read-only and lives only for this call. A log file truncated by
     // another process while it is read would fault (SIGBUS), as with any memory-mapped
