@@ -1,6 +1,7 @@
 //! CSV sources, read by the numeric fast path (`numeric_csv`) when every column read is a
-//! float and no field is quoted, else by polars' multi-threaded reader: any one-byte delimiter, with or
-//! without a header, time in s/ms/us/ns or ISO 8601, or no time column and a declared rate.
+//! float and no field is quoted, else by polars' multi-threaded reader: any one-byte
+//! delimiter, with or without a header, time in s/ms/us/ns or ISO 8601, or no time column
+//! and a declared rate.
 //! Units and frames are applied by `load`; checks are `quality`'s.
 
 use std::io::{BufRead, BufReader};

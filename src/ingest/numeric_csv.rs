@@ -375,23 +375,7 @@ impl Cursor<'_> {
     /// The end of the field at `pos` (not read); `None` for a quoted field.
     #[inline(always)]
     fn skip(&self, pos: usize) -> Option<usize> {
-        if self.at(pos) == b'"' {
-            return None;
-        }
-        // Short fields: a byte loop beats a search call.
-        let mut i = pos;
-        while i < self.buf.len() && i < pos + 32 {
-            let b = self.buf[i];
-            if b == self.delimiter || b == b'\n' {
-                return Some(if b == b'\n' && i > pos && self.buf[i - 1] == b'\r' {
-                    i - 1
-                } else {
-                    i
-                });
-            }
-            i += 1;
-        }
-        Some(self.end(pos))
+        (self.at(pos) != b'"').then(|| self.end(pos))
     }
 }
 

@@ -45,18 +45,23 @@ pub(crate) fn check_time(
     settings: &QualitySettings,
     out: &mut Findings,
 ) -> Option<f64> {
-    let n = src.t_s.len();
     // The usual log: every time finite and after the one before. One branch-free pass
-    // says so, and the record-by-record scan below is skipped.
+    // says so, and the record-by-record scan is skipped.
     let increasing = src.t_s.first().is_none_or(|t| !t.is_nan())
         && src.t_s.windows(2).fold(true, |all, w| all & (w[1] > w[0]));
-    let mut keep = if increasing {
-        Vec::new()
-    } else {
-        vec![true; n]
-    };
+    if !increasing {
+        drop_bad_times(src, out);
+    }
+    report_gaps(src, settings, out)
+}
+
+/// Drops the records whose time is NaN, repeats the last kept time or goes before it, and
+/// reports each run of them.
+fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
+    let n = src.t_s.len();
+    let mut keep = vec![true; n];
     let mut last = f64::NEG_INFINITY;
-    let mut i = if increasing { n } else { 0 };
+    let mut i = 0;
     while i < n {
         let t = src.t_s[i];
         let kind = if t.is_nan() {
@@ -128,6 +133,10 @@ pub(crate) fn check_time(
     if keep.iter().any(|k| !k) {
         src.retain(&keep);
     }
+}
+
+/// Reports gaps and dropouts of increasing times; returns the median interval, s.
+fn report_gaps(src: &RawSource, settings: &QualitySettings, out: &mut Findings) -> Option<f64> {
     let dt = median_dt(&src.t_s)?;
     let limit = settings.gap_factor * dt;
     // Blocks without a long interval (nearly all) are passed over by a branch-free test.
@@ -139,7 +148,7 @@ pub(crate) fn check_time(
             continue;
         }
         for w in start..end {
-            let gap = src.t_s[w + 1] - src.t_s[w];
+            let gap = t[w + 1] - t[w];
             if gap > limit {
                 let missing = ((gap / dt).round() as u64).saturating_sub(1).max(1);
                 let kind = if missing >= GAP_MIN_MISSING {
@@ -148,17 +157,23 @@ pub(crate) fn check_time(
                     FindingKind::Dropout
                 };
                 let row = src.rows[w + 1];
+                let message = format!(
+                    "no record for {gap:.4} s (about {missing} samples at {:.3} Hz) before {}; left NaN on the time base, not interpolated",
+                    1.0 / dt,
+                    src.locate(row)
+                );
+                let (t0, d) = (Some(t[w]), Some(gap));
                 out.add(
-                Severity::Warning,
-                kind,
-                &src.file,
-                Some("t"),
-                Some(row),
-                missing,
-                Some(src.t_s[w]),
-                Some(gap),
-                format!("no record for {gap:.4} s (about {missing} samples at {:.3} Hz) before {}; left NaN on the time base, not interpolated", 1.0 / dt, src.locate(row)),
-            );
+                    Severity::Warning,
+                    kind,
+                    &src.file,
+                    Some("t"),
+                    Some(row),
+                    missing,
+                    t0,
+                    d,
+                    message,
+                );
             }
         }
     }
@@ -388,13 +403,17 @@ fn left_error(x: &[f64], i: usize) -> f64 {
     x[i] - (2.0 * x[i - 1] - x[i - 2])
 }
 
+/// The same from the right: extending the line through `x[i+2]` and `x[i+1]` (`i + 2 < len`).
+fn right_error(x: &[f64], i: usize) -> f64 {
+    x[i] - (2.0 * x[i + 1] - x[i + 2])
+}
+
 /// Height of a one-sample spike at `x[i]` (2 ≤ i < len − 2): the smaller of the errors of
 /// extending the lines from both sides onto it, when they agree in sign, else 0. A spike of
 /// `h` gives `h`; a kink (a slam pulse's end), a step, a clipped plateau's edge or a gap
 /// gives about 0, because the sample lies on the line from one side.
 fn spike_height(x: &[f64], i: usize) -> f64 {
-    let l = left_error(x, i);
-    let r = x[i] - (2.0 * x[i + 1] - x[i + 2]);
+    let (l, r) = (left_error(x, i), right_error(x, i));
     if l * r > 0.0 {
         l.signum() * l.abs().min(r.abs())
     } else {
@@ -442,8 +461,7 @@ pub fn spikes(x: &[f64], window: usize, z_max: f64) -> Vec<(usize, f64)> {
     while start < n - 2 {
         let end = (start + BLOCK).min(n - 2);
         let candidate = (start..end).fold(false, |a, i| {
-            let l = left_error(x, i);
-            let r = x[i] - (2.0 * x[i + 1] - x[i + 2]);
+            let (l, r) = (left_error(x, i), right_error(x, i));
             a | ((l > threshold) & (r > threshold)) | ((l < -threshold) & (r < -threshold))
         });
         let block = start..end;

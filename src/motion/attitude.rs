@@ -135,6 +135,8 @@ pub fn complementary(
     let (mut tilt_roll, mut tilt_pitch) = (vec![f64::NAN; n], vec![f64::NAN; n]);
     // Why samples are turned away: (missing, upside down, magnitude off 1 g).
     let mut rejected = (0, 0, 0);
+    // Which samples inform the slow attitude (the level correction reads it too).
+    let mut usable = vec![false; n];
     for i in 0..n {
         let f = [accel[0][i], accel[1][i], accel[2][i]];
         let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
@@ -143,6 +145,7 @@ pub fn complementary(
             let (r, p) = tilt_from_specific_force(f);
             tilt_roll[i] = r;
             tilt_pitch[i] = p;
+            usable[i] = true;
         } else if !mag.is_finite() {
             rejected.0 += 1;
         } else if f[2] <= 0.0 {
@@ -189,7 +192,7 @@ pub fn complementary(
         fs_hz,
     )?;
     for _ in 0..LEVEL_PASSES {
-        level_correction(accel, &mut att, &level_hp, g_mps2, opts.gate_g)?;
+        level_correction(accel, &usable, &mut att, &level_hp, g_mps2)?;
     }
     Ok(att)
 }
@@ -199,29 +202,26 @@ const LEVEL_FACTOR: f64 = 2.0;
 /// Passes of the level correction.
 const LEVEL_PASSES: usize = 2;
 
-/// Corrects the slow part of `att` with the specific force levelled by it.
+/// Corrects the slow part of `att` with the specific force levelled by it, from the
+/// `usable` samples (those that passed the gate; the others are interpolated across).
 ///
 /// Rotated into the yaw-free level frame of the estimate, the specific force is
 /// `a_h + g e × ẑ` horizontally, `e` the attitude error: its level components over `g`
 /// are the roll and pitch errors plus the boat's horizontal acceleration over `g`, which
-/// averages out. Low-passed at the crossover, they correct the estimate. Unlike the tilt of
+/// averages out. Low-passed by `hp`'s complement, they correct the estimate. Unlike the tilt of
 /// each sample (a ratio of body-axis components), this is linear in the accelerations, so
 /// the wave-frequency accelerations do not rectify into a mean heel or trim.
 fn level_correction(
     accel: [&[f64]; 3],
+    usable: &[bool],
     att: &mut Attitude,
     hp: &Sos,
     g_mps2: f64,
-    gate_g: f64,
 ) -> Result<(), DspError> {
     let n = accel[0].len();
     let (mut roll_err, mut pitch_err) = (vec![f64::NAN; n], vec![f64::NAN; n]);
-    for i in 0..n {
+    for i in (0..n).filter(|&i| usable[i]) {
         let f = [accel[0][i], accel[1][i], accel[2][i]];
-        let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
-        if !(f[2] > 0.0 && ((mag - g_mps2) / g_mps2).abs() <= gate_g) {
-            continue;
-        }
         // f_level = R_y(θ) R_x(φ) f: [0, 0, g] when the estimate is the attitude.
         let (sr, cr) = att.roll_rad[i].sin_cos();
         let (sp, cp) = att.pitch_rad[i].sin_cos();
