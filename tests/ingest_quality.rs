@@ -167,7 +167,7 @@ fn drifting_clock_is_fitted_not_resampled() {
     assert!(!base.resampled);
     assert!((base.dt_s - dt).abs() < 1e-10, "{}", base.dt_s);
     assert_eq!(base.len, 100_000);
-    assert_eq!(idx[5000], 5007);
+    assert_eq!(idx.expect("a gap: not consecutive")[5000], 5007);
     assert!(
         base.jitter_max_s < 1.01e-4 && base.jitter_max_s > 0.9e-4,
         "{}",

@@ -41,41 +41,78 @@ impl TimeBase {
 /// NaN). Otherwise the source is *resampled*: interpolated linearly onto the grid by
 /// [`interpolate`] (the caller bridges no gap).
 ///
-/// Returns the time base and the grid index of each stamp (meaningful when placed).
+/// Returns the time base and the grid index of each stamp (meaningful when placed):
+/// `None` when they are consecutive (stamp `i` at grid point `i`, the usual case, for
+/// which no index vector is made).
 ///
 /// # Example
 /// ```
 /// use seakeep::ingest::align::fit_time_base;
 /// // 100 Hz with a missing sample after the third: placed, one index skipped.
 /// let (base, idx) = fit_time_base(&[5.0, 5.01, 5.02, 5.04], 0.01, 0.05);
-/// assert_eq!(idx, [0, 1, 2, 4]);
+/// assert_eq!(idx.as_deref(), Some(&[0, 1, 2, 4][..]));
 /// assert!(!base.resampled && base.len == 5 && (base.dt_s - 0.01).abs() < 1e-12);
+/// // None missing: consecutive.
+/// assert!(fit_time_base(&[5.0, 5.01, 5.02], 0.01, 0.05).1.is_none());
 /// ```
-pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBase, Vec<usize>) {
+pub fn fit_time_base(
+    t_s: &[f64],
+    dt_nominal_s: f64,
+    tolerance: f64,
+) -> (TimeBase, Option<Vec<usize>>) {
     debug_assert!(t_s.len() >= 2 && dt_nominal_s > 0.0);
     let t0 = t_s[0];
-    let (idx, sums) = grid_indices(t_s, dt_nominal_s);
+    let (sums, offsets) = line_sums(t_s, dt_nominal_s);
+    // Every index is at least its stamp's position: all equal exactly when they sum alike.
+    let consecutive = sums.k == sums.n * (sums.n - 1) / 2;
     let (a, b) = sums.line(dt_nominal_s);
-    let (sq, max) = fixed_chunks(t_s.len())
-        .map(|r| {
-            let (mut sq, mut max) = (0.0, 0.0_f64);
-            for (&k, t) in idx[r.clone()].iter().zip(&t_s[r]) {
-                let e = t - t0 - (a + b * k as f64);
-                sq += e * e;
-                max = max.max(e.abs());
+    // The residuals, and the indices again (from the same steps) where they are needed.
+    let mut idx = if consecutive {
+        Vec::new()
+    } else {
+        vec![0usize; t_s.len()]
+    };
+    let residuals = |(c, slots): (usize, &mut [usize])| {
+        let range = c * CHUNK..((c + 1) * CHUNK).min(t_s.len());
+        let (mut sq, mut max) = (0.0, 0.0_f64);
+        let mut k = offsets[c];
+        for i in range.clone() {
+            k += steps(t_s, i, dt_nominal_s);
+            let e = t_s[i] - t0 - (a + b * k as f64);
+            sq += e * e;
+            max = max.max(e.abs());
+            if let Some(slot) = slots.get_mut(i - range.start) {
+                *slot = k;
             }
-            (sq, max)
-        })
-        .collect::<Vec<_>>()
+        }
+        (sq, max)
+    };
+    let parts: Vec<(f64, f64)> = if consecutive {
+        (0..offsets.len())
+            .into_par_iter()
+            .map(|c| residuals((c, &mut [])))
+            .collect()
+    } else {
+        idx.par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(residuals)
+            .collect()
+    };
+    let (sq, max) = parts
         .into_iter()
         .fold((0.0, 0.0_f64), |(s, m), (sq, max)| (s + sq, m.max(max)));
     let jitter_rms_s = (sq / t_s.len() as f64).sqrt();
     let resampled = max > tolerance * b;
     let span = t_s[t_s.len() - 1] - t0;
+    let last = if consecutive {
+        t_s.len() - 1
+    } else {
+        idx[t_s.len() - 1]
+    };
     let (origin_s, len) = if resampled {
         (t0, (span / b).floor() as usize + 1)
     } else {
-        (t0 + a, idx.last().map_or(1, |k| k + 1))
+        (t0 + a, last + 1)
     };
     let base = TimeBase {
         origin_s,
@@ -85,79 +122,63 @@ pub fn fit_time_base(t_s: &[f64], dt_nominal_s: f64, tolerance: f64) -> (TimeBas
         jitter_max_s: max,
         resampled,
     };
-    (base, idx)
+    (base, (!consecutive).then_some(idx))
 }
 
 /// Samples per chunk of the parallel passes over stamps. Fixed, so that the partial sums
 /// and their order, and with them every result bit, do not depend on the thread count.
 const CHUNK: usize = 1 << 16;
 
-/// Index ranges of `len` samples in [`CHUNK`]s, as a parallel iterator.
-fn fixed_chunks(len: usize) -> impl IndexedParallelIterator<Item = std::ops::Range<usize>> {
-    (0..len.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(move |c| c * CHUNK..((c + 1) * CHUNK).min(len))
+/// Grid steps from stamp `i - 1` to stamp `i` (0 for the first): the interval in nominal
+/// periods, rounded, at least 1. Intervals are positive: `+ 0.5` and truncation round half
+/// up, without a libm call.
+#[inline(always)]
+fn steps(t_s: &[f64], i: usize, dt_s: f64) -> usize {
+    if i == 0 {
+        0
+    } else {
+        (((t_s[i] - t_s[i - 1]) / dt_s + 0.5) as usize).max(1)
+    }
 }
 
-/// Grid index of each stamp: the previous one plus the interval in nominal periods, rounded
-/// (at least 1), and the sums of the least-squares line through (index, stamp). Chunks
-/// count their steps in parallel, then add the steps before them and sum.
-fn grid_indices(t_s: &[f64], dt_s: f64) -> (Vec<usize>, LineSums) {
-    // Intervals are positive: `+ 0.5` and truncation round half up, without a libm call.
-    let steps = |i: usize| (((t_s[i] - t_s[i - 1]) / dt_s + 0.5) as usize).max(1);
-    let mut idx = vec![0usize; t_s.len()];
-    let totals: Vec<usize> = idx
-        .par_chunks_mut(CHUNK)
-        .enumerate()
-        .map(|(c, chunk)| {
-            let mut k = 0;
-            for (j, slot) in chunk.iter_mut().enumerate() {
-                let i = c * CHUNK + j;
-                if i > 0 {
-                    k += steps(i);
-                }
-                *slot = k;
-            }
-            k
-        })
-        .collect();
-    // A chunk's first stamp already counts its step from the last stamp before it: the
-    // offset is that stamp's index.
-    let mut offsets = Vec::with_capacity(totals.len());
-    let mut acc = 0;
-    for total in &totals {
-        offsets.push(acc);
-        acc += total;
-    }
+/// The sums of the least-squares line through (grid index, stamp), and the grid index
+/// before each [`CHUNK`] (its first stamp's index minus that stamp's steps). Each stamp's
+/// index is the previous one plus its [`steps`]: the chunks sum with indices counted from
+/// their own start, in parallel, and their sums are then shifted to the true indices
+/// (`Σ(k + o) = Σk + n o`, and so on), exactly for the integer sums.
+fn line_sums(t_s: &[f64], dt_s: f64) -> (LineSums, Vec<usize>) {
     let t0 = t_s[0];
-    let parts: Vec<LineSums> = idx
-        .par_chunks_mut(CHUNK)
-        .zip(offsets)
-        .enumerate()
-        .map(|(c, (chunk, offset))| {
+    let parts: Vec<(LineSums, usize)> = (0..t_s.len().div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
             let mut sums = LineSums::default();
-            for (k, t) in chunk.iter_mut().zip(&t_s[c * CHUNK..]) {
-                *k += offset;
-                let (kk, dt) = (*k as u128, t - t0);
+            let mut k = 0usize;
+            for i in c * CHUNK..((c + 1) * CHUNK).min(t_s.len()) {
+                k += steps(t_s, i, dt_s);
+                let (kk, dt) = (k as u128, t_s[i] - t0);
                 sums.n += 1;
                 sums.k += kk;
                 sums.kk += kk * kk;
                 sums.t += dt;
-                sums.kt += *k as f64 * dt;
+                sums.kt += k as f64 * dt;
             }
-            sums
+            (sums, k)
         })
         .collect();
-    let sums = parts
-        .into_iter()
-        .fold(LineSums::default(), |a, b| LineSums {
-            n: a.n + b.n,
-            k: a.k + b.k,
-            kk: a.kk + b.kk,
-            t: a.t + b.t,
-            kt: a.kt + b.kt,
-        });
-    (idx, sums)
+    let mut offsets = Vec::with_capacity(parts.len());
+    let mut total = LineSums::default();
+    let mut offset = 0usize;
+    for (part, steps) in &parts {
+        let o = offset as u128;
+        total.n += part.n;
+        total.k += part.k + part.n * o;
+        total.kk += part.kk + 2 * o * part.k + part.n * o * o;
+        total.t += part.t;
+        total.kt += part.kt + offset as f64 * part.t;
+        offsets.push(offset);
+        offset += steps;
+    }
+    (total, offsets)
 }
 
 /// Sums for the least-squares line `t - t_0 ≈ a + b k`: the index sums exact in integers,
@@ -293,7 +314,7 @@ mod tests {
             .map(|&k| t0 + 0.25 + k as f64 * dt + 2e-7 * (((k * 7919) % 11) as f64 / 5.0 - 1.0))
             .collect();
         let (base, idx) = fit_time_base(&t, 0.005, 0.05);
-        assert_eq!(idx, k);
+        assert_eq!(idx, Some(k));
         assert!(!base.resampled);
         // Measured: period to 2.4e-15 relative, origin exact; the jitter is the ±0.2 µs put
         // in plus the 0.24 µs resolution of f64 seconds in 2026.

@@ -45,7 +45,7 @@ pub fn load(spec: &TrialSpec) -> Result<Ingested, IngestError> {
     let (base, idx) = time_base(&prepared[primary], spec, &mut out);
     let mut frame = FrameBuilder::new(&base, prepared[primary].raw.file.clone());
     for (k, p) in prepared.iter_mut().enumerate() {
-        let placement = (k == primary && !base.resampled).then_some(idx.as_slice());
+        let placement = (k == primary && !base.resampled).then_some(idx.as_deref());
         frame.add_source(p, k == primary, placement, spec, &mut out);
     }
     frame.finish(spec, &base, out)
@@ -182,7 +182,11 @@ fn primary_source(prepared: &[Prepared]) -> Result<usize, IngestError> {
 
 /// Fits the time base to the primary source (its declared rate, if any, as the nominal
 /// interval) and reports resampling.
-fn time_base(p: &Prepared, trial: &TrialSpec, out: &mut Findings) -> (TimeBase, Vec<usize>) {
+fn time_base(
+    p: &Prepared,
+    trial: &TrialSpec,
+    out: &mut Findings,
+) -> (TimeBase, Option<Vec<usize>>) {
     let tolerance = trial.quality.jitter_tolerance;
     let dt = p
         .raw
@@ -249,12 +253,13 @@ impl FrameBuilder {
     }
 
     /// Summarises a source and puts its channels on the grid: placed at `placement` (the
-    /// primary source when not resampled), else interpolated.
+    /// primary source when not resampled; `Some(None)`: sample i at grid point i), else
+    /// interpolated.
     fn add_source(
         &mut self,
         p: &mut Prepared,
         primary: bool,
-        placement: Option<&[usize]>,
+        placement: Option<Option<&[usize]>>,
         trial: &TrialSpec,
         out: &mut Findings,
     ) {
@@ -342,7 +347,7 @@ impl FrameBuilder {
         &mut self,
         p: &mut Prepared,
         c: usize,
-        placement: Option<&[usize]>,
+        placement: Option<Option<&[usize]>>,
         max_interval_s: f64,
         coverage_s: [f64; 2],
         rate_hz: f64,
@@ -370,9 +375,9 @@ impl FrameBuilder {
         }
         let values = std::mem::take(&mut ch.values);
         let column = match placement {
-            // Every grid point has its sample: the values are the column, as they are.
-            Some(idx) if idx.len() == self.grid.len() => values,
-            Some(idx) => align::place(&values, idx, self.grid.len()),
+            // Sample i at grid point i: the values are the column, as they are.
+            Some(None) => values,
+            Some(Some(idx)) => align::place(&values, idx, self.grid.len()),
             None => {
                 let wrap = match ch.name.as_str() {
                     "cog" => Some((0.0, TAU)),

@@ -6,18 +6,23 @@
 //! slower than `pandas.read_csv` on this project's 2-core machine, building typed Arrow
 //! buffers with validity for every column it reads; the `csv` crate splits records but
 //! leaves the numbers to `str::parse`. Here the file is split at line ends into chunks
-//! (one per rayon task, each writing its rows in place), and each chunk is read in one
-//! forward pass, each wanted field parsed where it lies: plain decimals (`-12.345678`, up to 19 digits, exponent within ±22) are
-//! converted exactly by Clinger's fast path (an integer of at most 53 bits times or over an
-//! exact power of ten is one correctly rounded operation), anything else by `fast-float2`
-//! (Lemire's algorithm, the parser polars uses). The values are therefore the same f64
-//! either way, bit for bit.
+//! (one per rayon task, each writing its rows in place into columns backed by huge pages
+//! where the kernel offers them). A chunk is read 64 bytes at a time: one compare per
+//! byte class gives the separators (delimiter, `\n`) as the bits of a mask, and each field
+//! between two of them is converted on its own, so no field waits for the previous one to
+//! be scanned. Plain decimals (`-12.345678`: digits and at most one point) are converted
+//! exactly by Clinger's fast path (an integer of at most 53 bits over an exact power of
+//! ten is one correctly rounded division): on x86-64 with SSE4.1 (detected at run time)
+//! from one 16-byte load, the point squeezed out by a shuffle and the digits weighed by
+//! multiply-adds; else by a digit loop. Anything else (exponents, many digits, `nan`, text)
+//! goes to `fast-float2` (Lemire's algorithm, the parser polars uses). The values are
+//! therefore the same f64 whichever way, bit for bit (tested against `str::parse`).
 //!
 //! Semantics match the general path: the header line (when declared) is skipped; blank
 //! lines are not records; a `\r` before the line end is dropped; a line with fewer fields
 //! leaves the missing ones unparsable, extra fields are ignored; a field that is not a
-//! number (text, an empty cell) is NaN and its row is listed as failed. A `"` at the start
-//! of any field read or skipped returns `None`: quoting is the general reader's job.
+//! number (text, an empty cell) is NaN and its row is listed as failed. A `"` anywhere
+//! returns `None`: quoting is the general reader's job.
 
 use std::path::Path;
 
@@ -90,17 +95,30 @@ pub fn parse(
     header: bool,
     wanted: &[usize],
 ) -> Result<Option<NumericColumns>, IngestError> {
+    #[cfg(target_arch = "x86_64")]
+    let simd = std::is_x86_feature_detected!("sse4.1");
+    #[cfg(not(target_arch = "x86_64"))]
+    let simd = false;
+    Ok(parse_with(bytes, delimiter, header, wanted, simd))
+}
+
+/// [`parse`], with the SSE4.1 conversion (`simd`, which the CPU must have) or without.
+fn parse_with(
+    bytes: &[u8],
+    delimiter: u8,
+    header: bool,
+    wanted: &[usize],
+    simd: bool,
+) -> Option<NumericColumns> {
     if delimiter.is_ascii_digit() || b"+-.eE\r\n".contains(&delimiter) {
-        return Ok(None);
+        return None;
     }
     let body = if header {
         memchr::memchr(b'\n', bytes).map_or(&[][..], |i| &bytes[i + 1..])
     } else {
         bytes
     };
-    let Some(layout) = Layout::new(wanted) else {
-        return Ok(None);
-    };
+    let layout = Layout::new(wanted)?;
     let tasks = (rayon::current_num_threads() * 4).max(1);
     let chunks = split_lines(body, body.len().div_ceil(tasks).max(1 << 16));
     // Lines per chunk first (a SIMD count), so that every chunk writes its rows in place:
@@ -110,8 +128,7 @@ pub fn parse(
         .map(|c| memchr::memchr_iter(b'\n', c).count() + usize::from(!c.ends_with(b"\n")))
         .collect();
     let capacity: usize = lines.iter().sum();
-    // Zeroed allocations: the pages are mapped as the chunks write them.
-    let mut values: Vec<Vec<f64>> = (0..wanted.len()).map(|_| vec![0.0; capacity]).collect();
+    let mut values: Vec<Vec<f64>> = (0..wanted.len()).map(|_| zeroed(capacity)).collect();
     let mut regions: Vec<Vec<&mut [f64]>> = (0..chunks.len()).map(|_| Vec::new()).collect();
     for column in &mut values {
         let mut rest: &mut [f64] = column;
@@ -124,12 +141,29 @@ pub fn parse(
     let parts: Option<Vec<Part>> = chunks
         .par_iter()
         .zip(regions.into_par_iter())
-        .map(|(chunk, mut out)| parse_chunk(chunk, delimiter, &layout, &mut out))
+        .map(|(chunk, mut out)| parse_chunk(chunk, delimiter, &layout, &mut out, simd))
         .collect();
-    let Some(parts) = parts else {
-        return Ok(None);
-    };
-    Ok(Some(gather(values, &lines, parts)))
+    Some(gather(values, &lines, parts?))
+}
+
+/// `n` zeros, the pages not yet mapped (the chunks map them as they write). On Linux the
+/// kernel is asked for transparent huge pages: a 2 MiB page is mapped (and zeroed) at
+/// once instead of 512 faults of 4 KiB, which measured half the cost of the column writes.
+fn zeroed(n: usize) -> Vec<f64> {
+    let column = vec![0.0; n];
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let start = (column.as_ptr() as usize).next_multiple_of(HUGE);
+        let end =
+            (column.as_ptr() as usize + std::mem::size_of_val(column.as_slice())) & !(HUGE - 1);
+        if end > start {
+            // SAFETY: advice on whole pages inside the column's own allocation; it changes
+            // no content (MADV_HUGEPAGE never discards data). A refusal (no THP) is harmless.
+            unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
+        }
+    }
+    column
 }
 
 /// Where each field of a line goes: `slot[j]` is the output column of field `j`.
@@ -183,79 +217,170 @@ struct Part {
 }
 
 /// Parses the lines of `chunk` into `out` (one slice per wanted column, a row per line);
-/// `None` at a quoted field.
-///
-/// One forward pass: each field is parsed where it starts and the byte that ends it (the
-/// delimiter or the line end) says what comes next, so lines are not searched for first.
+/// `None` when the chunk holds a `"` (quoting is the general reader's). With `simd` (the
+/// CPU has SSE4.1) the common fields are converted 16 bytes at a time; the values are the
+/// same either way.
 fn parse_chunk(
     chunk: &[u8],
     delimiter: u8,
     layout: &Layout,
     out: &mut [&mut [f64]],
+    simd: bool,
 ) -> Option<Part> {
-    let mut failed: Vec<Vec<usize>> = vec![Vec::new(); layout.count];
-    let cursor = Cursor {
-        buf: chunk,
-        delimiter,
-    };
-    let n = chunk.len();
-    let mut row = 0;
-    let mut pos = 0;
-    while pos < n {
-        // A blank line (`\n` or `\r\n`) is no record.
-        match chunk[pos] {
-            b'\n' => {
-                pos += 1;
-                continue;
-            }
-            b'\r' if chunk.get(pos + 1).is_none_or(|b| *b == b'\n') => {
-                pos += 2;
-                continue;
-            }
-            _ => {}
-        }
-        // `open`: the line has fields left at `pos`.
-        let mut open = true;
-        for slot in &layout.slot {
-            match *slot {
-                Some(k) => {
-                    let value = if open {
-                        let (value, end) = cursor.field(pos)?;
-                        open = cursor.is_delimiter(end);
-                        pos = end + usize::from(open);
-                        value
-                    } else {
-                        None
-                    };
-                    out[k][row] = value.unwrap_or_else(|| {
-                        failed[k].push(row);
-                        f64::NAN
-                    });
-                }
-                None if open => {
-                    let end = cursor.skip(pos)?;
-                    open = cursor.is_delimiter(end);
-                    pos = end + usize::from(open);
-                }
-                None => {}
-            }
-        }
-        // `pos` is at the line end, or at the first field not read.
-        pos = match (chunk.get(pos), chunk.get(pos + 1)) {
-            (Some(b'\n'), _) => pos + 1,
-            (Some(b'\r'), Some(b'\n')) => pos + 2,
-            _ => memchr::memchr(b'\n', &chunk[pos.min(n)..]).map_or(n, |i| pos + i + 1),
-        };
-        row += 1;
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: `simd` says the CPU has the features `parse_chunk_sse41` is compiled for.
+        return unsafe { parse_chunk_sse41(chunk, delimiter, layout, out) };
     }
-    Some(Part { rows: row, failed })
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = simd;
+    parse_rows::<false>(chunk, delimiter, layout, out)
 }
 
-/// Reads fields of a chunk from a position. A field ends at the delimiter, at `\r\n` or
-/// `\n`, or at the end of the chunk.
-struct Cursor<'a> {
-    buf: &'a [u8],
+/// [`parse_rows`] compiled with SSSE3 and SSE4.1.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "ssse3,sse4.1")]
+fn parse_chunk_sse41(
+    chunk: &[u8],
     delimiter: u8,
+    layout: &Layout,
+    out: &mut [&mut [f64]],
+) -> Option<Part> {
+    parse_rows::<true>(chunk, delimiter, layout, out)
+}
+
+/// The rows of `chunk`, field by field: the separators (delimiters and `\n`) of each 64
+/// bytes are found at once as the bits of a mask, and each field between two of them is
+/// converted on its own, so that no field waits for the one before it to be read.
+/// `SIMD`: the caller runs with SSSE3 and SSE4.1.
+#[inline(always)]
+fn parse_rows<const SIMD: bool>(
+    chunk: &[u8],
+    delimiter: u8,
+    layout: &Layout,
+    out: &mut [&mut [f64]],
+) -> Option<Part> {
+    let mut rows = Rows {
+        chunk,
+        layout,
+        failed: vec![Vec::new(); layout.count],
+        row: 0,
+        field: 0,
+        start: 0,
+    };
+    for (b, block) in chunk.chunks(64).enumerate() {
+        let (mut separators, newlines, quotes) = separators(block, delimiter);
+        if quotes != 0 {
+            return None;
+        }
+        while separators != 0 {
+            let bit = separators.trailing_zeros();
+            rows.field::<SIMD>(64 * b + bit as usize, newlines >> bit & 1 != 0, out);
+            separators &= separators - 1;
+        }
+    }
+    rows.field::<SIMD>(chunk.len(), true, out);
+    Some(Part {
+        rows: rows.row,
+        failed: rows.failed,
+    })
+}
+
+/// The bits of the separators (delimiters and `\n`s) of a block of at most 64 bytes, of
+/// its `\n`s and of its `"`s.
+#[inline(always)]
+fn separators(block: &[u8], delimiter: u8) -> (u64, u64, u64) {
+    let mut padded = [0u8; 64];
+    let bytes: &[u8; 64] = match block.try_into() {
+        Ok(full) => full,
+        Err(_) => {
+            padded[..block.len()].copy_from_slice(block);
+            &padded
+        }
+    };
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let (mut delimiters, mut newlines, mut quotes) = (0u64, 0u64, 0u64);
+        for (i, lane) in bytes.chunks_exact(16).enumerate() {
+            // SAFETY: SSE2 is part of x86-64; `lane` holds 16 bytes (an unaligned load).
+            let [d, n, q] = unsafe {
+                let v = _mm_loadu_si128(lane.as_ptr().cast());
+                [delimiter, b'\n', b'"']
+                    .map(|b| _mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(b as i8))))
+            };
+            delimiters |= u64::from(d as u16) << (16 * i);
+            newlines |= u64::from(n as u16) << (16 * i);
+            quotes |= u64::from(q as u16) << (16 * i);
+        }
+        (delimiters | newlines, newlines, quotes)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    separators_bytewise(bytes, delimiter)
+}
+
+/// [`separators`] byte by byte: the other architectures' (left to the compiler to
+/// vectorise), and the x86-64 one's reference in the tests.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn separators_bytewise(bytes: &[u8; 64], delimiter: u8) -> (u64, u64, u64) {
+    let bit = |i: usize, yes: bool| u64::from(yes) << i;
+    bytes
+        .iter()
+        .enumerate()
+        .fold((0, 0, 0), |(s, n, q), (i, &b)| {
+            (
+                s | bit(i, b == delimiter || b == b'\n'),
+                n | bit(i, b == b'\n'),
+                q | bit(i, b == b'"'),
+            )
+        })
+}
+
+/// Where the rows of a chunk stand: the field of the current line that starts at `start`.
+struct Rows<'a> {
+    chunk: &'a [u8],
+    layout: &'a Layout,
+    failed: Vec<Vec<usize>>,
+    row: usize,
+    field: usize,
+    start: usize,
+}
+
+impl Rows<'_> {
+    /// The field that ends at the separator `sep` (the chunk's length at its end), a line
+    /// end or not.
+    #[inline(always)]
+    fn field<const SIMD: bool>(&mut self, sep: usize, line_ends: bool, out: &mut [&mut [f64]]) {
+        let chunk = self.chunk;
+        // A `\r` before the line end belongs to it.
+        let end = if line_ends && sep > self.start && chunk[sep - 1] == b'\r' {
+            sep - 1
+        } else {
+            sep
+        };
+        let start = std::mem::replace(&mut self.start, sep + 1);
+        if line_ends && self.field == 0 && end == start {
+            // A blank line (or the end after the last one) is no record.
+            return;
+        }
+        let row = self.row;
+        if let Some(&Some(k)) = self.layout.slot.get(self.field) {
+            out[k][row] = number::<SIMD>(chunk, start, end).unwrap_or_else(|| {
+                self.failed[k].push(row);
+                f64::NAN
+            });
+        }
+        self.field += 1;
+        if line_ends {
+            // The wanted fields a short line lacks are not numbers.
+            for &k in self.layout.slot.iter().skip(self.field).flatten() {
+                out[k][row] = f64::NAN;
+                self.failed[k].push(row);
+            }
+            self.row += 1;
+            self.field = 0;
+        }
+    }
 }
 
 /// Exact powers of ten as f64 (10^0 ..= 10^22).
@@ -264,118 +389,135 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-impl Cursor<'_> {
-    #[inline(always)]
-    fn at(&self, i: usize) -> u8 {
-        self.buf.get(i).copied().unwrap_or(b'\n')
+/// The value of the field `buf[start..end]`; `None` when it is not a number.
+#[inline(always)]
+fn number<const SIMD: bool>(buf: &[u8], start: usize, end: usize) -> Option<f64> {
+    // The sign without a branch: it is as random as the data.
+    let first = buf.get(start).copied().filter(|_| start < end);
+    let negative = first == Some(b'-');
+    let from = start + usize::from(negative | (first == Some(b'+')));
+    let exact = |mantissa: u64, scale: usize| {
+        let v = mantissa as f64 / POW10[scale];
+        f64::from_bits(v.to_bits() | (u64::from(negative) << 63))
+    };
+    #[cfg(target_arch = "x86_64")]
+    if SIMD {
+        // SAFETY: `SIMD` is only set by a caller compiled with these features.
+        if let Some((mantissa, scale)) = unsafe { decimal_sse41(buf, from, end) } {
+            return Some(exact(mantissa, scale));
+        }
     }
-
-    /// Whether the field that ended at `i` has another after it on its line.
-    #[inline(always)]
-    fn is_delimiter(&self, i: usize) -> bool {
-        i < self.buf.len() && self.buf[i] == self.delimiter
+    let field = &buf[from..end];
+    match decimal(field) {
+        Some((mantissa, scale)) => Some(exact(mantissa, scale)),
+        None => slow(&buf[start..end]),
     }
+}
 
-    /// Digits from `i`: (their value appended to `mantissa`, how many, the next position).
-    /// Past 19 digits the value wraps; the caller then takes the slow path. (A plain loop:
-    /// 8-byte SWAR conversion measured 30 % slower on these short numbers.)
-    #[inline(always)]
-    fn digits(&self, mut i: usize, mut mantissa: u64) -> (u64, usize, usize) {
-        let start = i;
-        while let Some(&b) = self.buf.get(i) {
-            let d = b.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
+/// A plain decimal (digits with at most one `.`, at least one digit): its digits as an
+/// integer (at most 2^53, so exact in f64) and the number of digits after the point. `None`
+/// for anything else.
+#[inline(always)]
+fn decimal(field: &[u8]) -> Option<(u64, usize)> {
+    let digits = |from: usize, mut mantissa: u64| {
+        let mut i = from;
+        while let Some(d) = field
+            .get(i)
+            .map(|b| b.wrapping_sub(b'0'))
+            .filter(|d| *d <= 9)
+        {
             mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
             i += 1;
         }
-        (mantissa, i - start, i)
-    }
-
-    /// The field at `pos`: its value (`None` when it is not a number) and the position of
-    /// the byte that ends it; `None` overall for a quoted field.
-    #[inline(always)]
-    fn field(&self, pos: usize) -> Option<(Option<f64>, usize)> {
-        // The sign without a branch: it is as random as the data.
-        let first = self.at(pos);
-        let negative = first == b'-';
-        let mut i = pos + usize::from(negative | (first == b'+'));
-        let (mut mantissa, mut digits, next) = self.digits(i, 0);
+        (mantissa, i)
+    };
+    let (mut mantissa, mut i) = digits(0, 0);
+    let mut count = i;
+    let mut scale = 0;
+    if field.get(i) == Some(&b'.') {
+        let (m, next) = digits(i + 1, mantissa);
+        mantissa = m;
+        scale = next - i - 1;
+        count += scale;
         i = next;
-        let mut exponent: i64 = 0;
-        if self.at(i) == b'.' {
-            let (m, d, next) = self.digits(i + 1, mantissa);
-            mantissa = m;
-            digits += d;
-            exponent -= d as i64;
-            i = next;
-        }
-        if digits > 0 && (self.at(i) | 0x20) == b'e' {
-            i += 1;
-            let negative_exp = self.at(i) == b'-';
-            i += usize::from(negative_exp | (self.at(i) == b'+'));
-            let e0 = i;
-            let mut e: i64 = 0;
-            while self.at(i).is_ascii_digit() && e < 10_000 {
-                e = e * 10 + i64::from(self.at(i) - b'0');
-                i += 1;
+    }
+    (i == field.len() && count > 0 && count <= 19 && mantissa <= 1 << 53 && scale <= 22)
+        .then_some((mantissa, scale))
+}
+
+/// [`decimal`] of `buf[from..end]` from one 16-byte load at `from`: the digits found by a
+/// compare, the point squeezed out and the digits right-aligned by one shuffle (from
+/// [`SQUEEZE`]), the 16 digits weighed in three multiply-adds. `None` for a field of
+/// more than 16 bytes, too near the end of `buf` to load 16, or not a plain decimal.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "ssse3,sse4.1")]
+#[inline]
+fn decimal_sse41(buf: &[u8], from: usize, end: usize) -> Option<(u64, usize)> {
+    use std::arch::x86_64::*;
+    let len = end.checked_sub(from).filter(|n| (1..=16).contains(n))?;
+    let bytes = buf.get(from..from + 16)?;
+    // SAFETY: `bytes` holds 16 bytes; the load is unaligned.
+    let v = unsafe { _mm_loadu_si128(bytes.as_ptr().cast()) };
+    let d = _mm_sub_epi8(v, _mm_set1_epi8(b'0' as i8));
+    let is_digit = _mm_cmpeq_epi8(_mm_min_epu8(d, _mm_set1_epi8(9)), d);
+    let lanes = (1u32 << len) - 1;
+    let digits = _mm_movemask_epi8(is_digit) as u32 & lanes;
+    let dots = _mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(b'.' as i8))) as u32 & lanes;
+    if digits | dots != lanes || dots.count_ones() > 1 || digits == 0 {
+        return None;
+    }
+    let point = if dots == 0 {
+        len
+    } else {
+        dots.trailing_zeros() as usize
+    };
+    // SAFETY: `SQUEEZE[len][point]` holds 16 bytes.
+    let mask = unsafe { _mm_loadu_si128(SQUEEZE[len][point].as_ptr().cast()) };
+    let d = _mm_shuffle_epi8(d, mask);
+    // Pairs, quads, octets: 10 a + b, 100 ab + cd, 10^4 abcd + efgh.
+    let pairs = _mm_maddubs_epi16(d, _mm_set1_epi16(0x010a));
+    let quads = _mm_madd_epi16(pairs, _mm_set1_epi32(0x0001_0064));
+    let quads = _mm_packus_epi32(quads, quads);
+    let octets = _mm_madd_epi16(quads, _mm_set1_epi32(0x0001_2710));
+    let high = _mm_cvtsi128_si32(octets) as u64;
+    let low = _mm_extract_epi32::<1>(octets) as u64;
+    let mantissa = high * 100_000_000 + low;
+    (mantissa <= 1 << 53).then_some((mantissa, len - point - usize::from(dots != 0)))
+}
+
+/// `SQUEEZE[len][point]`: the shuffle that takes a decimal of `len` bytes with its point at
+/// `point` (`point == len`: none) to its digits right-aligned in 16 lanes, the lanes before
+/// them zero (0x80 selects zero).
+#[cfg(target_arch = "x86_64")]
+static SQUEEZE: [[[u8; 16]; 17]; 17] = {
+    let mut table = [[[0x80u8; 16]; 17]; 17];
+    let mut len = 1;
+    while len <= 16 {
+        let mut point = 0;
+        while point <= len {
+            let digits = if point < len { len - 1 } else { len };
+            let mut k = 0;
+            while k < digits {
+                let source = if k < point { k } else { k + 1 };
+                table[len][point][16 - digits + k] = source as u8;
+                k += 1;
             }
-            if i == e0 {
-                return self.slow(pos);
-            }
-            exponent += if negative_exp { -e } else { e };
+            point += 1;
         }
-        // A `\r` ends the field only before `\n`; a stray one is the slow path's (it trims).
-        let ends = match self.at(i) {
-            b'\n' => true,
-            b'\r' => self.at(i + 1) == b'\n',
-            b => b == self.delimiter,
-        };
-        if ends && digits > 0 && digits <= 19 && mantissa <= 1 << 53 && exponent.abs() <= 22 {
-            let m = mantissa as f64;
-            let p = POW10[exponent.unsigned_abs() as usize];
-            let v = if exponent < 0 { m / p } else { m * p };
-            // The sign bit set without a branch.
-            let v = f64::from_bits(v.to_bits() | (u64::from(negative) << 63));
-            return Some((Some(v), i));
-        }
-        self.slow(pos)
+        len += 1;
     }
+    table
+};
 
-    /// The end of the field at `pos`: its delimiter, `\r\n`, `\n` or the chunk's end.
-    #[inline(always)]
-    fn end(&self, pos: usize) -> usize {
-        let rest = &self.buf[pos.min(self.buf.len())..];
-        let i = memchr::memchr2(self.delimiter, b'\n', rest).map_or(self.buf.len(), |i| pos + i);
-        if i > pos && self.buf[i - 1] == b'\r' && self.at(i) == b'\n' {
-            i - 1
-        } else {
-            i
-        }
-    }
-
-    /// A field the fast path does not take (many digits, a large exponent, `nan`, text):
-    /// parsed whole by `fast-float2`, surrounding spaces ignored.
-    #[cold]
-    fn slow(&self, pos: usize) -> Option<(Option<f64>, usize)> {
-        let end = self.end(pos);
-        let text = self.buf[pos..end].trim_ascii();
-        if text.first() == Some(&b'"') {
-            return None;
-        }
-        let value = if text.is_empty() {
-            None
-        } else {
-            fast_float2::parse::<f64, _>(text).ok()
-        };
-        Some((value, end))
-    }
-
-    /// The end of the field at `pos` (not read); `None` for a quoted field.
-    #[inline(always)]
-    fn skip(&self, pos: usize) -> Option<usize> {
-        (self.at(pos) != b'"').then(|| self.end(pos))
+/// A field the fast paths do not take (many digits, an exponent, `nan`, text, spaces):
+/// parsed whole by `fast-float2`, surrounding spaces ignored; `None` when it is no number.
+#[cold]
+fn slow(field: &[u8]) -> Option<f64> {
+    let text = field.trim_ascii();
+    if text.is_empty() {
+        None
+    } else {
+        fast_float2::parse::<f64, _>(text).ok()
     }
 }
 
@@ -468,6 +610,9 @@ mod tests {
             1 => (-1e3..1e3f64).prop_map(|v| format!("{v:+.3E}")),
             1 => any::<i64>().prop_map(|v| v.to_string()),
             1 => "[0-9]{15,30}(\\.[0-9]{0,30})?",
+            // Around the 16 bytes of one SSE load, and 2^53 (9007199254740992).
+            2 => "-?[0-9]{0,9}\\.?[0-9]{0,9}",
+            1 => "-?900719925474099[0-9]{1,2}",
             1 => Just(String::new()),
             1 => prop::sample::select(vec!["abc", " 1.5 ", "2.5\r", "\r", "nan", "-inf", ".5", "5.", "-", ".", "1e", "1.5e-", "+2", "-0", "1e400", "0x1F"]).prop_map(String::from),
         ]
@@ -505,6 +650,20 @@ mod tests {
             let ours = parse(text.as_bytes(), b',', true, &wanted).unwrap().unwrap();
             let want = reference(&text, ',', true, &wanted);
             prop_assert!(same(&ours, &want), "{ours:?}\n{want:?}\n{text:?}");
+            // The scalar conversion too (the CPUs without SSE4.1 take it).
+            let scalar = parse_with(text.as_bytes(), b',', true, &wanted, false).unwrap();
+            prop_assert!(same(&scalar, &want), "{scalar:?}\n{want:?}\n{text:?}");
+        }
+    }
+
+    proptest! {
+        /// The separator masks of 64 bytes (and of a shorter, padded tail) equal a byte
+        /// by byte reading.
+        #[test]
+        fn separator_masks(block in prop::collection::vec(prop::sample::select(b",;\t\n\r\"0123456789.-e ".to_vec()), 0..=64), delimiter in prop::sample::select(b",;\t ".to_vec())) {
+            let mut padded = [0u8; 64];
+            padded[..block.len()].copy_from_slice(&block);
+            prop_assert_eq!(separators(&block, delimiter), separators_bytewise(&padded, delimiter));
         }
     }
 
@@ -539,6 +698,9 @@ mod tests {
         assert!(read("a,b\n1,\"x\"\n", &[0, 1]).is_none());
         // Skipped, not read: still a quote, still the general reader's.
         assert!(read("a,b,c\n1,\"x,y\",2\n", &[0, 2]).is_none());
+        // Inside a field, or in a line after many plain ones (another 64-byte block).
+        assert!(read("a,b\n1,x\"y\n", &[0]).is_none());
+        assert!(read(&format!("a,b\n{}3,\"4\"\n", "1,2\n".repeat(40)), &[0]).is_none());
         assert!(read("a,b\n1,2\n", &[0, 1]).is_some());
         // A field asked for twice: the general reader's.
         assert!(read("a,b\n1,2\n", &[1, 1]).is_none());
