@@ -253,6 +253,12 @@ impl QualityReport {
     }
 }
 
+/// `x` as `{:.3}` shows it, without the sign of a value that shows as zero (the first stamp
+/// of a fitted time base sits 1e-12 s before or after the origin, not at -0.000 s).
+fn shown(x: f64) -> f64 {
+    if (x * 1e3).round() == 0.0 { 0.0 } else { x }
+}
+
 impl std::fmt::Display for QualityReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
@@ -275,8 +281,8 @@ impl std::fmt::Display for QualityReport {
                 s.format,
                 s.records,
                 s.rate_hz,
-                s.t_start_s,
-                s.t_end_s,
+                shown(s.t_start_s),
+                shown(s.t_end_s),
                 s.time_source,
                 s.channels.join(", ")
             )?;
@@ -312,5 +318,39 @@ impl std::fmt::Display for QualityReport {
             writeln!(f, ": {}", x.message)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_span_that_starts_a_picosecond_early_shows_from_zero() {
+        let report = QualityReport {
+            trial_id: "t".into(),
+            fs_hz: 200.0,
+            duration_s: 10.0,
+            samples: 2001,
+            jitter_rms_s: 0.0,
+            jitter_max_s: 0.0,
+            jitter_tolerance_s: 2.5e-4,
+            resampled: false,
+            sources: vec![SourceSummary {
+                file: "imu.csv".into(),
+                format: "csv".into(),
+                records: 2001,
+                rate_hz: 200.0,
+                t_start_s: -1.2e-12,
+                t_end_s: 10.0004,
+                time_source: "column `t` [s]".into(),
+                channels: vec!["accel_z".into()],
+            }],
+            findings: Vec::new(),
+        };
+        let text = report.to_string();
+        assert!(text.contains(", t 0.000..10.000 s,"), "{text}");
+        assert_eq!(shown(-0.0004), 0.0);
+        assert_eq!(shown(-0.0006), -0.0006);
     }
 }
