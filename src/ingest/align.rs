@@ -22,9 +22,13 @@ pub struct TimeBase {
 }
 
 impl TimeBase {
-    /// Grid times since the origin, s.
+    /// Grid times since the origin, s (written in parallel: a long log's grid is tens of
+    /// megabytes).
     pub fn times(&self) -> Vec<f64> {
-        (0..self.len).map(|k| k as f64 * self.dt_s).collect()
+        (0..self.len)
+            .into_par_iter()
+            .map(|k| k as f64 * self.dt_s)
+            .collect()
     }
 }
 

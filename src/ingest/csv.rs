@@ -14,7 +14,7 @@ use polars::prelude::{
 use super::quality::{FindingKind, Findings, Severity};
 use super::trial::{SourceSpec, TimeUnit};
 use super::units::Unit;
-use super::{IngestError, RawChannel, RawSource, RowLabel};
+use super::{IngestError, RawChannel, RawSource, Records, RowLabel};
 
 /// Column names of a CSV file: its header, or `column_1..column_N` without one.
 ///
@@ -321,7 +321,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         file: path.to_path_buf(),
         format: super::Format::Csv,
         t_s,
-        rows: (0..n as u64).collect(),
+        rows: Records::Consecutive(n),
         channels,
         time_source,
         row_label: RowLabel::Csv(u64::from(header)),

@@ -10,7 +10,7 @@ use super::quality::{FindingKind, Findings, Severity};
 use super::ros2::{self, Imu, NavSatFix};
 use super::trial::{SourceSpec, Stamp};
 use super::units::Unit;
-use super::{Format, IngestError, RawChannel, RawSource, RowLabel};
+use super::{Format, IngestError, RawChannel, RawSource, Records, RowLabel};
 
 /// What a topic's messages are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -338,7 +338,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         file: path.to_path_buf(),
         format: Format::Mcap,
         t_s,
-        rows,
+        rows: Records::Listed(rows),
         channels,
         time_source: if use_log {
             format!("{topic} log_time")

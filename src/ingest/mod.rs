@@ -51,7 +51,7 @@ pub use campaign::{Campaign, Run};
 pub use load::{EPOCH_THRESHOLD_S, load};
 pub use output::write_frame;
 pub use quality::{Finding, FindingKind, QualityReport, Severity, SourceSummary};
-pub(crate) use raw::{RawChannel, RawSource, RowLabel};
+pub(crate) use raw::{RawChannel, RawSource, Records, RowLabel};
 pub use trial::{Format, QualitySettings, SourceSpec, TrialSpec};
 pub use units::{Frame, Unit};
 

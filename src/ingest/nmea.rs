@@ -12,7 +12,7 @@ use nmea::sentences::FixType;
 
 use super::quality::{FindingKind, Findings, Severity};
 use super::units::Unit;
-use super::{Format, IngestError, RawChannel, RawSource, RowLabel};
+use super::{Format, IngestError, RawChannel, RawSource, Records, RowLabel};
 
 /// The checksum of a sentence: XOR of the bytes between `$` (or `!`) and `*`.
 ///
@@ -318,7 +318,7 @@ pub(crate) fn read(
         file: path.to_path_buf(),
         format: Format::Nmea,
         t_s,
-        rows: fixes.iter().map(|f| f.line).collect(),
+        rows: Records::Listed(fixes.iter().map(|f| f.line).collect()),
         channels,
         time_source,
         row_label: RowLabel::Line,

@@ -93,7 +93,7 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
             i += 1;
         }
         let count = (i - start) as u64;
-        let row = src.rows[start];
+        let row = src.rows.get(start);
         let (severity, message) = match kind {
             FindingKind::ParseError => (
                 Severity::Error,
@@ -156,7 +156,7 @@ fn report_gaps(src: &RawSource, settings: &QualitySettings, out: &mut Findings) 
                 } else {
                     FindingKind::Dropout
                 };
-                let row = src.rows[w + 1];
+                let row = src.rows.get(w + 1);
                 let message = format!(
                     "no record for {gap:.4} s (about {missing} samples at {:.3} Hz) before {}; left NaN on the time base, not interpolated",
                     1.0 / dt,
@@ -220,9 +220,9 @@ pub(crate) fn check_channel(
 
     // One pass first: a clean channel (the usual case) skips the NaN and range scans.
     let (lo, hi) = units::plausible_range(name);
-    let (min, max, any_nan) = scan(values);
+    let (min, max, any_nan, blocks) = scan(values);
     if !any_nan && lo <= min && max <= hi {
-        check_extremes(src, ch, values, (min, max), settings, out);
+        check_extremes(src, ch, values, (min, max), Some(&blocks), settings, out);
         return;
     }
     let nan_runs = if bad.is_empty() {
@@ -243,64 +243,85 @@ pub(crate) fn check_channel(
             FindingKind::NanRun,
             file,
             Some(name),
-            Some(src.rows[s]),
+            Some(src.rows.get(s)),
             len as u64,
             t0,
             d,
-            format!("{len} NaN values from {}", src.locate(src.rows[s])),
+            format!("{len} NaN values from {}", src.locate(src.rows.get(s))),
         );
     }
 
     for (s, len) in runs(values.iter().map(|v| v.is_finite() && (*v < lo || *v > hi))) {
         let (t0, d) = span(s, len);
-        out.add(Severity::Error, FindingKind::OutOfRange, file, Some(name), Some(src.rows[s]), len as u64, t0, d, format!("{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) from {}; set to NaN", values[s], src.locate(src.rows[s])));
+        out.add(Severity::Error, FindingKind::OutOfRange, file, Some(name), Some(src.rows.get(s)), len as u64, t0, d, format!("{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) from {}; set to NaN", values[s], src.locate(src.rows.get(s))));
         values[s..s + len].fill(f64::NAN);
     }
 
     let extremes = min_max(values);
-    check_extremes(src, ch, values, extremes, settings, out);
+    check_extremes(src, ch, values, extremes, None, settings, out);
 }
 
-/// Smallest and largest value (infinities included, NaN ignored) and whether any is NaN:
-/// one pass in eight lanes, without branches, that the compiler vectorises.
-fn scan(values: &[f64]) -> (f64, f64, bool) {
+/// Samples per block of [`scan`]'s smallest and largest values.
+const BLOCK: usize = 256;
+
+/// Smallest and largest value (infinities included, NaN ignored), whether any is NaN, and
+/// the smallest and largest of each [`BLOCK`] samples (for [`extreme_runs`]): one pass in
+/// eight lanes, without branches, that the compiler vectorises.
+fn scan(values: &[f64]) -> (f64, f64, bool, Vec<[f64; 2]>) {
     const LANES: usize = 8;
-    let mut lo = [f64::INFINITY; LANES];
-    let mut hi = [f64::NEG_INFINITY; LANES];
     let mut nan = [false; LANES];
-    let blocks = values.chunks_exact(LANES);
-    let tail = blocks.remainder();
-    for block in blocks {
-        for k in 0..LANES {
-            let v = block[k];
-            lo[k] = if v < lo[k] { v } else { lo[k] };
-            hi[k] = if v > hi[k] { v } else { hi[k] };
-            nan[k] |= v.is_nan();
-        }
-    }
-    for &v in tail {
-        lo[0] = if v < lo[0] { v } else { lo[0] };
-        hi[0] = if v > hi[0] { v } else { hi[0] };
-        nan[0] |= v.is_nan();
-    }
-    (
-        lo.iter().copied().fold(f64::INFINITY, f64::min),
-        hi.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        nan.iter().any(|n| *n),
-    )
+    let blocks: Vec<[f64; 2]> = values
+        .chunks(BLOCK)
+        .map(|block| {
+            let mut lo = [f64::INFINITY; LANES];
+            let mut hi = [f64::NEG_INFINITY; LANES];
+            let lanes = block.chunks_exact(LANES);
+            for &v in lanes.remainder() {
+                lo[0] = if v < lo[0] { v } else { lo[0] };
+                hi[0] = if v > hi[0] { v } else { hi[0] };
+                nan[0] |= v.is_nan();
+            }
+            for lane in lanes {
+                for k in 0..LANES {
+                    let v = lane[k];
+                    lo[k] = if v < lo[k] { v } else { lo[k] };
+                    hi[k] = if v > hi[k] { v } else { hi[k] };
+                    nan[k] |= v.is_nan();
+                }
+            }
+            [
+                lo.iter().copied().fold(f64::INFINITY, f64::min),
+                hi.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ]
+        })
+        .collect();
+    let (min, max) = blocks
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), [a, b]| {
+            (lo.min(*a), hi.max(*b))
+        });
+    (min, max, nan.iter().any(|n| *n), blocks)
 }
 
 /// Runs of samples equal to `max` and to `min`, as (start, length), in that order: the
-/// series is scanned in blocks, and only blocks holding an extreme are looked into.
-fn extreme_runs(values: &[f64], min: f64, max: f64) -> [Vec<(usize, usize)>; 2] {
-    const BLOCK: usize = 256;
+/// series is taken in [`BLOCK`]s, and only blocks holding an extreme are looked into
+/// (known from `blocks`, their smallest and largest values, when given).
+fn extreme_runs(
+    values: &[f64],
+    min: f64,
+    max: f64,
+    blocks: Option<&[[f64; 2]]>,
+) -> [Vec<(usize, usize)>; 2] {
     let mut out = [Vec::new(), Vec::new()];
     // (start, length) of the run in progress per extreme.
     let mut open: [Option<(usize, usize)>; 2] = [None, None];
     for (b, block) in values.chunks(BLOCK).enumerate() {
-        let hit = block
-            .iter()
-            .fold(false, |a, &v| a | (v == max) | (v == min));
+        let hit = match blocks {
+            Some(extremes) => extremes[b][0] == min || extremes[b][1] == max,
+            None => block
+                .iter()
+                .fold(false, |a, &v| a | (v == max) | (v == min)),
+        };
         if !hit {
             for (k, run) in open.iter_mut().enumerate() {
                 if let Some(r) = run.take() {
@@ -337,12 +358,14 @@ fn min_max(values: &[f64]) -> (f64, f64) {
         })
 }
 
-/// Clipping (runs at the series' extremes `(min, max)`) and spikes of one channel.
+/// Clipping (runs at the series' extremes `(min, max)`) and spikes of one channel;
+/// `blocks`: [`scan`]'s block extremes of `values`, when it has them.
 fn check_extremes(
     src: &RawSource,
     ch: usize,
     values: &[f64],
     (min, max): (f64, f64),
+    blocks: Option<&[[f64; 2]]>,
     settings: &QualitySettings,
     out: &mut Findings,
 ) {
@@ -355,12 +378,15 @@ fn check_extremes(
     let inertial = name.starts_with("accel_") || name.starts_with("gyro_");
     let mut clipped: Vec<(usize, usize)> = Vec::new();
     if inertial && min < max {
-        for (extreme, found) in [max, min].into_iter().zip(extreme_runs(values, min, max)) {
+        for (extreme, found) in [max, min]
+            .into_iter()
+            .zip(extreme_runs(values, min, max, blocks))
+        {
             for (s, len) in found {
                 if len >= settings.clip_min_run {
                     clipped.push((s, len));
                     let (t0, d) = span(s, len);
-                    out.add(Severity::Warning, FindingKind::Clipped, file, Some(name), Some(src.rows[s]), len as u64, t0, d, format!("{len} identical samples at the series' extreme {extreme} from {}: sensor saturated", src.locate(src.rows[s])));
+                    out.add(Severity::Warning, FindingKind::Clipped, file, Some(name), Some(src.rows.get(s)), len as u64, t0, d, format!("{len} identical samples at the series' extreme {extreme} from {}: sensor saturated", src.locate(src.rows.get(s))));
                 }
             }
         }
@@ -380,14 +406,14 @@ fn check_extremes(
                 FindingKind::Spike,
                 file,
                 Some(name),
-                Some(src.rows[i]),
+                Some(src.rows.get(i)),
                 1,
                 Some(t[i]),
                 None,
                 format!(
                     "value {} stands {z:.1} robust sigmas off the lines through its neighbours at {}; kept",
                     values[i],
-                    src.locate(src.rows[i])
+                    src.locate(src.rows.get(i))
                 ),
             );
         }
@@ -557,8 +583,32 @@ pub(crate) fn check_stuck_gps(src: &RawSource, settings: &QualitySettings, out: 
         }
         let dur = t[i - 1] - t[start];
         if dur >= settings.stuck_min_s {
-            let row = src.rows[start];
+            let row = src.rows.get(start);
             out.add(Severity::Warning, FindingKind::Stuck, &src.file, Some("lat"), Some(row), (i - start) as u64, Some(t[start]), Some(dur), format!("position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: GPS stuck", lat[start], lon[start], src.locate(row), settings.stuck_sog_mps));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Clipping runs found through the block extremes of `scan` equal those found by
+    /// looking at every block, for runs across block edges, at the ends and of one sample.
+    #[test]
+    fn extreme_runs_from_block_extremes_equal_a_full_look() {
+        let mut x: Vec<f64> = (0..2000)
+            .map(|i| ((i * 7919) % 1000) as f64 * 1e-3)
+            .collect();
+        let (lo, hi) = (-2.0, 2.0);
+        x[250..520].fill(hi);
+        x[1990..].fill(lo);
+        x[700] = hi;
+        x[0] = lo;
+        let (min, max, nan, blocks) = scan(&x);
+        assert_eq!((min, max, nan, blocks.len()), (lo, hi, false, 8));
+        let fast = extreme_runs(&x, min, max, Some(&blocks));
+        assert_eq!(fast, extreme_runs(&x, min, max, None));
+        assert_eq!(fast, [vec![(250, 270), (700, 1)], vec![(0, 1), (1990, 10)]]);
     }
 }

@@ -35,6 +35,36 @@ pub(crate) struct RawChannel {
     pub parse_failed: Vec<usize>,
 }
 
+/// The record index in its source of each sample: consecutive from 0 (a CSV read whole:
+/// no 8 bytes per sample to hold that) or listed.
+#[derive(Debug, Clone)]
+pub(crate) enum Records {
+    /// Sample `i` is record `i`, for this many samples.
+    Consecutive(usize),
+    Listed(Vec<u64>),
+}
+
+impl Records {
+    /// Record of sample `i` (which must exist).
+    pub fn get(&self, i: usize) -> u64 {
+        match self {
+            Records::Consecutive(n) => {
+                debug_assert!(i < *n);
+                i as u64
+            }
+            Records::Listed(rows) => rows[i],
+        }
+    }
+
+    /// Samples.
+    pub fn len(&self) -> usize {
+        match self {
+            Records::Consecutive(n) => *n,
+            Records::Listed(rows) => rows.len(),
+        }
+    }
+}
+
 /// One source as a reader produced it.
 #[derive(Debug, Clone)]
 pub(crate) struct RawSource {
@@ -43,7 +73,7 @@ pub(crate) struct RawSource {
     /// Source time, s (epoch or relative), NaN where not parsable.
     pub t_s: Vec<f64>,
     /// Record index of each sample in the source.
-    pub rows: Vec<u64>,
+    pub rows: Records,
     pub channels: Vec<RawChannel>,
     /// Where the times came from.
     pub time_source: String,
@@ -78,7 +108,8 @@ impl RawSource {
             n += usize::from(k);
         }
         self.t_s = filter(&self.t_s, keep);
-        self.rows = filter(&self.rows, keep);
+        let rows: Vec<u64> = (0..self.rows.len()).map(|i| self.rows.get(i)).collect();
+        self.rows = Records::Listed(filter(&rows, keep));
         for ch in &mut self.channels {
             ch.values = filter(&ch.values, keep);
             ch.parse_failed = ch
