@@ -392,24 +392,23 @@ const POW10: [f64; 23] = [
 /// The value of the field `buf[start..end]`; `None` when it is not a number.
 #[inline(always)]
 fn number<const SIMD: bool>(buf: &[u8], start: usize, end: usize) -> Option<f64> {
-    // The sign without a branch: it is as random as the data.
-    let first = buf.get(start).copied().filter(|_| start < end);
-    let negative = first == Some(b'-');
-    let from = start + usize::from(negative | (first == Some(b'+')));
-    let exact = |mantissa: u64, scale: usize| {
+    // The sign bit set without a branch: the sign is as random as the data.
+    let exact = |mantissa: u64, scale: usize, negative: bool| {
         let v = mantissa as f64 / POW10[scale];
         f64::from_bits(v.to_bits() | (u64::from(negative) << 63))
     };
     #[cfg(target_arch = "x86_64")]
     if SIMD {
         // SAFETY: `SIMD` is only set by a caller compiled with these features.
-        if let Some((mantissa, scale)) = unsafe { decimal_sse41(buf, from, end) } {
-            return Some(exact(mantissa, scale));
+        if let Some((mantissa, scale, negative)) = unsafe { decimal_sse41(buf, start, end) } {
+            return Some(exact(mantissa, scale, negative));
         }
     }
-    let field = &buf[from..end];
-    match decimal(field) {
-        Some((mantissa, scale)) => Some(exact(mantissa, scale)),
+    let first = buf.get(start).copied().filter(|_| start < end);
+    let negative = first == Some(b'-');
+    let from = start + usize::from(negative | (first == Some(b'+')));
+    match decimal(&buf[from..end]) {
+        Some((mantissa, scale)) => Some(exact(mantissa, scale, negative)),
         None => slow(&buf[start..end]),
     }
 }
@@ -445,27 +444,35 @@ fn decimal(field: &[u8]) -> Option<(u64, usize)> {
         .then_some((mantissa, scale))
 }
 
-/// [`decimal`] of `buf[from..end]` from one 16-byte load at `from`: the digits found by a
-/// compare, the point squeezed out and the digits right-aligned by one shuffle (from
-/// [`SQUEEZE`]), the 16 digits weighed in three multiply-adds. `None` for a field of
-/// more than 16 bytes, too near the end of `buf` to load 16, or not a plain decimal.
+/// The signed plain decimal `buf[start..end]` from one 16-byte load at `start`: (its
+/// digits as an integer, the digits after the point, whether it is negative), as
+/// [`decimal`] gives them after the sign. The digits are found by a compare, a sign in
+/// the first lane counts as a leading 0, the point is squeezed out and the digits
+/// right-aligned by one shuffle (from [`SQUEEZE`]), and the 16 digits are weighed in three
+/// multiply-adds. `None` for a field of more than 16 bytes, too near the end of `buf` to
+/// load 16, or not a plain decimal.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "ssse3,sse4.1")]
 #[inline]
-fn decimal_sse41(buf: &[u8], from: usize, end: usize) -> Option<(u64, usize)> {
+fn decimal_sse41(buf: &[u8], start: usize, end: usize) -> Option<(u64, usize, bool)> {
     use std::arch::x86_64::*;
-    let len = end.checked_sub(from).filter(|n| (1..=16).contains(n))?;
-    let bytes = buf.get(from..from + 16)?;
+    let len = end.checked_sub(start).filter(|n| (1..=16).contains(n))?;
+    let bytes = buf.get(start..start + 16)?;
     // SAFETY: `bytes` holds 16 bytes; the load is unaligned.
     let v = unsafe { _mm_loadu_si128(bytes.as_ptr().cast()) };
+    let eq = |b: u8| _mm_cmpeq_epi8(v, _mm_set1_epi8(b as i8));
     let d = _mm_sub_epi8(v, _mm_set1_epi8(b'0' as i8));
     let is_digit = _mm_cmpeq_epi8(_mm_min_epu8(d, _mm_set1_epi8(9)), d);
     let lanes = (1u32 << len) - 1;
     let digits = _mm_movemask_epi8(is_digit) as u32 & lanes;
-    let dots = _mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(b'.' as i8))) as u32 & lanes;
-    if digits | dots != lanes || dots.count_ones() > 1 || digits == 0 {
+    let dots = _mm_movemask_epi8(eq(b'.')) as u32 & lanes;
+    let minus = eq(b'-');
+    let sign = _mm_and_si128(_mm_or_si128(minus, eq(b'+')), _mm_cvtsi32_si128(0xff));
+    let signs = _mm_movemask_epi8(sign) as u32;
+    if digits | dots | signs != lanes || dots.count_ones() > 1 || digits == 0 {
         return None;
     }
+    let negative = _mm_movemask_epi8(minus) & 1 != 0;
     let point = if dots == 0 {
         len
     } else {
@@ -473,7 +480,7 @@ fn decimal_sse41(buf: &[u8], from: usize, end: usize) -> Option<(u64, usize)> {
     };
     // SAFETY: `SQUEEZE[len][point]` holds 16 bytes.
     let mask = unsafe { _mm_loadu_si128(SQUEEZE[len][point].as_ptr().cast()) };
-    let d = _mm_shuffle_epi8(d, mask);
+    let d = _mm_shuffle_epi8(_mm_andnot_si128(sign, d), mask);
     // Pairs, quads, octets: 10 a + b, 100 ab + cd, 10^4 abcd + efgh.
     let pairs = _mm_maddubs_epi16(d, _mm_set1_epi16(0x010a));
     let quads = _mm_madd_epi16(pairs, _mm_set1_epi32(0x0001_0064));
@@ -482,7 +489,8 @@ fn decimal_sse41(buf: &[u8], from: usize, end: usize) -> Option<(u64, usize)> {
     let high = _mm_cvtsi128_si32(octets) as u64;
     let low = _mm_extract_epi32::<1>(octets) as u64;
     let mantissa = high * 100_000_000 + low;
-    (mantissa <= 1 << 53).then_some((mantissa, len - point - usize::from(dots != 0)))
+    let scale = len - point - usize::from(dots != 0);
+    (mantissa <= 1 << 53).then_some((mantissa, scale, negative))
 }
 
 /// `SQUEEZE[len][point]`: the shuffle that takes a decimal of `len` bytes with its point at
