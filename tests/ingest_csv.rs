@@ -342,3 +342,35 @@ fn fast_path_and_polars_reader_give_the_same_frame() {
             .any(|f| f.row == Some(899) && f.message.contains("empty"))
     );
 }
+
+/// A `"` inside a text field is text (RFC 4180): every record is kept and a bad number
+/// after it is an error finding naming its row, without a panic (polars, asked for the
+/// cell's text, reads the quote as opening a field and has fewer records).
+#[test]
+fn a_quote_inside_a_field_keeps_every_record() {
+    let dir = std::env::temp_dir().join(format!("seakeep-ingest-quote-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("q.csv"),
+        "t,ax,note\n0.0,1.5,a\n0.01,-2.25,b\"c\n0.02,x,d\n0.03,3.0,e\n",
+    )
+    .unwrap();
+    let p = dir.join("trial.toml");
+    std::fs::write(
+        &p,
+        "id = \"q\"\n[[source]]\npath = \"q.csv\"\nformat = \"csv\"\nframe = \"FLU\"\ntime = { column = \"t\", unit = \"s\" }\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\n",
+    )
+    .unwrap();
+    let t = load(&TrialSpec::from_path(&p).unwrap()).unwrap();
+    let ax = t.channel("accel_x").unwrap();
+    assert_eq!(ax.len(), 4);
+    assert_eq!((ax[0], ax[1], ax[3]), (1.5, -2.25, 3.0));
+    assert!(ax[2].is_nan());
+    let f: Vec<_> = t.quality.of_kind(FindingKind::ParseError).collect();
+    assert_eq!(f.len(), 1);
+    assert_eq!(
+        (f[0].row, f[0].channel.as_deref()),
+        (Some(2), Some("accel_x"))
+    );
+    assert!(f[0].message.contains("row 2 (line 4)"), "{}", f[0].message);
+}

@@ -178,23 +178,22 @@ impl Table {
     }
 }
 
-/// Strings of a column at `rows` (for messages about unparsable values).
-fn texts(path: &Path, spec: &SourceSpec, column: &str, rows: &[usize]) -> Vec<String> {
+/// Strings of a column at `rows` (for messages about unparsable values); `None` where the
+/// general reader has no such row (it can count records otherwise than the fast path: a
+/// `"` inside a field, text to the fast path, may open a quote to polars).
+fn texts(path: &Path, spec: &SourceSpec, column: &str, rows: &[usize]) -> Vec<Option<String>> {
     let df = read_frame(
         path,
         spec,
         vec![Field::new(column.into(), DataType::String)],
     );
-    let Ok(df) = df else {
-        return vec![String::new(); rows.len()];
-    };
-    let col = df.column(column).ok().and_then(|c| c.str().ok().cloned());
+    let col = df
+        .ok()
+        .and_then(|df| df.column(column).ok().and_then(|c| c.str().ok().cloned()));
     rows.iter()
         .map(|&r| {
-            col.as_ref()
-                .and_then(|c| c.get(r))
-                .unwrap_or("")
-                .to_string()
+            let c = col.as_ref().filter(|c| r < c.len())?;
+            Some(c.get(r).unwrap_or("").to_string())
         })
         .collect()
 }
@@ -352,10 +351,10 @@ fn report_unparsable(
     let firsts: Vec<usize> = shown.iter().map(|r| r.0).collect();
     let text = texts(path, spec, column, &firsts);
     for (k, &(s, len)) in runs.iter().enumerate() {
-        let what = match text.get(k).map(String::as_str) {
+        let what = match text.get(k).and_then(Option::as_deref) {
             Some("") => "an empty cell".to_string(),
             Some(t) => format!("`{t}`"),
-            None => "not a number".to_string(),
+            None => "a value that is not a number".to_string(),
         };
         out.add(
             Severity::Error,

@@ -21,8 +21,9 @@
 //! Semantics match the general path: the header line (when declared) is skipped; blank
 //! lines are not records; a `\r` before the line end is dropped; a line with fewer fields
 //! leaves the missing ones unparsable, extra fields are ignored; a field that is not a
-//! number (text, an empty cell) is NaN and its row is listed as failed. A `"` anywhere
-//! returns `None`: quoting is the general reader's job.
+//! number (text, an empty cell) is NaN and its row is listed as failed. A field read or
+//! skipped that starts with `"` returns `None`: quoting is the general reader's job (a `"`
+//! inside a field is text).
 
 use std::path::Path;
 
@@ -217,7 +218,7 @@ struct Part {
 }
 
 /// Parses the lines of `chunk` into `out` (one slice per wanted column, a row per line);
-/// `None` when the chunk holds a `"` (quoting is the general reader's). With `simd` (the
+/// `None` when a field starts with `"` (quoting is the general reader's). With `simd` (the
 /// CPU has SSE4.1) the common fields are converted 16 bytes at a time; the values are the
 /// same either way.
 fn parse_chunk(
@@ -268,11 +269,15 @@ fn parse_rows<const SIMD: bool>(
         field: 0,
         start: 0,
     };
+    // Whether the byte before the block ends a field (the chunk starts a line).
+    let mut after_separator = true;
     for (b, block) in chunk.chunks(64).enumerate() {
         let (mut separators, newlines, quotes) = separators(block, delimiter);
-        if quotes != 0 {
+        // A `"` that starts a field quotes it; inside a field it is text, as in RFC 4180.
+        if quotes & (separators << 1 | u64::from(after_separator)) != 0 {
             return None;
         }
+        after_separator = separators >> 63 != 0;
         while separators != 0 {
             let bit = separators.trailing_zeros();
             rows.field::<SIMD>(64 * b + bit as usize, newlines >> bit & 1 != 0, out);
@@ -706,9 +711,16 @@ mod tests {
         assert!(read("a,b\n1,\"x\"\n", &[0, 1]).is_none());
         // Skipped, not read: still a quote, still the general reader's.
         assert!(read("a,b,c\n1,\"x,y\",2\n", &[0, 2]).is_none());
-        // Inside a field, or in a line after many plain ones (another 64-byte block).
-        assert!(read("a,b\n1,x\"y\n", &[0]).is_none());
+        // In a line after many plain ones (another 64-byte block), and just after a
+        // separator that ends a block.
         assert!(read(&format!("a,b\n{}3,\"4\"\n", "1,2\n".repeat(40)), &[0]).is_none());
+        let edge = format!("a,b\n{}333,\"4\"\n", "1,2\n".repeat(15));
+        assert_eq!(edge.find('"'), Some(4 + 64));
+        assert!(read(&edge, &[0]).is_none());
+        // Inside a field a quote is text: the fast path reads the line.
+        let inside = read("a,b,c\n1,x\"y,2\n", &[0, 1, 2]).unwrap();
+        assert_eq!((inside.rows, inside.values[2][0]), (1, 2.0));
+        assert_eq!(inside.failed[1], [0]);
         assert!(read("a,b\n1,2\n", &[0, 1]).is_some());
         // A field asked for twice: the general reader's.
         assert!(read("a,b\n1,2\n", &[1, 1]).is_none());
