@@ -343,25 +343,29 @@ fn fast_path_and_polars_reader_give_the_same_frame() {
     );
 }
 
-/// A `"` inside a text field is text (RFC 4180): every record is kept and a bad number
-/// after it is an error finding naming its row, without a panic (polars, asked for the
-/// cell's text, reads the quote as opening a field and has fewer records).
-#[test]
-fn a_quote_inside_a_field_keeps_every_record() {
-    let dir = std::env::temp_dir().join(format!("seakeep-ingest-quote-{}", std::process::id()));
+/// Loads a trial of one CSV `text` (columns `t`, `ax`, `note`; `ax` as accel_x).
+fn load_csv(name: &str, text: &str) -> Ingested {
+    let dir = std::env::temp_dir().join(format!("seakeep-ingest-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(
-        dir.join("q.csv"),
-        "t,ax,note\n0.0,1.5,a\n0.01,-2.25,b\"c\n0.02,x,d\n0.03,3.0,e\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("q.csv"), text).unwrap();
     let p = dir.join("trial.toml");
     std::fs::write(
         &p,
         "id = \"q\"\n[[source]]\npath = \"q.csv\"\nformat = \"csv\"\nframe = \"FLU\"\ntime = { column = \"t\", unit = \"s\" }\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\n",
     )
     .unwrap();
-    let t = load(&TrialSpec::from_path(&p).unwrap()).unwrap();
+    load(&TrialSpec::from_path(&p).unwrap()).unwrap()
+}
+
+/// A `"` inside a text field is text (RFC 4180): every record is kept and a bad number
+/// after it is an error finding naming its row, without a panic (polars, asked for the
+/// cell's text, reads the quote as opening a field and has fewer records).
+#[test]
+fn a_quote_inside_a_field_keeps_every_record() {
+    let t = load_csv(
+        "quote",
+        "t,ax,note\n0.0,1.5,a\n0.01,-2.25,b\"c\n0.02,x,d\n0.03,3.0,e\n",
+    );
     let ax = t.channel("accel_x").unwrap();
     assert_eq!(ax.len(), 4);
     assert_eq!((ax[0], ax[1], ax[3]), (1.5, -2.25, 3.0));
@@ -373,4 +377,26 @@ fn a_quote_inside_a_field_keeps_every_record() {
         (Some(2), Some("accel_x"))
     );
     assert!(f[0].message.contains("row 2 (line 4)"), "{}", f[0].message);
+}
+
+/// Read by polars (a quoted field), a stray `"` joins lines into one record: a warning
+/// counts the lines joined and names the first line with an odd number of quotes.
+#[test]
+fn lines_joined_by_a_stray_quote_are_a_warning_naming_the_line() {
+    let t = load_csv(
+        "joined",
+        "t,ax,note\n\"0.0\",1.5,a\n0.01,-2.25,b\"c\n0.02,2.0,d\n0.03,3.0,e\"\n0.04,4.0,f\n",
+    );
+    let f: Vec<_> = t
+        .quality
+        .of_kind(FindingKind::ParseError)
+        .filter(|f| f.severity == Severity::Warning)
+        .collect();
+    assert_eq!(f.len(), 1, "{:?}", t.quality.findings);
+    assert_eq!(f[0].rows, 2);
+    assert!(
+        f[0].message.contains("5 non-blank lines") && f[0].message.contains("line 3"),
+        "{}",
+        f[0].message
+    );
 }

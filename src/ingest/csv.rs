@@ -262,6 +262,9 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     }
     let mut table = Table::read(path, spec, &names, fields)?;
     let n = table.height();
+    if matches!(table, Table::Polars(_)) {
+        report_joined_lines(path, header, n, out);
+    }
 
     let (t_s, time_source) = match &time {
         Some((column, TimeUnit::Iso8601)) => {
@@ -326,6 +329,51 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         row_label: RowLabel::Csv(u64::from(header)),
         declared_rate_hz: spec.rate_hz,
     })
+}
+
+/// A warning when the general reader found fewer records than the file has non-blank
+/// lines after its header: a quoted field spans lines, or a stray `"` opened one and the
+/// lines up to the next `"` became part of it. Names the first line whose `"`s are odd.
+fn report_joined_lines(path: &Path, header: bool, records: usize, out: &mut Findings) {
+    let Ok(file) = std::fs::File::open(path) else {
+        return;
+    };
+    let (mut lines, mut odd) = (0usize, None);
+    let mut line = Vec::new();
+    let mut reader = BufReader::new(file);
+    let mut number = 0usize;
+    while reader
+        .read_until(b'\n', &mut line)
+        .is_ok_and(|read| read > 0)
+    {
+        number += 1;
+        let text = line.trim_ascii_end();
+        if number > usize::from(header) && !text.is_empty() {
+            lines += 1;
+        }
+        if odd.is_none() && memchr::memchr_iter(b'"', text).count() % 2 == 1 {
+            odd = Some(number);
+        }
+        line.clear();
+    }
+    if records >= lines {
+        return;
+    }
+    let joined = lines - records;
+    let at = odd.map_or(String::new(), |l| {
+        format!("; the first line with an odd number of `\"` is line {l}")
+    });
+    out.add(
+        Severity::Warning,
+        FindingKind::ParseError,
+        path,
+        None,
+        None,
+        joined as u64,
+        None,
+        None,
+        format!("{lines} non-blank lines after the header were read as {records} records: quoted fields span {joined} line ends{at}"),
+    );
 }
 
 /// One error finding per run of unparsable cells, quoting the first cell's text.
