@@ -1,5 +1,5 @@
 //! CSV sources, read by the numeric fast path (`numeric_csv`) when every column read is a
-//! float and no field is quoted, else by polars' multi-threaded reader: any one-byte
+//! float and no field starts with a quote, else by polars' multi-threaded reader: any one-byte
 //! delimiter, with or without a header, time in s/ms/us/ns or ISO 8601, or no time column
 //! and a declared rate.
 //! Units and frames are applied by `load`; checks are `quality`'s.
@@ -109,7 +109,7 @@ fn floats(df: &DataFrame, name: &str, path: &Path) -> Result<(Vec<f64>, Vec<usiz
 }
 
 /// The columns a CSV source reads: by the numeric fast path when every one is a float and
-/// the file is unquoted, else by polars.
+/// no field starts with a quote, else by polars.
 enum Table {
     Fast {
         names: Vec<String>,

@@ -44,8 +44,8 @@ pub struct NumericColumns {
 
 /// Reads the columns `wanted` (0-based field indices, distinct) of the CSV file `path`.
 ///
-/// Returns `Ok(None)` when the file needs the general reader (a quoted field), or when
-/// `wanted` names a field twice.
+/// Returns `Ok(None)` when the file needs the general reader (a field starts with `"`),
+/// or when `wanted` names a field twice.
 ///
 /// # Errors
 /// [`IngestError::Io`] when the file cannot be opened or mapped.

@@ -108,8 +108,8 @@ impl RawSource {
             n += usize::from(k);
         }
         self.t_s = filter(&self.t_s, keep);
-        let rows: Vec<u64> = (0..self.rows.len()).map(|i| self.rows.get(i)).collect();
-        self.rows = Records::Listed(filter(&rows, keep));
+        let rows = (0..self.rows.len()).filter(|&i| keep.get(i).copied().unwrap_or(false));
+        self.rows = Records::Listed(rows.map(|i| self.rows.get(i)).collect());
         for ch in &mut self.channels {
             ch.values = filter(&ch.values, keep);
             ch.parse_failed = ch
