@@ -16,6 +16,7 @@ pub mod platform;
 pub mod report;
 pub mod synth;
 pub mod table;
+pub mod toml_error;
 pub mod washout;
 
 pub use error::{Error, Result};

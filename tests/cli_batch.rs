@@ -146,3 +146,60 @@ fn a_small_campaign_is_batched_skipped_and_sharded() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
+    // One missing and one invalid trial file stopped the whole campaign with exit 2.
+    let dir = std::env::temp_dir().join(format!("seakeep-batch-broken-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (camp, out) = (dir.join("camp"), dir.join("out"));
+    let o = seakeep(&[
+        "synth",
+        "--out",
+        camp.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--duration",
+        "30",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = camp.join("campaign.toml");
+    let mut text = std::fs::read_to_string(&manifest).unwrap();
+    text.push_str(
+        "\n[[run]]\ntrial = \"gone/trial.toml\"\n\n[[run]]\ntrial = \"bad/trial.toml\"\n",
+    );
+    std::fs::write(&manifest, text).unwrap();
+    std::fs::create_dir_all(camp.join("bad")).unwrap();
+    std::fs::write(camp.join("bad/trial.toml"), "id = \"bad\"\nnot toml\n").unwrap();
+    let o = seakeep(&[
+        "batch",
+        manifest.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["processed"], 2);
+    assert_eq!(summary["failed"], 2);
+    let runs = summary["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    assert_eq!(runs[2]["id"], "gone");
+    assert!(
+        runs[2]["error"]
+            .as_str()
+            .unwrap()
+            .contains("gone/trial.toml"),
+        "{}",
+        runs[2]
+    );
+    assert!(
+        runs[3]["error"]
+            .as_str()
+            .unwrap()
+            .contains("line 2, column")
+    );
+    assert!(stderr.contains("run bad failed"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -143,3 +143,235 @@ fn nmea_checksum_findings_are_timed_on_the_trials_time_base() {
         "{times:?} outside 0..{duration} s"
     );
 }
+
+/// A 100-Hz CSV of `rows` records, `t(i)` giving each time.
+fn imu_csv(dir: &std::path::Path, rows: usize, t: impl Fn(usize) -> String) {
+    let mut text = String::from("t,ax\n");
+    for i in 0..rows {
+        text.push_str(&format!("{},{:.4}\n", t(i), 0.1 * (i as f64 * 0.3).sin()));
+    }
+    std::fs::write(dir.join("imu.csv"), text).unwrap();
+}
+
+fn load(dir: &std::path::Path) -> Result<seakeep::ingest::Ingested, String> {
+    let spec = TrialSpec::from_path(dir.join("trial.toml")).map_err(|e| e.to_string())?;
+    seakeep::ingest::load(&spec).map_err(|e| e.to_string())
+}
+
+fn findings_of(
+    data: &seakeep::ingest::Ingested,
+    kind: seakeep::ingest::FindingKind,
+) -> Vec<&seakeep::ingest::Finding> {
+    data.quality
+        .findings
+        .iter()
+        .filter(|f| f.kind == kind)
+        .collect()
+}
+
+#[test]
+fn a_clock_jump_keeps_the_longest_stretch_not_a_grid_across_the_jump() {
+    // 300 records, a 10⁶ s jump, 100 more: a grid across it would be 10⁸ samples (the
+    // issue's 9.8 GB); the time base keeps the 300 and says it dropped the 100.
+    let dir = scratch("jump");
+    imu_csv(&dir, 400, |i| {
+        let t = i as f64 * 0.01 + if i >= 300 { 1e6 } else { 0.0 };
+        format!("{t}")
+    });
+    assert_eq!(trial(&dir, "id = \"jump\""), "");
+    let data = load(&dir).unwrap();
+    assert_eq!(data.t_s().len(), 300);
+    let gaps = findings_of(&data, seakeep::ingest::FindingKind::Gap);
+    let jump = gaps
+        .iter()
+        .find(|f| f.message.contains("clock jumps"))
+        .unwrap_or_else(|| panic!("{gaps:?}"));
+    assert_eq!(jump.severity, seakeep::ingest::Severity::Error);
+    assert_eq!(jump.rows, 100);
+    assert!(
+        jump.message.contains("300 of 400 records") && jump.message.contains("row 300"),
+        "{}",
+        jump.message
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn one_wild_time_drops_one_record_not_the_rest() {
+    // `1e400` reads as infinite, `1e30` is a finite leap: each was the issue's "82 % of
+    // the records dropped" (every later time is below it).
+    for (cell, kind) in [
+        ("1e400", seakeep::ingest::FindingKind::ParseError),
+        ("1e30", seakeep::ingest::FindingKind::NonMonotonic),
+    ] {
+        let dir = scratch("wild-time");
+        imu_csv(&dir, 200, |i| {
+            if i == 50 {
+                cell.to_string()
+            } else {
+                format!("{}", i as f64 * 0.01)
+            }
+        });
+        assert_eq!(trial(&dir, "id = \"wild\""), "");
+        let data = load(&dir).unwrap();
+        let t = data.t_s();
+        // 199 records on a grid of 200 (the dropped one is a NaN hole).
+        assert_eq!(t.len(), 200, "{cell}");
+        let ax = data.channel("accel_x").unwrap();
+        assert_eq!(ax.iter().filter(|v| v.is_nan()).count(), 1, "{cell}");
+        assert!(ax[50].is_nan(), "{cell}");
+        let found = findings_of(&data, kind);
+        assert_eq!(found.len(), 1, "{cell}: {:?}", data.quality.findings);
+        assert_eq!(found[0].rows, 1, "{cell}: {:?}", found[0]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn a_device_as_a_source_is_refused_before_reading() {
+    // `/dev/zero` read until memory ran out.
+    let dir = scratch("device");
+    let path = dir.join("trial.toml");
+    std::fs::write(
+        &path,
+        "id = \"dev\"\n[[source]]\npath = \"/dev/zero\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\n",
+    )
+    .unwrap();
+    let err = load(&dir).unwrap_err();
+    assert!(
+        err.contains("/dev/zero") && err.contains("not a regular file"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_byte_order_mark_does_not_hide_the_first_column() {
+    let dir = scratch("bom");
+    imu_csv(&dir, 100, |i| format!("{}", i as f64 * 0.01));
+    let text = std::fs::read_to_string(dir.join("imu.csv")).unwrap();
+    std::fs::write(dir.join("imu.csv"), format!("\u{feff}{text}")).unwrap();
+    assert_eq!(trial(&dir, "id = \"bom\""), "");
+    let data = load(&dir).unwrap();
+    assert_eq!(data.t_s().len(), 100);
+    assert!(data.channel("accel_x").unwrap()[1].is_finite());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_first_line_that_is_no_header_is_not_echoed() {
+    // A system file named by mistake: its first line was printed as "columns are: ...".
+    let dir = scratch("echo");
+    std::fs::write(
+        dir.join("imu.csv"),
+        "root:x:0:0:secret:/root:/bin/bash\nx\n",
+    )
+    .unwrap();
+    assert_eq!(trial(&dir, "id = \"echo\""), "");
+    let err = load(&dir).unwrap_err();
+    assert!(!err.contains("secret"), "{err}");
+    assert!(err.contains("not a CSV file"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A trial of the 100-Hz CSV and an NMEA file holding `nmea`.
+fn with_nmea(name: &str, nmea: &str) -> seakeep::ingest::Ingested {
+    let dir = scratch(name);
+    imu_csv(&dir, 200, |i| format!("{}", i as f64 * 0.01));
+    std::fs::write(dir.join("gps.nmea"), nmea).unwrap();
+    let path = dir.join("trial.toml");
+    std::fs::write(
+        &path,
+        "id = \"nmea\"\n[[source]]\npath = \"imu.csv\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\n[[source]]\npath = \"gps.nmea\"\nformat = \"nmea\"\n",
+    )
+    .unwrap();
+    let data = load(&dir).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    data
+}
+
+#[test]
+fn an_empty_nmea_log_is_a_finding_not_silence() {
+    let data = with_nmea("nmea-empty", "");
+    let missing = findings_of(&data, seakeep::ingest::FindingKind::Missing);
+    assert_eq!(missing.len(), 1, "{:?}", data.quality.findings);
+    assert!(
+        missing[0].message.contains("the file is empty"),
+        "{missing:?}"
+    );
+    assert_eq!(missing[0].severity, seakeep::ingest::Severity::Error);
+}
+
+#[test]
+fn a_malformed_nmea_field_is_said_plainly() {
+    // A GGA whose latitude is letters, with a correct checksum: the `nmea` crate's error
+    // was printed with `{:?}` (`ParsingError(Error(Error { input: ...`).
+    let body = "GPGGA,100000.00,27XX.01219,N,05612.01370,E,1,09,0.9,2.5,M,-28.0,M,,";
+    let sum = body.bytes().fold(0u8, |c, b| c ^ b);
+    let data = with_nmea("nmea-field", &format!("${body}*{sum:02X}\n"));
+    let parse = findings_of(&data, seakeep::ingest::FindingKind::ParseError);
+    assert_eq!(parse.len(), 1, "{:?}", data.quality.findings);
+    let m = &parse[0].message;
+    assert!(m.contains("line 1: a field is malformed"), "{m}");
+    assert!(!m.contains("Error {") && !m.contains("ParsingError"), "{m}");
+}
+
+#[test]
+fn toml_errors_are_one_line_with_the_line_and_column() {
+    let dir = scratch("toml");
+    let path = dir.join("trial.toml");
+    std::fs::write(&path, "id = \"t\"\nthis is not toml\n").unwrap();
+    let err = TrialSpec::from_path(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("trial.toml") && err.contains("line 2, column 6"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_filter_name_cannot_leave_the_filters_folder() {
+    let filters = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/filters"));
+    for name in [
+        "../Cargo",
+        "../filters/heave-highpass",
+        "/etc/passwd",
+        ".hidden",
+    ] {
+        let err = seakeep::dsp::spec::FilterSpec::by_name(filters, name)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not a file name"), "{name}: {err}");
+    }
+    assert!(seakeep::dsp::spec::FilterSpec::by_name(filters, "heave-highpass").is_ok());
+}
+
+#[test]
+fn an_unreadable_trial_is_set_aside_and_the_campaign_goes_on() {
+    let dir = scratch("unreadable");
+    assert_eq!(trial(&dir, "id = \"good\""), "");
+    std::fs::create_dir_all(dir.join("bad")).unwrap();
+    std::fs::write(dir.join("bad/trial.toml"), "id = \"bad\"\nnot toml\n").unwrap();
+    let path = dir.join("campaign.toml");
+    std::fs::write(
+        &path,
+        "[[run]]\ntrial = \"gone/trial.toml\"\n[[run]]\ntrial = \"trial.toml\"\n[[run]]\ntrial = \"bad/trial.toml\"\n",
+    )
+    .unwrap();
+    let c = Campaign::from_path(&path).unwrap();
+    assert_eq!(c.runs.len(), 1);
+    assert_eq!(c.runs[0].index, 1);
+    let bad: Vec<_> = c
+        .unreadable
+        .iter()
+        .map(|u| (u.index, u.id.as_str()))
+        .collect();
+    assert_eq!(bad, [(0, "gone"), (2, "bad")]);
+    assert!(c.unreadable[0].error.contains("gone/trial.toml"));
+    assert!(c.unreadable[1].error.contains("line 2"));
+    let ids: Vec<_> = c.entries().iter().map(|e| e.id().to_string()).collect();
+    assert_eq!(ids, ["gone", "good", "bad"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -101,9 +101,42 @@ pub fn shard_runs(campaign: &Campaign, shard: Option<(usize, usize)>) -> Vec<(us
     campaign
         .runs
         .iter()
-        .enumerate()
-        .filter(|(i, _)| shard.is_none_or(|(k, n)| i % n == k - 1))
+        .map(|r| (r.index, r))
+        .filter(|(i, _)| in_shard(*i, shard))
         .collect()
+}
+
+/// Whether the run at manifest index `i` belongs to `shard`.
+pub fn in_shard(i: usize, shard: Option<(usize, usize)>) -> bool {
+    shard.is_none_or(|(k, n)| i % n == k - 1)
+}
+
+/// The unreadable runs of the shard, as failed records.
+fn unreadable_records(campaign: &Campaign, opts: &BatchOptions) -> Vec<RunRecord> {
+    campaign
+        .unreadable
+        .iter()
+        .filter(|u| in_shard(u.index, opts.shard))
+        .map(|u| {
+            let dir = run_dir(&opts.out_dir, &u.id);
+            let status = failed(&dir, &u.id, u.error.clone());
+            RunRecord {
+                id: u.id.clone(),
+                dir,
+                status,
+            }
+        })
+        .collect()
+}
+
+/// A failed run: its `error.json` written in its directory and an older `summary.json`
+/// removed, so that `summarize` and a later batch see the failure.
+fn failed(dir: &Path, id: &str, error: String) -> RunStatus {
+    let _ = std::fs::create_dir_all(dir);
+    let _ = std::fs::remove_file(dir.join("summary.json"));
+    let body = serde_json::json!({ "id": id, "error": error });
+    let _ = std::fs::write(dir.join("error.json"), body.to_string());
+    RunStatus::Failed { error }
 }
 
 /// Directory of a run's outputs.
@@ -171,14 +204,7 @@ pub fn process_run(run: &Run, opts: &BatchOptions) -> RunRecord {
     let dir = run_dir(&opts.out_dir, &id);
     let status = match run_once(run, opts, &dir) {
         Ok(status) => status,
-        Err(e) => {
-            let error = format!("{e:#}");
-            let _ = std::fs::create_dir_all(&dir);
-            let _ = std::fs::remove_file(dir.join("summary.json"));
-            let body = serde_json::json!({ "id": id, "error": error });
-            let _ = std::fs::write(dir.join("error.json"), body.to_string());
-            RunStatus::Failed { error }
-        }
+        Err(e) => failed(&dir, &id, format!("{e:#}")),
     };
     RunRecord { id, dir, status }
 }
@@ -205,20 +231,25 @@ fn run_once(run: &Run, opts: &BatchOptions, dir: &Path) -> Result<RunStatus> {
     })
 }
 
-/// Processes the shard's runs in parallel; `on_done` is called as each finishes.
+/// Processes the shard's runs in parallel; `on_done` is called as each finishes. The
+/// shard's unreadable runs come first, as failed records.
 pub fn run_campaign(
     campaign: &Campaign,
     opts: &BatchOptions,
     on_done: impl Fn(&RunRecord) + Sync,
 ) -> Vec<RunRecord> {
-    shard_runs(campaign, opts.shard)
+    let mut records = unreadable_records(campaign, opts);
+    records.iter().for_each(&on_done);
+    let processed: Vec<RunRecord> = shard_runs(campaign, opts.shard)
         .into_par_iter()
         .map(|(_, run)| {
             let rec = process_run(run, opts);
             on_done(&rec);
             rec
         })
-        .collect()
+        .collect();
+    records.extend(processed);
+    records
 }
 
 #[cfg(test)]

@@ -8,8 +8,8 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::error::{Error, Result};
-use crate::ingest::Campaign;
 use crate::ingest::campaign::RunExpect;
+use crate::ingest::{Campaign, CampaignEntry};
 
 use super::campaign::run_dir;
 
@@ -91,8 +91,22 @@ pub struct CampaignResult {
 /// # Errors
 /// A summary file exists but is not valid JSON.
 pub fn collate(campaign: &Campaign, out_dir: &Path) -> Result<CampaignResult> {
-    let mut runs = Vec::with_capacity(campaign.runs.len());
-    for run in &campaign.runs {
+    let entries = campaign.entries();
+    let mut runs = Vec::with_capacity(entries.len());
+    for entry in entries {
+        let run = match entry {
+            CampaignEntry::Run(run) => run,
+            CampaignEntry::Unreadable(u) => {
+                // Its trial is unreadable now, whatever an older directory holds.
+                runs.push(RunEntry {
+                    id: u.id.clone(),
+                    summary: None,
+                    error: Some(u.error.clone()),
+                    expect: u.expect.clone(),
+                });
+                continue;
+            }
+        };
         let dir = run_dir(out_dir, &run.spec.id);
         let read = |name: &str| -> Result<Option<Value>> {
             let path = dir.join(name);

@@ -12,7 +12,9 @@ pub mod summary;
 pub mod trial;
 pub mod validity;
 
-pub use campaign::{BatchOptions, RunRecord, RunStatus, parse_shard, run_campaign, shard_runs};
+pub use campaign::{
+    BatchOptions, RunRecord, RunStatus, in_shard, parse_shard, run_campaign, shard_runs,
+};
 pub use collate::{CampaignResult, RunEntry, collate, write_tables};
 pub use document::{campaign_document, write_reports};
 pub use figures::write_figures;

@@ -137,7 +137,12 @@ fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
         shard: args.shard,
         force: args.force,
     };
-    let total = batch::shard_runs(&campaign, args.shard).len();
+    let total = batch::shard_runs(&campaign, args.shard).len()
+        + campaign
+            .unreadable
+            .iter()
+            .filter(|u| batch::in_shard(u.index, args.shard))
+            .count();
     let bar = std::io::stderr().is_terminal().then(|| {
         let pb = indicatif::ProgressBar::new(total as u64);
         pb.set_style(

@@ -56,8 +56,8 @@ impl FilterSpec {
     /// describes an invalid design; the message names the file.
     pub fn from_path(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let mut spec: FilterSpec =
-            toml::from_str(&text).map_err(|e| Error::input(path, e.to_string()))?;
+        let mut spec: FilterSpec = toml::from_str(&text)
+            .map_err(|e| Error::input(path, crate::toml_error::one_line(&e, Some(&text))))?;
         if spec.name.is_none() {
             spec.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
         }
@@ -66,11 +66,21 @@ impl FilterSpec {
         Ok(spec)
     }
 
-    /// Finds `NAME.toml` in `dir` and reads it.
+    /// Finds `NAME.toml` in `dir` and reads it. A name is one file name (letters, digits,
+    /// '.', '_', '-', not starting with '.'): `../x/evil` or `/etc/passwd` would read a
+    /// file outside `dir`.
     ///
     /// # Errors
-    /// As [`FilterSpec::from_path`].
+    /// A name that is not a plain file name; otherwise as [`FilterSpec::from_path`].
     pub fn by_name(dir: &Path, name: &str) -> Result<Self, Error> {
+        if !crate::ingest::trial::is_valid_id(name) {
+            return Err(Error::input(
+                dir,
+                format!(
+                    "filter name `{name}` is not a file name in this folder (letters, digits, '.', '_' and '-', not starting with '.')"
+                ),
+            ));
+        }
         let path: PathBuf = dir.join(format!("{name}.toml"));
         Self::from_path(&path)
     }

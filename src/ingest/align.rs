@@ -129,6 +129,61 @@ pub fn fit_time_base(
     (base, (!consecutive).then_some(idx))
 }
 
+/// Grid points a stretch may hold beyond twice its records: a dropout of this many samples
+/// (11 minutes at 100 Hz) is kept whatever the record's length.
+pub const GRID_SLACK: usize = 1 << 16;
+
+/// The longest stretch of records whose grid they fill at least half of, when the whole
+/// record does not: the bound that keeps a clock jump (1e6 s after ten seconds of data)
+/// from allocating a grid of 10⁸ empty samples. `None` when the record's grid, at the
+/// nominal interval `dt_s`, is at most `2 n + GRID_SLACK` points for its `n` increasing
+/// stamps; otherwise the range of stamps to keep, the longest `i..=j` with
+/// `grid(j) - grid(i) + 1 <= 2 (j - i + 1) + GRID_SLACK`.
+///
+/// With `h(k) = grid(k) - 2k` the condition is `h(i) >= h(j) - GRID_SLACK - 1`; the first
+/// such `i` is the first where the prefix maximum of `h` reaches that value, found by
+/// bisection: `O(n log n)` time, `O(n)` memory, bounded by the input.
+///
+/// ```
+/// use seakeep::ingest::align::densest_stretch;
+/// // 100 Hz: 300 stamps, then the clock jumps by 10⁶ s and 100 more follow.
+/// let mut t: Vec<f64> = (0..300).map(|k| k as f64 * 0.01).collect();
+/// t.extend((0..100).map(|k| 1e6 + k as f64 * 0.01));
+/// assert_eq!(densest_stretch(&t, 0.01), Some(0..300));
+/// // A 5-minute dropout in a short record is kept.
+/// let t: Vec<f64> = (0..400).map(|k| k as f64 * 0.01 + if k < 300 { 0.0 } else { 300.0 }).collect();
+/// assert_eq!(densest_stretch(&t, 0.01), None);
+/// ```
+pub fn densest_stretch(t_s: &[f64], dt_s: f64) -> Option<std::ops::Range<usize>> {
+    let n = t_s.len();
+    let mut grid = Vec::with_capacity(n);
+    let mut k = 0usize;
+    for i in 0..n {
+        k = k.saturating_add(steps(t_s, i, dt_s));
+        grid.push(k);
+    }
+    let bound = |records: usize| records.saturating_mul(2).saturating_add(GRID_SLACK);
+    if n == 0 || grid[n - 1].saturating_add(1) <= bound(n) {
+        return None;
+    }
+    let h = |k: usize| grid[k] as i128 - 2 * k as i128;
+    let mut prefix_max = Vec::with_capacity(n);
+    let mut m = i128::MIN;
+    for k in 0..n {
+        m = m.max(h(k));
+        prefix_max.push(m);
+    }
+    let mut best = 0..1;
+    for j in 0..n {
+        let need = h(j) - GRID_SLACK as i128 - 1;
+        let i = prefix_max.partition_point(|&p| p < need);
+        if i <= j && j + 1 - i > best.len() {
+            best = i..j + 1;
+        }
+    }
+    Some(best)
+}
+
 /// Samples per chunk of the parallel passes over stamps. Fixed, so that the partial sums
 /// and their order, and with them every result bit, do not depend on the thread count.
 const CHUNK: usize = 1 << 16;

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::IngestError;
-use super::trial::{TrialSpec, base_dir, read_table, resolve_source_paths, spec_error};
+use super::trial::{
+    TrialSpec, base_dir, is_valid_id, read_table, resolve_source_paths, spec_error,
+};
 
 /// Deep-merges `defaults` under `table`: `table`'s values win, tables merge key by key,
 /// arrays and scalars are replaced whole.
@@ -41,8 +43,25 @@ pub struct RunExpect {
 /// One run of a campaign: its trial (defaults merged, paths resolved) and expectations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
+    /// Its place in the manifest, 0-based (shards split by it).
+    pub index: usize,
     /// The trial.
     pub spec: TrialSpec,
+    /// `[run.expect]`, when present.
+    pub expect: Option<RunExpect>,
+}
+
+/// A run whose trial file cannot be read or is invalid: the campaign goes on without it,
+/// and the batch reports it as failed (exit 3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnreadableRun {
+    /// Its place in the manifest, 0-based.
+    pub index: usize,
+    /// A name for it: the trial's own id when it has a valid one, else its folder's name,
+    /// else `run-N` (1-based), unique in the campaign.
+    pub id: String,
+    /// Why it cannot be run, one line naming the file.
+    pub error: String,
     /// `[run.expect]`, when present.
     pub expect: Option<RunExpect>,
 }
@@ -54,8 +73,29 @@ pub struct Campaign {
     pub file: PathBuf,
     /// `[campaign]` header.
     pub header: CampaignHeader,
-    /// The runs, in manifest order.
+    /// The runs, in manifest order, without the unreadable ones.
     pub runs: Vec<Run>,
+    /// The runs whose trial could not be read, in manifest order.
+    pub unreadable: Vec<UnreadableRun>,
+}
+
+/// Either a readable run or one that is not, in manifest order.
+#[derive(Debug, Clone, Copy)]
+pub enum CampaignEntry<'a> {
+    /// A run to process.
+    Run(&'a Run),
+    /// A run that cannot be.
+    Unreadable(&'a UnreadableRun),
+}
+
+impl CampaignEntry<'_> {
+    /// The run's id.
+    pub fn id(&self) -> &str {
+        match self {
+            CampaignEntry::Run(r) => &r.spec.id,
+            CampaignEntry::Unreadable(u) => &u.id,
+        }
+    }
 }
 
 /// The `[campaign]` table.
@@ -101,9 +141,13 @@ impl Campaign {
     /// file that wrote them (a trial file's against it; inline runs' and defaults' against
     /// the manifest), and every trial is validated.
     ///
+    /// A run whose trial file cannot be read or is invalid is kept aside in
+    /// [`Campaign::unreadable`] with its error; the others are run.
+    ///
     /// # Errors
-    /// As [`TrialSpec::from_path`], naming the manifest or trial file; a run with neither
-    /// or both of `trial` and `inline`, or a duplicated id, is an [`IngestError::Spec`].
+    /// The manifest itself cannot be read or parsed; a run with neither or both of
+    /// `trial` and `inline`, a duplicated id, or a campaign without a single run is an
+    /// [`IngestError::Spec`].
     pub fn from_path(path: impl AsRef<Path>) -> Result<Campaign, IngestError> {
         let path = path.as_ref();
         let dir = base_dir(path);
@@ -113,25 +157,32 @@ impl Campaign {
                 .try_into()
                 .map_err(|e: toml::de::Error| IngestError::Toml {
                     path: path.to_path_buf(),
-                    message: e.to_string(),
+                    message: crate::toml_error::one_line(&e, None),
                 })?;
         let mut defaults = manifest.defaults;
         resolve_source_paths(&mut defaults, &dir);
         let mut header = manifest.campaign;
         header.platform = header.platform.map(|p| dir.join(p));
         let mut runs = Vec::with_capacity(manifest.run.len());
+        let mut unreadable = Vec::new();
         let mut seen = std::collections::BTreeSet::new();
         for (i, entry) in manifest.run.into_iter().enumerate() {
-            let (mut table, file) = match (entry.trial, entry.inline) {
+            let expect = entry.expect.map(|mut e| {
+                e.truth = e.truth.map(|t| dir.join(t));
+                e
+            });
+            let (table, file) = match (entry.trial, entry.inline) {
                 (Some(trial), None) => {
                     let file = dir.join(trial);
-                    let mut t = read_table(&file)?;
-                    resolve_source_paths(&mut t, &base_dir(&file));
+                    let t = read_table(&file).map(|mut t| {
+                        resolve_source_paths(&mut t, &base_dir(&file));
+                        t
+                    });
                     (t, file)
                 }
                 (None, Some(mut t)) => {
                     resolve_source_paths(&mut t, &dir);
-                    (t, path.to_path_buf())
+                    (Ok(t), path.to_path_buf())
                 }
                 _ => {
                     return Err(spec_error(
@@ -143,8 +194,30 @@ impl Campaign {
                     ));
                 }
             };
-            merge_under(&mut table, &defaults);
-            let spec = TrialSpec::from_table(table, &file)?;
+            let own_id = table
+                .as_ref()
+                .ok()
+                .and_then(|t| t.get("id"))
+                .and_then(|v| v.as_str())
+                .map(str::to_string);
+            let spec = table.and_then(|mut table| {
+                merge_under(&mut table, &defaults);
+                TrialSpec::from_table(table, &file)
+            });
+            let spec = match spec {
+                Ok(spec) => spec,
+                Err(e) => {
+                    let id = unreadable_id(own_id, &file, i, &seen);
+                    seen.insert(id.clone());
+                    unreadable.push(UnreadableRun {
+                        index: i,
+                        id,
+                        error: e.to_string(),
+                        expect,
+                    });
+                    continue;
+                }
+            };
             if !seen.insert(spec.id.clone()) {
                 return Err(spec_error(
                     path,
@@ -154,13 +227,13 @@ impl Campaign {
                     "ids are unique in a campaign",
                 ));
             }
-            let expect = entry.expect.map(|mut e| {
-                e.truth = e.truth.map(|t| dir.join(t));
-                e
+            runs.push(Run {
+                index: i,
+                spec,
+                expect,
             });
-            runs.push(Run { spec, expect });
         }
-        if runs.is_empty() {
+        if runs.is_empty() && unreadable.is_empty() {
             return Err(spec_error(
                 path,
                 "run",
@@ -173,6 +246,39 @@ impl Campaign {
             file: path.to_path_buf(),
             header,
             runs,
+            unreadable,
         })
     }
+
+    /// Every run, readable or not, in manifest order.
+    pub fn entries(&self) -> Vec<CampaignEntry<'_>> {
+        let mut out = Vec::with_capacity(self.runs.len() + self.unreadable.len());
+        out.extend(self.runs.iter().map(CampaignEntry::Run));
+        out.extend(self.unreadable.iter().map(CampaignEntry::Unreadable));
+        out.sort_by_key(|e| match e {
+            CampaignEntry::Run(r) => r.index,
+            CampaignEntry::Unreadable(u) => u.index,
+        });
+        out
+    }
+}
+
+/// The name of an unreadable run: its own id, else its trial folder's name, else `run-N`,
+/// the first of them valid and not yet taken.
+fn unreadable_id(
+    own: Option<String>,
+    file: &Path,
+    index: usize,
+    seen: &std::collections::BTreeSet<String>,
+) -> String {
+    let folder = file
+        .parent()
+        .and_then(|d| d.file_name())
+        .and_then(|n| n.to_str())
+        .map(str::to_string);
+    [own, folder]
+        .into_iter()
+        .flatten()
+        .find(|id| is_valid_id(id) && !seen.contains(id))
+        .unwrap_or_else(|| format!("run-{}", index + 1))
 }

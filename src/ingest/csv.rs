@@ -32,6 +32,8 @@ pub fn column_names(path: &Path, delimiter: u8, header: bool) -> Result<Vec<Stri
             path: path.to_path_buf(),
             error,
         })?;
+    // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first name.
+    let line = line.strip_prefix('\u{feff}').unwrap_or(&line);
     let line = line.trim_end_matches(['\r', '\n']);
     if line.is_empty() {
         return Err(IngestError::Read {
@@ -214,6 +216,29 @@ pub fn parse_iso_s(text: &str) -> Option<f64> {
     Some(dt.timestamp() as f64 + f64::from(dt.timestamp_subsec_nanos()) * 1e-9)
 }
 
+/// The header's names for a message, as far as they look like one: a first line without
+/// a single delimiter is not a CSV header (a system file named by mistake), and is not
+/// echoed; long lists and names are cut.
+fn column_list(names: &[String], delimiter: u8) -> String {
+    const MAX_NAMES: usize = 40;
+    const MAX_CHARS: usize = 40;
+    if names.len() < 2 {
+        return format!(
+            "none: the first line has no `{}`, so this is not a CSV file with that delimiter",
+            char::from(delimiter)
+        );
+    }
+    let cut = |n: &String| match n.char_indices().nth(MAX_CHARS) {
+        Some((i, _)) => format!("{}…", &n[..i]),
+        None => n.clone(),
+    };
+    let mut list: Vec<String> = names.iter().take(MAX_NAMES).map(cut).collect();
+    if names.len() > MAX_NAMES {
+        list.push(format!("and {} more", names.len() - MAX_NAMES));
+    }
+    list.join(", ")
+}
+
 /// Reads one CSV source: times in s (as written: relative or epoch) and the mapped channels
 /// in their declared units. A mapped column the file lacks is an error finding and the
 /// channel is absent; a value that is not a number is an error finding and NaN.
@@ -225,7 +250,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     let header = spec.header.unwrap_or(true);
     let names = column_names(path, spec.delimiter_byte(), header)?;
     let has = |c: &str| names.iter().any(|n| n == c);
-    let list = names.join(", ");
+    let list = column_list(&names, spec.delimiter_byte());
 
     let mut fields = Vec::new();
     let time = spec

@@ -126,6 +126,7 @@ fn stream(name: &str, kind: &str) -> Stream {
 /// # Errors
 /// [`IngestError`] when the file cannot be read as the format it looks like.
 pub fn inspect(path: &Path, delimiter: u8) -> Result<Inspection, IngestError> {
+    super::check_regular_file(path)?;
     let size_bytes = std::fs::metadata(path)
         .map_err(|error| IngestError::Io {
             path: path.to_path_buf(),

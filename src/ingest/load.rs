@@ -42,6 +42,7 @@ pub fn load(spec: &TrialSpec) -> Result<Ingested, IngestError> {
         .map(|source| prepare(source, spec, &mut out))
         .collect::<Result<Vec<_>, _>>()?;
     let primary = primary_source(&prepared)?;
+    keep_densest_stretch(&mut prepared[primary], &mut out);
     let (base, idx) = time_base(&prepared[primary], spec, &mut out);
     let mut frame = FrameBuilder::new(&base, prepared[primary].raw.file.clone());
     for (k, p) in prepared.iter_mut().enumerate() {
@@ -67,6 +68,7 @@ fn prepare<'a>(
     out: &mut Findings,
 ) -> Result<Prepared<'a>, IngestError> {
     let settings = &trial.quality;
+    super::check_regular_file(&source.path)?;
     let mut raw = match source.format {
         Format::Csv => csv::read(source, out)?,
         Format::Mcap => mcap::read(source, out)?,
@@ -180,6 +182,62 @@ fn primary_source(prepared: &[Prepared]) -> Result<usize, IngestError> {
         })
 }
 
+/// The primary source's nominal interval: its declared rate's period, else its median.
+fn nominal_dt_s(p: &Prepared) -> f64 {
+    p.raw
+        .declared_rate_hz
+        .map_or(p.dt_s.unwrap_or(1.0), |r| 1.0 / r)
+}
+
+/// Bounds the time base by the data: when the primary source's grid would be mostly empty
+/// (a clock jump), only its longest stretch that fills at least half its grid is kept
+/// ([`align::densest_stretch`]), and the records outside it are dropped with an error
+/// finding that gives the jumps.
+fn keep_densest_stretch(p: &mut Prepared, out: &mut Findings) {
+    let Some(kept) = align::densest_stretch(&p.raw.t_s, nominal_dt_s(p)) else {
+        return;
+    };
+    let (n, t) = (p.raw.t_s.len(), &p.raw.t_s);
+    let jump = |i: usize| {
+        format!(
+            "{:.6e} s before {}",
+            t[i] - t[i - 1],
+            p.raw.locate(p.raw.rows.get(i))
+        )
+    };
+    let mut jumps = Vec::new();
+    if kept.start > 0 {
+        jumps.push(jump(kept.start));
+    }
+    if kept.end < n {
+        jumps.push(jump(kept.end));
+    }
+    let (first, last) = (
+        p.raw.locate(p.raw.rows.get(kept.start)),
+        p.raw.locate(p.raw.rows.get(kept.end - 1)),
+    );
+    let dropped = n - kept.len();
+    let message = format!(
+        "the clock jumps ({}): a grid across the jump would be mostly empty, so the time base keeps {first} to {last} ({} of {n} records, the longest stretch that fills at least half its grid) and drops the other {dropped} records",
+        jumps.join("; "),
+        kept.len(),
+    );
+    let at = if kept.start > 0 { 0 } else { kept.end };
+    out.add(
+        Severity::Error,
+        FindingKind::Gap,
+        &p.raw.file,
+        Some("t"),
+        Some(p.raw.rows.get(at)),
+        dropped as u64,
+        Some(t[at]),
+        None,
+        message,
+    );
+    let keep: Vec<bool> = (0..n).map(|i| kept.contains(&i)).collect();
+    p.raw.retain(&keep);
+}
+
 /// Fits the time base to the primary source (its declared rate, if any, as the nominal
 /// interval) and reports resampling.
 fn time_base(
@@ -188,11 +246,7 @@ fn time_base(
     out: &mut Findings,
 ) -> (TimeBase, Option<Vec<usize>>) {
     let tolerance = trial.quality.jitter_tolerance;
-    let dt = p
-        .raw
-        .declared_rate_hz
-        .map_or(p.dt_s.unwrap_or(1.0), |r| 1.0 / r);
-    let (base, idx) = align::fit_time_base(&p.raw.t_s, dt, tolerance);
+    let (base, idx) = align::fit_time_base(&p.raw.t_s, nominal_dt_s(p), tolerance);
     if base.resampled {
         let message = format!(
             "timestamp jitter {:.3e} s (max) exceeds the tolerance {:.3e} s ({} of the {:.6} s period): resampled onto a uniform grid by linear interpolation",

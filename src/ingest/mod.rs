@@ -47,7 +47,7 @@ use std::path::PathBuf;
 use polars::prelude::DataFrame;
 use serde::Serialize;
 
-pub use campaign::{Campaign, Run};
+pub use campaign::{Campaign, CampaignEntry, Run, UnreadableRun};
 pub use load::{EPOCH_THRESHOLD_S, load};
 pub use output::write_frame;
 pub use quality::{Finding, FindingKind, QualityReport, Severity, SourceSummary};
@@ -180,6 +180,28 @@ pub struct Ingested {
     pub meta: IngestMeta,
     /// What the checks found.
     pub quality: QualityReport,
+}
+
+/// Refuses a log that is not a regular file (a device such as `/dev/zero`, a FIFO, a
+/// directory): readers take a file whole or map it, and a stream has no end to read to.
+pub(crate) fn check_regular_file(path: &std::path::Path) -> Result<(), IngestError> {
+    let meta = std::fs::metadata(path).map_err(|error| IngestError::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    if meta.is_file() {
+        return Ok(());
+    }
+    let what = if meta.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file (a device, FIFO or socket)"
+    };
+    Err(IngestError::Read {
+        path: path.to_path_buf(),
+        message: format!("{what}: a log is read whole, and a stream has no end"),
+        hint: "record the stream to a file and name that file".into(),
+    })
 }
 
 impl Ingested {

@@ -117,6 +117,19 @@ fn tod(t: chrono::NaiveTime) -> f64 {
 ///
 /// # Errors
 /// [`IngestError::Io`] when the file cannot be read.
+/// The `nmea` crate's error in a few words: its `ParsingError` displays the parser's
+/// internal state (`Parsing Error: Error { input: ..., code: ... }`), so that one is said
+/// plainly; the others' own messages are clear.
+fn describe(e: &nmea::Error) -> String {
+    match e {
+        nmea::Error::ParsingError(_) => {
+            "a field is malformed (not the number, time or letter the sentence type has there)"
+                .into()
+        }
+        other => other.to_string(),
+    }
+}
+
 pub(crate) fn read(
     spec: &super::SourceSpec,
     trial_date: Option<&str>,
@@ -128,6 +141,7 @@ pub(crate) fn read(
         error,
     })?;
     let text = String::from_utf8_lossy(&bytes);
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let mut fixes: Vec<Fix> = Vec::new();
     let mut current: Option<Fix> = None;
     let mut no_fix_lines: Vec<u64> = Vec::new();
@@ -187,7 +201,7 @@ pub(crate) fn read(
                     1,
                     None,
                     None,
-                    format!("line {}: {e:?}: `{sentence}`; dropped", n + 1),
+                    format!("line {}: {}: `{sentence}`; dropped", n + 1, describe(&e)),
                 );
                 continue;
             }
@@ -386,6 +400,17 @@ pub(crate) fn read(
         false,
         col(|f| f.quality),
     );
+    if channels.is_empty() {
+        let what = if bytes.is_empty() {
+            "the file is empty".to_string()
+        } else {
+            format!(
+                "no GGA, RMC, VTG or HDT sentence gives a value in {} lines",
+                text.lines().count()
+            )
+        };
+        out.add(Severity::Error, FindingKind::Missing, path, None, None, 0, None, None, format!("{what}: no GPS channel (lat, lon, sog, cog, yaw, alt, gps_fix) comes from this source"));
+    }
     Ok(RawSource {
         file: path.to_path_buf(),
         format: Format::Nmea,

@@ -47,7 +47,8 @@ pub(crate) fn check_time(
 ) -> Option<f64> {
     // The usual log: every time finite and after the one before. One branch-free pass
     // says so, and the record-by-record scan is skipped.
-    let increasing = src.t_s.first().is_none_or(|t| !t.is_nan())
+    let increasing = src.t_s.first().is_none_or(|t| t.is_finite())
+        && src.t_s.last().is_none_or(|t| t.is_finite())
         && src.t_s.windows(2).fold(true, |all, w| all & (w[1] > w[0]));
     if !increasing {
         drop_bad_times(src, out);
@@ -55,16 +56,43 @@ pub(crate) fn check_time(
     report_gaps(src, settings, out)
 }
 
-/// Drops the records whose time is NaN, repeats the last kept time or goes before it, and
-/// reports each run of them.
+/// Drops the records whose time is not finite (NaN, `inf`, a `1e400` read as infinite),
+/// repeats the last kept time or goes before it, and reports each run of them. A lone
+/// record whose time leaps ahead of both neighbours (the next one falls back between it
+/// and the record before) is the outlier, dropped alone: without this rule one wild time
+/// would drop every record after it.
 fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
     let n = src.t_s.len();
     let mut keep = vec![true; n];
     let mut last = f64::NEG_INFINITY;
+    // The last kept record, and the kept time before it (for the outlier rule).
+    let mut last_kept: Option<usize> = None;
+    let mut before_last = f64::NEG_INFINITY;
     let mut i = 0;
     while i < n {
         let t = src.t_s[i];
-        let kind = if t.is_nan() {
+        if let Some(k) = last_kept.filter(|_| t.is_finite() && t < last && t > before_last) {
+            keep[k] = false;
+            let row = src.rows.get(k);
+            out.add(
+                Severity::Error,
+                FindingKind::NonMonotonic,
+                &src.file,
+                Some("t"),
+                Some(row),
+                1,
+                before_last.is_finite().then_some(before_last),
+                None,
+                format!(
+                    "time leaps to {last} s at {} and falls back to {t} s at the next record: that one record dropped as a time outlier",
+                    src.locate(row)
+                ),
+            );
+            // The outlier's predecessor stays the reference; this record is taken below.
+            last = before_last;
+            last_kept = None;
+        }
+        let kind = if !t.is_finite() {
             Some(FindingKind::ParseError)
         } else if t == last {
             Some(FindingKind::DuplicateTime)
@@ -74,7 +102,9 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
             None
         };
         let Some(kind) = kind else {
+            before_last = last;
             last = t;
+            last_kept = Some(i);
             i += 1;
             continue;
         };
@@ -82,7 +112,7 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
         while i < n {
             let t = src.t_s[i];
             let same = match kind {
-                FindingKind::ParseError => t.is_nan(),
+                FindingKind::ParseError => !t.is_finite(),
                 FindingKind::DuplicateTime => t == last,
                 _ => t <= last,
             };
@@ -98,7 +128,7 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
             FindingKind::ParseError => (
                 Severity::Error,
                 format!(
-                    "time is missing or not a number at {}; {count} records dropped",
+                    "time is missing or not a finite number at {}; {count} records dropped",
                     src.locate(row)
                 ),
             ),

@@ -529,7 +529,7 @@ pub(crate) fn read_table(path: &Path) -> Result<toml::Table, IngestError> {
     })?;
     text.parse::<toml::Table>().map_err(|e| IngestError::Toml {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        message: crate::toml_error::one_line(&e, Some(&text)),
     })
 }
 
@@ -548,6 +548,17 @@ pub(crate) fn resolve_source_paths(table: &mut toml::Table, dir: &Path) {
             }
         }
     }
+}
+
+/// Whether `id` may name a run (and its output directory): letters, digits, '.', '_' and
+/// '-', not starting with '.' (".", ".." and hidden names would write into or beside the
+/// campaign's directory).
+pub fn is_valid_id(id: &str) -> bool {
+    !id.is_empty()
+        && !id.starts_with('.')
+        && id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'))
 }
 
 pub(crate) fn spec_error(
@@ -588,7 +599,7 @@ impl TrialSpec {
                 .try_into()
                 .map_err(|e: toml::de::Error| IngestError::Toml {
                     path: path.to_path_buf(),
-                    message: e.to_string(),
+                    message: crate::toml_error::one_line(&e, None),
                 })?;
         spec.file = Some(path.to_path_buf());
         spec.validate(path)?;
@@ -596,19 +607,14 @@ impl TrialSpec {
     }
 
     /// Checks the values serde cannot: ids, dates, units, per-format keys, thresholds.
+    /// An id must pass [`is_valid_id`].
     ///
     /// # Errors
     /// [`IngestError::Spec`] naming the key, its value and what would be valid.
     pub fn validate(&self, path: &Path) -> Result<(), IngestError> {
         // An id names the run's output directory: it may not start with '.' (".", ".."
         // and hidden names would write into or beside the campaign's directory).
-        let id_ok = !self.id.is_empty()
-            && !self.id.starts_with('.')
-            && self
-                .id
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'));
-        if !id_ok {
+        if !is_valid_id(&self.id) {
             return Err(spec_error(
                 path,
                 "id",
