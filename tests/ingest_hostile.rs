@@ -375,3 +375,48 @@ fn an_unreadable_trial_is_set_aside_and_the_campaign_goes_on() {
     assert_eq!(ids, ["gone", "good", "bad"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_last_line_without_a_line_break_is_dropped_with_a_warning() {
+    // A log cut while written: `-0.000479` cut to `-0` still parses.
+    let dir = scratch("cut");
+    imu_csv(&dir, 100, |i| format!("{}", i as f64 * 0.01));
+    let mut text = std::fs::read_to_string(dir.join("imu.csv")).unwrap();
+    text.push_str("1.00,-0");
+    std::fs::write(dir.join("imu.csv"), &text).unwrap();
+    assert_eq!(trial(&dir, "id = \"cut\""), "");
+    let data = load(&dir).unwrap();
+    assert_eq!(data.t_s().len(), 100);
+    let cut = findings_of(&data, seakeep::ingest::FindingKind::Truncated);
+    assert_eq!(cut.len(), 1, "{:?}", data.quality.findings);
+    assert!(
+        cut[0].message.contains("row 100 (line 102)"),
+        "{}",
+        cut[0].message
+    );
+    // With its line break the same file keeps all 101 records.
+    text.push('\n');
+    std::fs::write(dir.join("imu.csv"), &text).unwrap();
+    assert_eq!(load(&dir).unwrap().t_s().len(), 101);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn csv_parse_errors_are_timed_on_the_trials_time_base() {
+    // Epoch times in the file: a finding's time was the epoch's (-1.78e9 s) once.
+    let dir = scratch("parse-time");
+    imu_csv(&dir, 200, |i| {
+        format!("{}", 1_780_308_000.0 + i as f64 * 0.01)
+    });
+    let text = std::fs::read_to_string(dir.join("imu.csv"))
+        .unwrap()
+        .replacen(",0.0565\n", ",abc\n", 1);
+    std::fs::write(dir.join("imu.csv"), &text).unwrap();
+    assert_eq!(trial(&dir, "id = \"pt\""), "");
+    let data = load(&dir).unwrap();
+    let parse = findings_of(&data, seakeep::ingest::FindingKind::ParseError);
+    assert_eq!(parse.len(), 1, "{:?}", data.quality.findings);
+    let t = parse[0].t_start_s.unwrap();
+    assert!((0.0..=2.0).contains(&t), "{t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -250,3 +250,29 @@ fn absent_topic_lists_the_topics() {
         "{e}"
     );
 }
+
+#[test]
+fn a_json_field_no_message_has_is_an_error_and_no_channel() {
+    // A misspelt field was only a `nan_run` warning and an all-NaN channel.
+    let fields = r#"[source.channels]
+accel_x = { field = "acc.x", unit = "m/s^2" }
+accel_z = { field = "acc.zz", unit = "m/s^2" }
+"#;
+    let t = load(&trial(
+        "json-missing",
+        &mcap_source("imu_json.mcap", "/imu/json", fields),
+    ))
+    .unwrap();
+    assert!(t.channel("accel_x").is_some());
+    assert!(t.channel("accel_z").is_none());
+    let f: Vec<_> = t.quality.of_kind(FindingKind::Missing).collect();
+    assert_eq!(f.len(), 1, "{}", t.quality);
+    assert_eq!(f[0].severity, Severity::Error);
+    assert!(
+        f[0].message
+            .contains("`acc.zz` is in no message of topic /imu/json"),
+        "{}",
+        f[0].message
+    );
+    assert!(t.quality.of_kind(FindingKind::NanRun).next().is_none());
+}

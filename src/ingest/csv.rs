@@ -344,7 +344,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
             parse_failed: nulls,
         });
     }
-    Ok(RawSource {
+    let mut raw = RawSource {
         file: path.to_path_buf(),
         format: super::Format::Csv,
         t_s,
@@ -353,7 +353,49 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         time_source,
         row_label: RowLabel::Csv(u64::from(header)),
         declared_rate_hz: spec.rate_hz,
-    })
+    };
+    drop_unterminated_last(&mut raw, out);
+    Ok(raw)
+}
+
+/// Drops the last record when the file does not end with a line break: a log cut while
+/// written ends inside a number, and a cut number still parses (`-0.000479` cut to `-0`),
+/// so that record cannot be trusted. A warning says so.
+fn drop_unterminated_last(raw: &mut RawSource, out: &mut Findings) {
+    use std::io::{Read, Seek, SeekFrom};
+    let n = raw.t_s.len();
+    let Ok(mut file) = std::fs::File::open(&raw.file) else {
+        return;
+    };
+    let mut last = [0u8; 1];
+    let ends_in_newline = file
+        .seek(SeekFrom::End(-1))
+        .and_then(|_| file.read_exact(&mut last))
+        .map_or(true, |()| last[0] == b'\n');
+    if ends_in_newline || n == 0 {
+        return;
+    }
+    let row = raw.rows.get(n - 1);
+    out.add(
+        Severity::Warning,
+        FindingKind::Truncated,
+        &raw.file,
+        None,
+        Some(row),
+        1,
+        raw.t_s[n - 1].is_finite().then_some(raw.t_s[n - 1]),
+        None,
+        format!(
+            "the file ends without a line break, inside {}: the log was cut while written and that record is dropped (a cut number still parses)",
+            raw.locate(row)
+        ),
+    );
+    raw.t_s.pop();
+    raw.rows = Records::Consecutive(n - 1);
+    for ch in &mut raw.channels {
+        ch.values.pop();
+        ch.parse_failed.retain(|&i| i < n - 1);
+    }
 }
 
 /// A warning when the general reader found fewer records than the file has non-blank

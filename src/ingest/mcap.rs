@@ -52,6 +52,42 @@ pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, IngestError> {
     Ok(bytes)
 }
 
+/// An error finding per mapped field that messages lack: in all of them the channel is
+/// absent (a misspelt field), in some it is NaN there.
+fn report_absent_fields(
+    path: &Path,
+    topic: &str,
+    c: &Collector,
+    messages: u64,
+    out: &mut Findings,
+) {
+    for ((name, field, _), &absent) in c.names.iter().zip(&c.absent) {
+        if absent == 0 {
+            continue;
+        }
+        let message = if absent == messages {
+            format!(
+                "mapped field `{field}` is in no message of topic {topic}; channel {name} absent"
+            )
+        } else {
+            format!(
+                "mapped field `{field}` is missing from {absent} of {messages} messages of topic {topic}; channel {name} NaN there"
+            )
+        };
+        out.add(
+            Severity::Error,
+            FindingKind::Missing,
+            path,
+            Some(name),
+            None,
+            absent,
+            None,
+            None,
+            message,
+        );
+    }
+}
+
 /// Follows a dotted path (`header.stamp.sec`) in a JSON value.
 pub fn json_field<'a>(value: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
     path.split('.').try_fold(value, |v, key| v.get(key))
@@ -75,12 +111,19 @@ fn stamp_seconds(v: &serde_json::Value, unit_s: f64) -> Option<f64> {
 struct Collector {
     names: Vec<(String, String, Unit)>,
     values: Vec<Vec<f64>>,
+    /// Per channel, the messages whose mapped field is absent (a field mapping only).
+    absent: Vec<u64>,
 }
 
 impl Collector {
     fn new(names: Vec<(String, String, Unit)>) -> Self {
         let values = vec![Vec::new(); names.len()];
-        Collector { names, values }
+        let absent = vec![0; names.len()];
+        Collector {
+            names,
+            values,
+            absent,
+        }
     }
 }
 
@@ -229,10 +272,13 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
                 let vals = c
                     .names
                     .iter()
-                    .map(|(_, f, _)| {
-                        json_field(&value, f)
-                            .and_then(|v| v.as_f64())
-                            .unwrap_or(f64::NAN)
+                    .zip(c.absent.iter_mut())
+                    .map(|((_, f, _), absent)| match json_field(&value, f) {
+                        Some(v) => v.as_f64().unwrap_or(f64::NAN),
+                        None => {
+                            *absent += 1;
+                            f64::NAN
+                        }
                     })
                     .collect();
                 let st =
@@ -385,11 +431,17 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         t_s = log_s;
     }
     report_no_fix(path, &topic, &no_fix, &rows, &t_s, out);
-    // An accuracy the source never gives (covariance type unknown throughout) is no channel.
+    report_absent_fields(path, &topic, &collector, rows.len() as u64, out);
+    // An accuracy the source never gives (covariance type unknown throughout) is no channel,
+    // nor is a mapped field that no message has.
+    let messages = rows.len() as u64;
     let channels = collector
         .names
         .into_iter()
         .zip(collector.values)
+        .zip(collector.absent)
+        .filter(|(_, absent)| *absent < messages)
+        .map(|(c, _)| c)
         .filter(|((name, _, _), values)| {
             !super::units::is_accuracy(name) || values.iter().any(|v| v.is_finite())
         })
