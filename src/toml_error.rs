@@ -1,7 +1,8 @@
 //! TOML parse errors as one line: `toml`'s `Display` draws the offending line and a caret
 //! over three to six lines, which a batch log, a `summary.json` error or a terminal of
 //! many runs cannot hold. This gives `line L, column C: message` from the error's span
-//! instead (the message alone where the error has no span, as after `try_into`).
+//! instead (where the error has no span, as after `try_into`, its own text on one line:
+//! it names the key, `in `conditions.hs_m``).
 //!
 //! ```
 //! let text = "id = \"x\"\nthis is not toml\n";
@@ -14,14 +15,11 @@
 
 /// `line L, column C: message` (1-based, columns in characters), one line.
 pub fn one_line(err: &toml::de::Error, text: Option<&str>) -> String {
-    let message = err
-        .message()
-        .split_whitespace()
-        .collect::<Vec<_>>()
-        .join(" ");
+    let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
     let Some((text, span)) = text.zip(err.span()) else {
-        return message;
+        return flat(&err.to_string());
     };
+    let message = flat(err.message());
     let before = &text[..span.start.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;

@@ -75,6 +75,7 @@ fn wrong_type_names_key() {
     );
     let (msg, p) = err_text(&body, "wrong-type");
     assert!(msg.contains("hs_m"), "{msg}");
+    assert_eq!(msg.lines().count(), 1, "{msg}");
     assert!(msg.contains(&p.display().to_string()), "{msg}");
 }
 
