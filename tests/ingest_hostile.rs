@@ -420,3 +420,40 @@ fn csv_parse_errors_are_timed_on_the_trials_time_base() {
     assert!((0.0..=2.0).contains(&t), "{t}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_design_f64_cannot_hold_is_refused_not_all_zero() {
+    // Ripple 1e6 dB gave an all-zero numerator and fs 1e300 poles at exactly 1, exit 0.
+    use seakeep::dsp::design::{BandType, Family, IirSpec};
+    let hp = |ripple_db| IirSpec::new(Family::Cheby1 { ripple_db }, 2, BandType::Highpass, &[0.5]);
+    let err = hp(1e6).digital_sos(200.0).unwrap_err().to_string();
+    assert!(err.contains("the gain is 0"), "{err}");
+    let err = hp(0.5).digital_sos(1e300).unwrap_err().to_string();
+    assert!(
+        err.contains("fs = 1e300 Hz") && err.contains("unit circle"),
+        "{err}"
+    );
+    assert!(hp(0.5).digital_sos(200.0).is_ok());
+    // The lowest cutoff of the shipped designs' kind, 0.01 Hz at 200 Hz, is kept.
+    assert!(hp(0.5).digital_sos(2e4).is_ok());
+}
+
+#[test]
+fn two_channels_from_one_column_are_refused_naming_both() {
+    // Was "cannot build the frame ... this is a bug".
+    let dir = scratch("two-from-one");
+    let path = dir.join("trial.toml");
+    std::fs::write(
+        &path,
+        "id = \"two\"\n[[source]]\npath = \"imu.csv\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\naccel_y = { column = \"ax\", unit = \"m/s^2\" }\n",
+    )
+    .unwrap();
+    let err = TrialSpec::from_path(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("source[0].channels.accel_y")
+            && err.contains("already mapped to channel accel_x"),
+        "{err}"
+    );
+    assert!(!err.contains("bug"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -253,3 +253,52 @@ fn a_trajectory_through_the_base_has_the_envelopes_of_its_reachable_part() {
         assert!(leg.force_max_n < 1e5 && leg.force_min_n > -1e5, "{leg:?}");
     }
 }
+
+#[test]
+fn an_impossible_platform_is_refused_naming_its_key() {
+    // A 1e-9 m base radius gave forces of 1e11 N; a 1e300 kg cabin 1e301 N; three base
+    // joints at one angle were blamed on platform_angles_deg.
+    let text = std::fs::read_to_string("trials/hsb-platform.toml").unwrap();
+    for (from, to, key) in [
+        (
+            "base_radius_m = [0.3, 0.3, 0.3]",
+            "base_radius_m = [1e-9, 1e-9, 1e-9]",
+            "base_radius_m",
+        ),
+        ("platform_kg = 1176.0", "platform_kg = 1e300", "platform_kg"),
+        (
+            "base_angles_deg = [0.0, 120.0, 240.0]",
+            "base_angles_deg = [0.0, 0.0, 0.0]",
+            "base_angles_deg",
+        ),
+        (
+            "platform_angles_deg = [0.0, 120.0, 240.0]",
+            "platform_angles_deg = [0.0, 120.0, 120.0]",
+            "platform_angles_deg",
+        ),
+        (
+            "slider_inertia_kgm2 = [0.002, 0.002, 0.002]",
+            "slider_inertia_kgm2 = [1e300, 1e300, 1e300]",
+            "slider_inertia_kgm2",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let bad = text.replace(from, to);
+        let err = Platform::from_toml_str(&bad, std::path::Path::new("p.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(&format!("{key} =")), "{to}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    // A base half the paper's, angles 20° off, still a platform.
+    let ok = text
+        .replace(
+            "base_radius_m = [0.3, 0.3, 0.3]",
+            "base_radius_m = [0.15, 0.15, 0.15]",
+        )
+        .replace(
+            "base_angles_deg = [0.0, 120.0, 240.0]",
+            "base_angles_deg = [0.0, 100.0, 240.0]",
+        );
+    assert!(Platform::from_toml_str(&ok, std::path::Path::new("p.toml")).is_ok());
+}

@@ -210,7 +210,8 @@ impl IirSpec {
     ///
     /// # Errors
     /// Order 0, ripple ≤ 0, wrong number of edges, edges reversed, a cutoff at or above
-    /// Nyquist (`fs_hz / 2`) or at or below 0, a non-positive sample rate.
+    /// Nyquist (`fs_hz / 2`) or at or below 0, a non-positive sample rate; a design that
+    /// f64 cannot hold (see [`usable`]).
     pub fn digital_zpk(&self, fs_hz: f64) -> Result<Zpk, DspError> {
         self.validate()?;
         if !(fs_hz > 0.0 && fs_hz.is_finite()) {
@@ -234,7 +235,7 @@ impl IirSpec {
             .map(|&f| 2.0 * FS_BILINEAR * (PI * (f / nyquist) / FS_BILINEAR).tan())
             .collect();
         let analog = transform(prototype(self.family, self.order), self.btype, &warped);
-        Ok(bilinear(&analog, FS_BILINEAR))
+        usable(bilinear(&analog, FS_BILINEAR), self, fs_hz)
     }
 
     /// The digital design at `fs_hz` as second-order sections (scipy `output='sos'`).
@@ -264,6 +265,54 @@ impl IirSpec {
 /// The highest order accepted: beyond it, even second-order sections of a narrow band
 /// design lose all their digits in f64.
 pub const MAX_ORDER: usize = 24;
+
+/// Distance from the unit circle below which a digital pole is taken to be on it: a
+/// cutoff of 10⁻³⁰⁰ of Nyquist (`fs` = 1e300 Hz) rounds its poles to exactly 1, and the
+/// filter would integrate rather than filter. The paper's 0.5 Hz at 200 Hz is 0.016 away.
+pub const MIN_POLE_DISTANCE: f64 = 1e-10;
+
+/// Refuses a digital design that f64 cannot hold, which scipy returns silently: a gain
+/// that underflows to 0 or overflows (a ripple of 10⁶ dB gives an all-zero numerator),
+/// a pole within [`MIN_POLE_DISTANCE`] of the unit circle or outside it.
+///
+/// # Errors
+/// [`DspError::Invalid`] naming the design and what went wrong.
+fn usable(zpk: Zpk, spec: &IirSpec, fs_hz: f64) -> Result<Zpk, DspError> {
+    let fs = if (1e-3..1e6).contains(&fs_hz) {
+        format!("{fs_hz}")
+    } else {
+        format!("{fs_hz:e}")
+    };
+    let what = || {
+        format!(
+            "{} order {} {} {:?} Hz at fs = {fs} Hz",
+            spec.family.name(),
+            spec.order,
+            spec.btype,
+            spec.cutoff_hz
+        )
+    };
+    if !(zpk.k.is_finite() && zpk.k != 0.0) {
+        return Err(DspError::invalid(format!(
+            "{}: the gain is {} in f64, so the filter's output would be all zeros or infinite (a ripple or attenuation this large cannot be designed)",
+            what(),
+            zpk.k
+        )));
+    }
+    if let Some(p) = zpk
+        .p
+        .iter()
+        .find(|p| p.norm().is_nan() || p.norm() >= 1.0 - MIN_POLE_DISTANCE)
+    {
+        return Err(DspError::invalid(format!(
+            "{}: a pole at |z| = {:.15} is on or outside the unit circle in f64 (cutoff over Nyquist {:.3e}), so the filter would not be stable",
+            what(),
+            p.norm(),
+            spec.cutoff_hz[0] / (fs_hz / 2.0)
+        )));
+    }
+    Ok(zpk)
+}
 
 /// Butterworth design at `fs_hz` as second-order sections (scipy.signal.butter).
 ///

@@ -63,11 +63,20 @@ fn polars_error(path: &Path, e: impl std::fmt::Display) -> IngestError {
     }
 }
 
+/// Silences polars' warnings, printed on stderr by default: the one its CSV reader gives
+/// ("CSV malformed: expected N rows, actual M rows") is what [`report_joined_lines`]
+/// reports as a finding naming the line, and a batch's stderr is for its own messages.
+fn quiet_polars() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| polars::error::set_warning_function(|_, _| {}));
+}
+
 fn read_frame(
     path: &Path,
     spec: &SourceSpec,
     fields: Vec<Field>,
 ) -> Result<DataFrame, IngestError> {
+    quiet_polars();
     let names: Vec<PlSmallStr> = fields.iter().map(|f| f.name().clone()).collect();
     let schema = Schema::from_iter(fields);
     CsvReadOptions::default()

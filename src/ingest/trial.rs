@@ -949,6 +949,31 @@ impl SourceSpec {
                 _ => {}
             }
         }
+        self.check_one_channel_per_column(path, &key)
+    }
+
+    /// Two channels from one column or field: the reader hands a column over once, and a
+    /// measurement is not two axes.
+    fn check_one_channel_per_column(
+        &self,
+        path: &Path,
+        key: &dyn Fn(&str) -> String,
+    ) -> Result<(), IngestError> {
+        let mut seen: BTreeMap<&str, &str> = BTreeMap::new();
+        for (name, ch) in &self.channels {
+            let Some(col) = ch.column.as_deref().or(ch.field.as_deref()) else {
+                continue;
+            };
+            if let Some(first) = seen.insert(col, name) {
+                return Err(spec_error(
+                    path,
+                    &key(&format!("channels.{name}")),
+                    col,
+                    &format!("already mapped to channel {first}"),
+                    "map each column or field to one channel",
+                ));
+            }
+        }
         Ok(())
     }
 }

@@ -251,6 +251,9 @@ impl Platform {
                 "the home height of P must be positive, m",
             ));
         }
+        if let Some((key, value, hint)) = implausible_geometry(c) {
+            return Err(bad(key, value, &hint));
+        }
         if !(c.gravity_mps2.is_finite() && c.gravity_mps2 >= 0.0) {
             return Err(bad(
                 "gravity_mps2",
@@ -267,6 +270,15 @@ impl Platform {
         ] {
             if !(m.is_finite() && m >= 0.0) {
                 return Err(bad(key, m.to_string(), "a mass must be finite and >= 0 kg"));
+            }
+            if m > MAX_MASS_KG {
+                return Err(bad(
+                    key,
+                    m.to_string(),
+                    &format!(
+                        "a mass above {MAX_MASS_KG} kg (1000 t) is not a simulator's part: its forces would be meaningless"
+                    ),
+                ));
             }
         }
         for (key, r) in [
@@ -360,10 +372,75 @@ impl Platform {
     }
 }
 
+/// The heaviest part a platform file may give, kg (1000 t): 10³⁰⁰ kg gave forces of
+/// 10³⁰¹ N that looked like any other number.
+pub const MAX_MASS_KG: f64 = 1e6;
+
+/// The largest moment of inertia a platform file may give, kg m² (a 1000-t body 10 m
+/// across).
+pub const MAX_INERTIA_KGM2: f64 = 1e8;
+
+/// The smallest mean base radius, as a fraction of the home height: a 1e-9 m radius under
+/// a 0.9 m home height leaves the legs no moment arm (forces of 1e11 N). The paper's
+/// platform has 0.3 / 0.9 = 0.33.
+pub const MIN_RADIUS_TO_HEIGHT: f64 = 0.05;
+
+/// The smallest area of the triangle of the three joints' directions, as a fraction of the
+/// equilateral one's: three joints at one angle (`[0, 0, 0]`) or two coincident make a
+/// mechanism that cannot hold roll or pitch.
+pub const MIN_SPREAD: f64 = 0.1;
+
+/// The first key whose value makes the mechanism degenerate, with its value and why:
+/// a base radius too small for the home height, or joint angles not spread around P.
+fn implausible_geometry(c: &PlatformConfig) -> Option<(&'static str, String, String)> {
+    let mean_a = c.base_radius_m.iter().sum::<f64>() / 3.0;
+    if mean_a < MIN_RADIUS_TO_HEIGHT * c.home_height_m {
+        return Some((
+            "base_radius_m",
+            format!("{:?}", c.base_radius_m),
+            format!(
+                "the mean base radius {mean_a} m is below {MIN_RADIUS_TO_HEIGHT} x home_height_m = {} m: the legs would have no moment arm about P",
+                MIN_RADIUS_TO_HEIGHT * c.home_height_m
+            ),
+        ));
+    }
+    for (key, angles) in [
+        ("base_angles_deg", &c.base_angles_deg),
+        ("platform_angles_deg", &c.platform_angles_deg),
+    ] {
+        let spread = spread(angles);
+        if spread < MIN_SPREAD {
+            return Some((
+                key,
+                format!("{angles:?}"),
+                format!(
+                    "the three joints' directions span {:.1} % of an equilateral triangle, below {} %: they must stand apart around P (the paper's [0, 120, 240])",
+                    100.0 * spread,
+                    100.0 * MIN_SPREAD
+                ),
+            ));
+        }
+    }
+    None
+}
+
+/// Area of the triangle of three unit directions over the equilateral one's (0..1).
+fn spread(angles_deg: &[f64; 3]) -> f64 {
+    let p = angles_deg.map(|a| (a.to_radians().cos(), a.to_radians().sin()));
+    let cross = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
+    let equilateral = 3.0 * 3f64.sqrt() / 4.0;
+    (0.5 * cross.abs()) / equilateral
+}
+
 /// A full inertia matrix must be symmetric and positive definite.
 fn check_full_inertia(i: &Matrix3<f64>) -> std::result::Result<(), String> {
     if i.iter().any(|x| !x.is_finite()) {
         return Err("all entries must be finite, kg m²".into());
+    }
+    if i.abs().max() > MAX_INERTIA_KGM2 {
+        return Err(format!(
+            "a moment above {MAX_INERTIA_KGM2} kg m² is not a simulator's part"
+        ));
     }
     let asym = (i - i.transpose()).abs().max();
     if asym > SYMMETRY_REL_TOL * i.abs().max().max(f64::MIN_POSITIVE) {
@@ -383,6 +460,11 @@ fn check_full_inertia(i: &Matrix3<f64>) -> std::result::Result<(), String> {
 fn check_principal_inertia(d: &[f64; 3]) -> std::result::Result<(), String> {
     if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
         return Err("principal moments must be finite and >= 0, kg m²".into());
+    }
+    if d.iter().any(|x| *x > MAX_INERTIA_KGM2) {
+        return Err(format!(
+            "a moment above {MAX_INERTIA_KGM2} kg m² is not a simulator's part"
+        ));
     }
     let tol = 1e-12 * (d[0] + d[1] + d[2]);
     for k in 0..3 {
