@@ -203,3 +203,208 @@ fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
     assert!(stderr.contains("run bad failed"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every file under `dir`, relative, with its bytes.
+fn tree(dir: &Path) -> std::collections::BTreeMap<std::path::PathBuf, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.insert(
+                    p.strip_prefix(dir).unwrap().to_path_buf(),
+                    std::fs::read(&p).unwrap(),
+                );
+            }
+        }
+    }
+    out
+}
+
+/// The fault campaign of issue 15: a clean campaign, then the same with runs broken in
+/// each way the issue lists added. The batch finishes with exit 3, every good run's
+/// outputs are byte-identical to the clean batch's, a run that cannot be read or
+/// processed has its error in the report, and a run with damaged records is processed
+/// with its findings.
+#[test]
+fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() {
+    let dir = std::env::temp_dir().join(format!("seakeep-batch-faults-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let camp = dir.join("camp");
+    let o = seakeep(&[
+        "synth",
+        "--out",
+        camp.to_str().unwrap(),
+        "--runs",
+        "4",
+        "--duration",
+        "20",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = camp.join("campaign.toml");
+    let clean_out = dir.join("clean");
+    let o = seakeep(&[
+        "batch",
+        manifest.to_str().unwrap(),
+        "--out",
+        clean_out.to_str().unwrap(),
+    ]);
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+
+    // Broken copies of the first run, each in its own folder with its own id.
+    let first = std::fs::read_to_string(&manifest).unwrap();
+    let first_dir = first
+        .lines()
+        .find_map(|l| l.strip_prefix("trial = \""))
+        .and_then(|l| l.strip_suffix("/trial.toml\""))
+        .unwrap()
+        .to_string();
+    let src = camp.join(&first_dir);
+    let imu = std::fs::read_to_string(src.join("imu.csv")).unwrap();
+    let lines: Vec<&str> = imu.lines().collect();
+    let edit_imu = |f: &dyn Fn(usize, &str) -> String| {
+        let mut s: String = lines
+            .iter()
+            .enumerate()
+            .map(|(i, l)| f(i, l) + "\n")
+            .collect();
+        if s.is_empty() {
+            s.push('\n');
+        }
+        s
+    };
+    let with_time = |i: usize, l: &str, t: &str| {
+        if i == 0 {
+            l.to_string()
+        } else {
+            format!("{t},{}", l.split_once(',').unwrap().1)
+        }
+    };
+    let jump = edit_imu(&|i, l| {
+        if i > lines.len() / 10 {
+            let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+            with_time(i, l, &format!("{:.6}", t + 1e6))
+        } else {
+            l.to_string()
+        }
+    });
+    let wild = edit_imu(&|i, l| {
+        if i == 500 {
+            with_time(i, l, "1e400")
+        } else {
+            l.to_string()
+        }
+    });
+    let inf = edit_imu(&|i, l| {
+        if i == 700 {
+            let (t, rest) = l.split_once(',').unwrap();
+            format!("{t},inf,{}", rest.split_once(',').unwrap().1)
+        } else {
+            l.to_string()
+        }
+    });
+    let cut = imu[..imu.len() - 4].to_string();
+    let bom = format!("\u{feff}{imu}");
+    let trial = std::fs::read_to_string(src.join("trial.toml")).unwrap();
+    let id_line = trial
+        .lines()
+        .find(|l| l.starts_with("id = "))
+        .unwrap()
+        .to_string();
+    let mut extra = String::new();
+    let mut broken = |name: &str, trial_text: Option<String>, imu_text: Option<&str>| {
+        let d = camp.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        for f in ["gps.csv", "gps.nmea"] {
+            if src.join(f).exists() {
+                std::fs::copy(src.join(f), d.join(f)).unwrap();
+            }
+        }
+        if let Some(t) = imu_text {
+            std::fs::write(d.join("imu.csv"), t).unwrap();
+        }
+        let t = trial_text.unwrap_or_else(|| trial.replace(&id_line, &format!("id = \"{name}\"")));
+        std::fs::write(d.join("trial.toml"), t).unwrap();
+        extra.push_str(&format!("\n[[run]]\ntrial = \"{name}/trial.toml\"\n"));
+    };
+    // Cannot be read or processed: an error each.
+    broken(
+        "bad-toml",
+        Some("id = \"bad-toml\"\nnot toml\n".into()),
+        Some(&imu),
+    );
+    broken(
+        "device",
+        Some(trial.replace(&id_line, "id = \"device\"").replacen(
+            "path = \"imu.csv\"",
+            "path = \"/dev/zero\"",
+            1,
+        )),
+        None,
+    );
+    broken("no-imu", None, None);
+    // Damaged records: processed, with findings.
+    broken("jump", None, Some(&jump));
+    broken("wild-time", None, Some(&wild));
+    broken("inf-cell", None, Some(&inf));
+    broken("cut-line", None, Some(&cut));
+    broken("bom", None, Some(&bom));
+    extra.push_str("\n[[run]]\ntrial = \"missing/trial.toml\"\n");
+    std::fs::write(&manifest, first + &extra).unwrap();
+
+    let out = dir.join("faults");
+    let o = seakeep(&[
+        "batch",
+        manifest.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let runs = summary["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4 + 8 + 1);
+    let by_id = |id: &str| {
+        runs.iter()
+            .find(|r| r["id"] == id)
+            .unwrap_or_else(|| panic!("{id}"))
+    };
+    for id in ["bad-toml", "device", "no-imu", "missing"] {
+        let e = by_id(id)["error"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{id}: {}", by_id(id)));
+        assert!(!e.is_empty() && !e.contains('\n'), "{id}: {e}");
+    }
+    for id in ["jump", "wild-time", "inf-cell", "cut-line", "bom"] {
+        let r = by_id(id);
+        assert!(r["error"].is_null(), "{id}: {r}");
+        assert!(r["summary"]["verdict"].is_string(), "{id}");
+    }
+    assert_eq!(summary["failed"], 4);
+    assert_eq!(summary["processed"], 4 + 5);
+
+    // The good runs: byte for byte what the clean batch wrote.
+    let clean = tree(&clean_out.join("runs"));
+    let faulty = tree(&out.join("runs"));
+    let mut compared = 0;
+    for (path, bytes) in &clean {
+        assert!(
+            faulty.get(path) == Some(bytes),
+            "{} differs",
+            path.display()
+        );
+        compared += 1;
+    }
+    assert!(compared >= 4 * 3, "{compared} files");
+    let _ = std::fs::remove_dir_all(&dir);
+}
