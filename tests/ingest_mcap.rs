@@ -276,3 +276,207 @@ accel_z = { field = "acc.zz", unit = "m/s^2" }
     );
     assert!(t.quality.of_kind(FindingKind::NanRun).next().is_none());
 }
+
+/// The chunks of an intact MCAP: offset, end of the record, log-time span (ns) and the
+/// messages its message index records list, read from the framing (opcode, u64 length).
+fn chunks(bytes: &[u8]) -> Vec<(usize, usize, u64, u64, u64)> {
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
+    let mut out: Vec<(usize, usize, u64, u64, u64)> = Vec::new();
+    let mut pos = 8;
+    while bytes[pos] != 0x0F {
+        let end = pos + 9 + u64_at(pos + 1) as usize;
+        match bytes[pos] {
+            0x06 => out.push((pos, end, u64_at(pos + 9), u64_at(pos + 17), 0)),
+            // Channel ID (2 bytes), the entries' byte length (4), entries of 16 bytes.
+            0x07 => out.last_mut().unwrap().4 += (end - pos - 9 - 6) as u64 / 16,
+            _ => {}
+        }
+        pos = end;
+    }
+    out
+}
+
+/// Loads `bytes` as the `/imu/data` source of a trial `name`.
+fn load_damaged(name: &str, bytes: &[u8]) -> seakeep::ingest::Ingested {
+    let dir =
+        std::env::temp_dir().join(format!("seakeep-ingest-mcap-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("damaged.mcap");
+    std::fs::write(&file, bytes).unwrap();
+    let body = format!(
+        "[[source]]\npath = \"{}\"\nformat = \"mcap\"\ntopic = \"/imu/data\"\n",
+        file.display()
+    );
+    load(&trial(name, &body)).unwrap()
+}
+
+/// The damaged trial against the intact one: the same grid; every sample equal, or NaN
+/// inside `lost_s` (s since the start, widened by a sample). Returns the NaN samples.
+fn compare_with_intact(
+    intact: &seakeep::ingest::Ingested,
+    t: &seakeep::ingest::Ingested,
+    lost_s: (f64, f64),
+) -> usize {
+    assert_eq!(t.frame.height(), intact.frame.height());
+    // The grid is fitted to the stamps: the lost ones move it by far less than their
+    // 0.24 µs resolution.
+    let dt = t
+        .t_s()
+        .iter()
+        .zip(intact.t_s())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(dt < 1e-8, "t differs by {dt} s");
+    assert_eq!(t.channel_names(), intact.channel_names());
+    let mut nan = 0;
+    for name in intact.channel_names() {
+        let (a, b) = (intact.channel(&name).unwrap(), t.channel(&name).unwrap());
+        for ((x, y), ts) in a.iter().zip(b).zip(t.t_s()) {
+            if y.is_nan() && !x.is_nan() {
+                assert!(
+                    (lost_s.0 - 0.01..=lost_s.1 + 0.01).contains(&ts),
+                    "{name} NaN at {ts} s, outside {lost_s:?}"
+                );
+                nan += usize::from(name == "accel_x");
+            } else {
+                assert_eq!(x.to_bits(), y.to_bits(), "{name} at {ts} s");
+            }
+        }
+    }
+    nan
+}
+
+#[test]
+fn ten_flipped_bytes_in_one_chunk_lose_that_chunk_only() {
+    let bytes = std::fs::read(fixture("imu_zstd.mcap")).unwrap();
+    let intact = load(&trial(
+        "flip-intact",
+        &mcap_source("imu_zstd.mcap", "/imu/data", ""),
+    ))
+    .unwrap();
+    let all = chunks(&bytes);
+    assert!(all.len() > 100, "{}", all.len());
+    // Ten bytes in the middle of the compressed data (zstd decodes them, the chunk CRC
+    // does not match; MessageStream without ValidateChunkCrcs kept the garbage), and ten
+    // over its start (the zstd frame header: decompression fails; MessageStream lost the
+    // rest of the file).
+    for (case, k) in [
+        ("flip-mid", all.len() / 2),
+        ("flip-head", all.len() / 2 + 20),
+    ] {
+        let (offset, end, t0_ns, t1_ns, held) = all[k];
+        let data = offset + 9 + 44;
+        let first = if case == "flip-mid" {
+            (data + end) / 2
+        } else {
+            data
+        };
+        let mut damaged = bytes.clone();
+        for i in 0..10 {
+            damaged[first + 7 * i] ^= 0x5A;
+        }
+        let t = load_damaged(case, &damaged);
+
+        let errors: Vec<_> = t
+            .quality
+            .findings
+            .iter()
+            .filter(|f| f.severity == Severity::Error)
+            .collect();
+        assert_eq!(errors.len(), 1, "{case}: {}", t.quality);
+        let f = errors[0];
+        assert!(
+            f.message.contains(&format!("the chunk at byte {offset} ")),
+            "{}",
+            f.message
+        );
+        assert!(
+            !f.message.contains("rest of the file is lost"),
+            "{}",
+            f.message
+        );
+        assert_eq!(f.rows, held, "{case}");
+        let origin = intact.meta.origin_s;
+        let (start, duration) = (f.t_start_s.unwrap(), f.duration_s.unwrap());
+        assert!(
+            (start - (t0_ns as f64 * 1e-9 - origin)).abs() < 1e-6,
+            "{start}"
+        );
+        assert!(
+            (duration - (t1_ns - t0_ns) as f64 * 1e-9).abs() < 1e-9,
+            "{duration}"
+        );
+
+        // Every other chunk kept: the intact frame, NaN only over the lost chunk's
+        // messages (header stamps 3 ms before their log times).
+        let nan = compare_with_intact(&intact, &t, (start - 0.003, start + duration));
+        assert_eq!(nan as u64, held, "{case}: {}", t.quality);
+    }
+}
+
+#[test]
+fn a_flipped_chunk_length_resumes_at_the_next_chunk() {
+    let bytes = std::fs::read(fixture("imu_zstd.mcap")).unwrap();
+    let intact = load(&trial(
+        "len-intact",
+        &mcap_source("imu_zstd.mcap", "/imu/data", ""),
+    ))
+    .unwrap();
+    let all = chunks(&bytes);
+    let (offset, _, t0_ns, t1_ns, held) = all[all.len() / 3];
+    let mut damaged = bytes.clone();
+    // The length's sixth byte: 2^40 more than the file holds.
+    damaged[offset + 1 + 5] ^= 0x01;
+    let origin = intact.meta.origin_s;
+    let lost = (
+        t0_ns as f64 * 1e-9 - origin - 0.003,
+        t1_ns as f64 * 1e-9 - origin,
+    );
+
+    // With the summary's chunk index: the chunk's span and messages from the index.
+    let t = load_damaged("len-index", &damaged);
+    let errors: Vec<_> = t
+        .quality
+        .findings
+        .iter()
+        .filter(|f| f.severity == Severity::Error)
+        .collect();
+    assert_eq!(errors.len(), 1, "{}", t.quality);
+    assert!(
+        errors[0]
+            .message
+            .contains(&format!("the chunk at byte {offset} ")),
+        "{}",
+        errors[0].message
+    );
+    assert!(
+        errors[0].message.contains("runs past the end of the file"),
+        "{}",
+        errors[0].message
+    );
+    assert_eq!(errors[0].rows, held);
+    assert!((errors[0].t_start_s.unwrap() - (lost.0 + 0.003)).abs() < 1e-6);
+    assert_eq!(compare_with_intact(&intact, &t, lost) as u64, held);
+
+    // Without a summary (the footer's offsets zeroed): the next chunk found by its opcode,
+    // the messages from the message indexes after the chunk's data.
+    let footer = damaged.len() - 8 - 20;
+    damaged[footer..footer + 16].fill(0);
+    let t = load_damaged("len-scan", &damaged);
+    let errors: Vec<_> = t
+        .quality
+        .findings
+        .iter()
+        .filter(|f| f.severity == Severity::Error)
+        .collect();
+    assert_eq!(errors.len(), 1, "{}", t.quality);
+    assert!(
+        errors[0]
+            .message
+            .contains(&format!("the chunk at byte {offset} ")),
+        "{}",
+        errors[0].message
+    );
+    assert_eq!(errors[0].rows, held, "{}", errors[0].message);
+    assert_eq!(compare_with_intact(&intact, &t, lost) as u64, held);
+}

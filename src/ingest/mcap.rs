@@ -3,8 +3,9 @@
 //! `TwistStamped` and `TwistWithCovarianceStamped` (`vel_e`, `vel_n`, `vel_u` from the
 //! linear velocity, ENU; `vel_std` from the covariance) in CDR, or JSON messages with a
 //! field mapping. Header stamps are the time,
-//! the log time a fallback that the report names. A truncated or corrupt file keeps every
-//! message before the damage. Units and frames are applied by `load`.
+//! the log time a fallback that the report names. A damaged chunk or record costs only its
+//! own messages, named in one finding, and reading resumes after it ([`walk`]); a truncated
+//! file keeps every message before the cut. Units and frames are applied by `load`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -14,6 +15,8 @@ use super::ros2::{self, Imu, NavSatFix, TwistStamped, TwistWithCovarianceStamped
 use super::trial::{SourceSpec, Stamp};
 use super::units::Unit;
 use super::{Format, IngestError, RawChannel, RawSource, Records, RowLabel};
+
+mod walk;
 
 /// What a topic's messages are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -178,24 +181,16 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     let mut use_log = stamp == Stamp::Log;
     let mut index = 0u64;
     let mut total = 0u64;
-    let stream =
-        mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
-            .map_err(|e| IngestError::Read {
-            path: path.to_path_buf(),
-            message: format!("cannot read MCAP: {e}"),
-            hint: "`seakeep inspect FILE` shows what is readable".into(),
-        })?;
-    for item in stream {
+    for item in walk::Messages::new(&bytes) {
         let msg = match item {
             Ok(m) => m,
-            Err(e) => {
-                let (kind, what) = if truncated {
-                    (FindingKind::Truncated, "the file is truncated")
-                } else {
-                    (FindingKind::ParseError, "the file is corrupt")
+            Err(damage) => {
+                let at = (total, index, log_s.last().copied());
+                let Some(lost) = report_damage(path, &topic, truncated, damage, at, out) else {
+                    break;
                 };
-                out.add(Severity::Error, kind, path, None, Some(index), 0, log_s.last().copied(), None, format!("{what} after {total} messages ({index} of topic {topic}): {e}; the messages before are kept, the rest of the file is lost"));
-                break;
+                index += lost;
+                continue;
             }
         };
         total += 1;
@@ -468,6 +463,52 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         row_label: RowLabel::Message,
         declared_rate_hz: None,
     })
+}
+
+/// The finding for damage the record walk met at `(messages read, messages of the topic
+/// read, last log time)`: a skipped stretch (returns the topic's messages it held, so that
+/// later messages keep their numbers) or the end of what can be read (`None`).
+fn report_damage(
+    path: &Path,
+    topic: &str,
+    truncated: bool,
+    damage: walk::Damage,
+    (total, index, last_log_s): (u64, u64, Option<f64>),
+    out: &mut Findings,
+) -> Option<u64> {
+    match damage {
+        walk::Damage::Skipped(lost) => {
+            let rows = lost.messages_of(topic).unwrap_or(0);
+            let (t, dt) = lost.log_ns.map_or((None, None), |(a, b)| {
+                (
+                    Some(a as f64 * 1e-9),
+                    Some(b.saturating_sub(a) as f64 * 1e-9),
+                )
+            });
+            let message = lost.describe(topic);
+            out.add(
+                Severity::Error,
+                FindingKind::ParseError,
+                path,
+                None,
+                Some(index),
+                rows,
+                t,
+                dt,
+                message,
+            );
+            Some(rows)
+        }
+        walk::Damage::Rest(e) => {
+            let (kind, what) = if truncated {
+                (FindingKind::Truncated, "the file is truncated")
+            } else {
+                (FindingKind::ParseError, "the file is corrupt")
+            };
+            out.add(Severity::Error, kind, path, None, Some(index), 0, last_log_s, None, format!("{what} after {total} messages ({index} of topic {topic}): {e}; the messages before are kept, the rest of the file is lost"));
+            None
+        }
+    }
 }
 
 fn out_has_truncation(out: &Findings, path: &Path) -> bool {
