@@ -334,7 +334,7 @@ fn compare_with_intact(
         for ((x, y), ts) in a.iter().zip(b).zip(t.t_s()) {
             if y.is_nan() && !x.is_nan() {
                 assert!(
-                    (lost_s.0 - 0.01..=lost_s.1 + 0.01).contains(&ts),
+                    (lost_s.0 - 0.01..=lost_s.1 + 0.01).contains(ts),
                     "{name} NaN at {ts} s, outside {lost_s:?}"
                 );
                 nan += usize::from(name == "accel_x");

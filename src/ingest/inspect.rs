@@ -240,15 +240,8 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
         );
     }
     let mut topics: BTreeMap<String, (Stream, Vec<u64>)> = BTreeMap::new();
-    let stream_iter =
-        mcap::MessageStream::new_with_options(&bytes, mcap::read::Options::IgnoreEndMagic.into())
-            .map_err(|e| IngestError::Read {
-            path: path.to_path_buf(),
-            message: format!("cannot read MCAP: {e}"),
-            hint: "the file may not be an MCAP".into(),
-        })?;
     let mut total = 0u64;
-    for item in stream_iter {
+    for item in mcap_source::walk::Messages::new(&bytes) {
         match item {
             Ok(m) => {
                 total += 1;
@@ -267,7 +260,11 @@ fn inspect_mcap(path: &Path) -> Result<(Vec<Stream>, Vec<String>), IngestError> 
                 entry.0.count += 1;
                 entry.1.push(m.log_time);
             }
-            Err(e) => {
+            Err(mcap_source::walk::Damage::Skipped(lost)) => notes.push(format!(
+                "after {total} messages, bytes {}..{} skipped: {}",
+                lost.offset, lost.resumed_at, lost.cause
+            )),
+            Err(mcap_source::walk::Damage::Rest(e)) => {
                 notes.push(format!("reading stopped after {total} messages: {e}"));
                 break;
             }

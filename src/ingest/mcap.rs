@@ -16,7 +16,7 @@ use super::trial::{SourceSpec, Stamp};
 use super::units::Unit;
 use super::{Format, IngestError, RawChannel, RawSource, Records, RowLabel};
 
-mod walk;
+pub(crate) mod walk;
 
 /// What a topic's messages are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -18,7 +18,13 @@
 //! (no end magic) a record cut by the end is that end, as before.
 //!
 //! On an intact file it yields what [`mcap::MessageStream`] with `IgnoreEndMagic` yields:
-//! the same messages in file order, ending at the data end record.
+//! the same messages in file order, ending at the data end record (that stream, without
+//! `ValidateChunkCrcs`, also decoded a chunk whose CRC fails into garbage messages, and
+//! lost the rest of the file at the first error).
+//!
+//! Tested through `read` in `tests/ingest_mcap.rs`: ten flipped bytes in one chunk (CRC
+//! and decompression failures), a flipped chunk length with and without a summary, and a
+//! truncated file.
 
 use std::borrow::Cow;
 use std::collections::{BTreeMap, VecDeque};
@@ -98,7 +104,6 @@ pub(crate) struct Messages<'a> {
     pos: usize,
     /// End of the records: before the end magic, if any.
     end: usize,
-    truncated: bool,
     channels: ChannelAccumulator<'static>,
     /// The summary (a file with the end magic whose summary reads).
     summary: Option<Summary>,
@@ -134,7 +139,6 @@ impl<'a> Messages<'a> {
             bytes,
             pos: mcap::MAGIC.len().min(bytes.len()),
             end,
-            truncated,
             channels: ChannelAccumulator::default(),
             summary,
             chunk_starts,
@@ -166,13 +170,9 @@ impl<'a> Messages<'a> {
         let Some((opcode, body, next)) = self.record_at(pos) else {
             let len = &self.bytes[pos + 1..pos + FRAME];
             let len = u64::from_le_bytes(len.try_into().unwrap_or_default());
-            let cause = if self.truncated {
-                format!("the record at byte {pos} (length {len}) is cut by the end of the file")
-            } else {
-                format!(
-                    "the length of the record at byte {pos} ({len}) runs past the end of the file"
-                )
-            };
+            let cause = format!(
+                "the length of the record at byte {pos} ({len}) runs past the end of the file"
+            );
             return self.resume(pos, cause);
         };
         if let Some(start) = self.next_chunk_start(pos).filter(|&s| s < next) {
