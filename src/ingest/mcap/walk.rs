@@ -3,8 +3,8 @@
 //!
 //! The file's top-level records are walked here (an opcode byte, a little-endian `u64`
 //! length, the body: MCAP specification, "Records"), and each chunk is decoded on its own
-//! with [`ChunkReader`], which checks the chunk's `uncompressed_crc` over the decompressed
-//! bytes when it is non-zero (zstd, lz4 and uncompressed chunks alike). A chunk's messages
+//! ([`chunk_records`]), its `uncompressed_crc` checked over the decompressed bytes when it is
+//! non-zero (zstd, lz4 and uncompressed chunks alike). A chunk's messages
 //! are kept only when the whole chunk reads and its CRC matches; the walk then goes on with
 //! the next record. Schemas and channels are kept from wherever they appear (top level or
 //! inside chunks), with the summary's channels as a fallback for messages whose channel
@@ -29,13 +29,54 @@
 use std::borrow::Cow;
 use std::collections::{BTreeMap, VecDeque};
 
-use mcap::read::{ChannelAccumulator, ChunkReader};
-use mcap::records::{ChunkHeader, MessageHeader, Record, op};
+use mcap::read::ChannelAccumulator;
+use mcap::records::{MessageHeader, Record, op};
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use mcap::{Channel, Message, Summary};
 use std::sync::Arc;
 
 /// Opcode and length before every record body.
 const FRAME: usize = 9;
+
+/// Most bytes a record inside a chunk may claim, whatever the chunk's header says.
+const MAX_CHUNK_BYTES: usize = 1 << 30;
+
+/// The records of one chunk, given its record's body: decompressed, with the chunk's CRC
+/// checked when non-zero (what [`mcap::read::ChunkReader`] does), and a record length inside
+/// it limited to the chunk's uncompressed size (at most [`MAX_CHUNK_BYTES`]), so that a
+/// damaged length is an error rather than an allocation of that many bytes.
+fn chunk_records(body: &[u8], uncompressed_size: u64) -> mcap::McapResult<Vec<Record<'static>>> {
+    let limit = usize::try_from(uncompressed_size)
+        .unwrap_or(usize::MAX)
+        .min(MAX_CHUNK_BYTES)
+        .max(body.len());
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_skip_start_magic(true)
+            .with_skip_end_magic(true)
+            .with_validate_chunk_crcs(true)
+            .with_record_length_limit(limit),
+    );
+    // The chunk as a file of one record.
+    let len = (body.len() as u64).to_le_bytes();
+    let file = [&[op::CHUNK][..], &len, body].concat();
+    let mut rest = file.as_slice();
+    let mut out = Vec::new();
+    while let Some(event) = reader.next_event() {
+        match event? {
+            LinearReadEvent::ReadRequest(n) => {
+                let n = n.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { data, opcode } => {
+                out.push(mcap::parse_record(opcode, data)?.into_owned());
+            }
+        }
+    }
+    Ok(out)
+}
 
 /// What the walk could not read.
 #[derive(Debug)]
@@ -216,9 +257,9 @@ impl<'a> Messages<'a> {
                 let m = self.message(header, data).map_err(skipped)?;
                 self.queue.push_back(m);
             }
-            Record::Chunk { header, data } => {
+            Record::Chunk { header, .. } => {
                 let span = (header.message_start_time, header.message_end_time);
-                match self.decode(header, &data) {
+                match self.decode(body, header.uncompressed_size) {
                     Ok(messages) => self.queue.extend(messages),
                     Err(cause) => return Err(self.lost_chunk(pos, Some(span), cause)),
                 }
@@ -257,16 +298,15 @@ impl<'a> Messages<'a> {
             .or_else(|| self.summary.as_ref()?.channels.get(&id).cloned())
     }
 
-    /// The messages of one chunk, or why it cannot be read (decompression, a record, its
-    /// CRC). Schemas and channels in it are kept only when it reads.
+    /// The messages of one chunk (its record's `body`), or why it cannot be read
+    /// (decompression, a record, its CRC). Schemas and channels in it are kept only when it
+    /// reads.
     fn decode(
         &mut self,
-        header: ChunkHeader,
-        data: &[u8],
+        body: &[u8],
+        uncompressed_size: u64,
     ) -> Result<Vec<Message<'static>>, String> {
-        let records = ChunkReader::new(header, data)
-            .and_then(|r| r.collect::<Result<Vec<_>, _>>())
-            .map_err(|e| e.to_string())?;
+        let records = chunk_records(body, uncompressed_size).map_err(|e| e.to_string())?;
         let mut out = Vec::new();
         for record in records {
             match record {
@@ -414,12 +454,12 @@ impl<'a> Messages<'a> {
             let Some((_, body, _)) = self.record_at(q) else {
                 return false;
             };
-            let Ok(Record::Chunk { header, data }) = mcap::parse_record(op::CHUNK, body) else {
+            let Ok(Record::Chunk { header, .. }) = mcap::parse_record(op::CHUNK, body) else {
                 return false;
             };
             header.message_start_time <= header.message_end_time
                 && matches!(header.compression.as_str(), "" | "zstd" | "lz4")
-                && ChunkReader::new(header, &data).is_ok_and(|mut r| r.all(|rec| rec.is_ok()))
+                && chunk_records(body, header.uncompressed_size).is_ok()
         })
     }
 }
