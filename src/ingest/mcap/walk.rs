@@ -28,12 +28,12 @@
 
 use std::borrow::Cow;
 use std::collections::{BTreeMap, VecDeque};
+use std::sync::Arc;
 
 use mcap::read::ChannelAccumulator;
 use mcap::records::{MessageHeader, Record, op};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use mcap::{Channel, Message, Summary};
-use std::sync::Arc;
 
 /// Opcode and length before every record body.
 const FRAME: usize = 9;
