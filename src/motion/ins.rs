@@ -454,23 +454,16 @@ pub struct AidedIns<const N: usize> {
     p: SMatrix<f64, N, N>,
     /// Error-state estimate of the last update before the reset.
     dx: SVector<f64, N>,
-    /// Transition matrix from the last sample to the next.
-    phi: SMatrix<f64, N, N>,
-    /// Linearisation point of `phi`.
-    lin: Linearization,
+    /// Transition from the last sample to the next.
+    phi: Transition,
+    /// The scalar measurement updates of the last step, in order (`nis.1` of them).
+    meas: [ScalarMeas<N>; MAX_SCALAR_UPDATES],
     /// Normalised innovation squared of the last update, and its dimension.
     nis: (f64, usize),
 }
 
-/// Where `F` and `G` were evaluated: attitude (body → nav) and
-/// bias-compensated IMU values of the a-priori state (15 numbers instead of
-/// the 225 of `Φ`, which the smoother rebuilds bit-identically).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Linearization {
-    r: Matrix3<f64>,
-    f: Vec3,
-    w: Vec3,
-}
+/// Most scalar updates in one step: position 3, velocity 3, gravity 3, heading 1.
+const MAX_SCALAR_UPDATES: usize = 10;
 
 /// Column of the gyro-bias error block.
 const fn bg_idx(n: usize) -> usize {
@@ -513,12 +506,8 @@ impl<const N: usize> AidedIns<N> {
             p_prior: p0,
             p: p0,
             dx: SVector::zeros(),
-            phi: SMatrix::identity(),
-            lin: Linearization {
-                r: Matrix3::identity(),
-                f: Vec3::zeros(),
-                w: Vec3::zeros(),
-            },
+            phi: Transition::identity(),
+            meas: [ScalarMeas::zero(); MAX_SCALAR_UPDATES],
             nis: (0.0, 0),
         })
     }
@@ -549,56 +538,16 @@ impl<const N: usize> AidedIns<N> {
         &self.dx
     }
 
-    /// State transition matrix `Φ` from the last sample to the next.
-    pub fn phi(&self) -> &SMatrix<f64, N, N> {
-        &self.phi
+    /// State transition matrix `Φ` from the last sample to the next (built
+    /// from the free entries the filter keeps).
+    pub fn phi(&self) -> SMatrix<f64, N, N> {
+        self.phi.dense()
     }
 
     /// Sum of normalised innovations squared `δz²/(h P hᵀ + r)` of the
     /// sequential scalar updates of the last step, and their number.
     pub fn nis(&self) -> (f64, usize) {
         self.nis
-    }
-
-    /// Discrete transition `Φ = I + dt F` and process noise `Q = dt G W Gᵀ`
-    /// at a linearisation point.
-    fn transition(&self, lin: &Linearization) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
-        let dt = self.dt;
-        let bg = bg_idx(N);
-        let mut phi = SMatrix::<f64, N, N>::identity();
-        let r = lin.r;
-        let rsf = r * skew(&lin.f);
-        let sw = skew(&lin.w);
-        for i in 0..3 {
-            phi[(i, 3 + i)] += dt;
-            phi[(6 + i, bg + i)] -= dt;
-            phi[(bg + i, bg + i)] -= dt * self.beta_gyro;
-            if N == N_FULL {
-                phi[(9 + i, 9 + i)] -= dt * self.beta_acc;
-            }
-            for j in 0..3 {
-                phi[(3 + i, 6 + j)] -= dt * rsf[(i, j)];
-                phi[(6 + i, 6 + j)] -= dt * sw[(i, j)];
-                if N == N_FULL {
-                    phi[(3 + i, 9 + j)] -= dt * r[(i, j)];
-                }
-            }
-        }
-        // Q = dt G W Gᵀ (block diagonal).
-        let mut qd = SMatrix::<f64, N, N>::zeros();
-        let rrt = (r * (dt * self.psd_acc)) * r.transpose();
-        for i in 0..3 {
-            for j in 0..3 {
-                qd[(3 + i, 3 + j)] = rrt[(i, j)];
-            }
-            qd[(6 + i, 6 + i)] = dt * self.psd_gyro;
-            qd[(bg + i, bg + i)] = dt * self.psd_bgyro;
-            if N == N_FULL {
-                qd[(9 + i, 9 + i)] = dt * self.psd_bacc;
-            }
-        }
-
-        (phi, qd)
     }
 
     /// Process one IMU sample with the aiding available at that sample:
@@ -624,6 +573,12 @@ impl<const N: usize> AidedIns<N> {
         let mut p = self.p_prior;
         let mut nis = 0.0;
         let mut n_meas = 0;
+        let mut upd = |p: &mut SMatrix<f64, N, N>, h: &SVector<f64, N>, dz: f64, var: f64| {
+            let (e, m) = scalar_update(&mut dx, p, h, dz, var);
+            nis += e;
+            self.meas[n_meas] = m;
+            n_meas += 1;
+        };
 
         if let Some(pa) = &aid.pos {
             let dz = pa.value - self.ins.pos - r * self.lever_arm;
@@ -637,8 +592,7 @@ impl<const N: usize> AidedIns<N> {
                 for j in 0..3 {
                     h[6 + j] = h_att[(i, j)];
                 }
-                nis += scalar_update(&mut dx, &mut p, &h, dz[i], pa.var[i]);
-                n_meas += 1;
+                upd(&mut p, &h, dz[i], pa.var[i]);
             }
         }
         if let Some(va) = &aid.vel {
@@ -649,8 +603,7 @@ impl<const N: usize> AidedIns<N> {
                 }
                 let mut h = SVector::<f64, N>::zeros();
                 h[3 + i] = 1.0;
-                nis += scalar_update(&mut dx, &mut p, &h, dz[i], va.var[i]);
-                n_meas += 1;
+                upd(&mut p, &h, dz[i], va.var[i]);
             }
         }
         if let Some(gvar) = &aid.gravity_ref_var {
@@ -663,8 +616,7 @@ impl<const N: usize> AidedIns<N> {
                 for j in 0..3 {
                     h[6 + j] = h_att[(i, j)];
                 }
-                nis += scalar_update(&mut dx, &mut p, &h, dz[i], gvar[i]);
-                n_meas += 1;
+                upd(&mut p, &h, dz[i], gvar[i]);
             }
         }
         if let Some(ha) = &aid.heading {
@@ -677,20 +629,13 @@ impl<const N: usize> AidedIns<N> {
             for j in 0..3 {
                 h[6 + j] = grad[j];
             }
-            nis += scalar_update(&mut dx, &mut p, &h, dz, ha.var);
-            n_meas += 1;
+            upd(&mut p, &h, dz, ha.var);
         }
         self.nis = (nis, n_meas);
         self.dx = dx;
 
-        // System matrices at the a-priori nominal state.
-        let lin = Linearization {
-            r,
-            f: f_ins,
-            w: w_ins,
-        };
-        let (phi, qd) = self.transition(&lin);
-        self.lin = lin;
+        // System matrices at the a-priori nominal state, bias-compensated IMU values.
+        let phi = Transition::new(self.dt, &r, &f_ins, &w_ins, self.beta_acc, self.beta_gyro);
 
         // Reset the error state into the nominal state.
         if dx.iter().any(|&v| v != 0.0) {
@@ -700,108 +645,279 @@ impl<const N: usize> AidedIns<N> {
         self.p = p;
         self.phi = phi;
 
-        // Propagate to the next sample.
+        // Propagate to the next sample: P⁻ = Φ P Φᵀ + Q, Q = dt G W Gᵀ block
+        // diagonal (δv: dt N_a² R Rᵀ; δa: dt N_g² I; biases dt 2 B² β I).
         f_ins = imu.f - self.ins.bias_acc;
         let w_new = imu.w - self.ins.bias_gyro;
         strapdown(&mut self.ins, &f_ins, &w_new, &self.g_n, self.dt);
-        self.p_prior = propagate_cov(&phi, &p, &qd);
+        let mut pp = phi.mul_t(&phi.mul_t(&p).transpose());
+        let rrt = (r * (self.dt * self.psd_acc)) * r.transpose();
+        let bg = bg_idx(N);
+        for i in 0..3 {
+            for j in 0..3 {
+                pp[(3 + i, 3 + j)] += rrt[(i, j)];
+            }
+            pp[(6 + i, 6 + i)] += self.dt * self.psd_gyro;
+            pp[(bg + i, bg + i)] += self.dt * self.psd_bgyro;
+            if N == N_FULL {
+                pp[(9 + i, 9 + i)] += self.dt * self.psd_bacc;
+            }
+        }
+        self.p_prior = pp;
     }
 }
 
-/// Non-zero pattern of a transition matrix `Φ` (at most 15 × 15 entries),
-/// in row-major order.
-struct Pattern {
-    len: usize,
-    nz: [(u8, u8, f64); 225],
+/// `Φ = I + dt F` by its free entries. In 3 × 3 blocks over
+/// `[δp, δv, δa, δb_a, δb_g]` (for `N = 12` without the δb_a row and column):
+///
+/// ```text
+///        δp   δv     δa     δb_a    δb_g
+/// δp  [  I   dt I    0       0       0    ]
+/// δv  [  0    I     VA      VB       0    ]   VA = -dt R S(f), VB = -dt R
+/// δa  [  0    0     AA       0     -dt I  ]   AA = I - dt S(w)
+/// δb_a[  0    0      0    β_a' I     0    ]   β' = 1 - dt β
+/// δb_g[  0    0      0       0    β_g' I  ]
+/// ```
+///
+/// The products below are these blocks written out: about 50 of Φ's 225
+/// entries are non-zero, and the structure is fixed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Transition {
+    dt: f64,
+    va: Matrix3<f64>,
+    vb: Matrix3<f64>,
+    aa: Matrix3<f64>,
+    ba: f64,
+    bg: f64,
 }
 
-impl Pattern {
-    fn of<const N: usize>(phi: &SMatrix<f64, N, N>) -> Self {
-        assert!(N <= 15);
-        let mut pat = Pattern {
-            len: 0,
-            nz: [(0, 0, 0.0); 225],
-        };
-        for r in 0..N {
-            for c in 0..N {
-                let v = phi[(r, c)];
-                if v != 0.0 {
-                    pat.nz[pat.len] = (r as u8, c as u8, v);
-                    pat.len += 1;
+impl Transition {
+    /// `Φ = I`.
+    fn identity() -> Self {
+        Transition {
+            dt: 0.0,
+            va: Matrix3::zeros(),
+            vb: Matrix3::zeros(),
+            aa: Matrix3::identity(),
+            ba: 1.0,
+            bg: 1.0,
+        }
+    }
+
+    /// At attitude `r` with bias-compensated `f`, `w`.
+    fn new(dt: f64, r: &Matrix3<f64>, f: &Vec3, w: &Vec3, beta_acc: f64, beta_gyro: f64) -> Self {
+        Transition {
+            dt,
+            va: (r * skew(f)) * -dt,
+            vb: r * -dt,
+            aa: Matrix3::identity() + skew(w) * -dt,
+            ba: 1.0 - dt * beta_acc,
+            bg: 1.0 - dt * beta_gyro,
+        }
+    }
+
+    /// The full matrix (for [`AidedIns::phi`] and the tests).
+    fn dense<const N: usize>(&self) -> SMatrix<f64, N, N> {
+        let bg = bg_idx(N);
+        let mut phi = SMatrix::<f64, N, N>::identity();
+        for i in 0..3 {
+            phi[(i, 3 + i)] = self.dt;
+            phi[(6 + i, bg + i)] = -self.dt;
+            phi[(bg + i, bg + i)] = self.bg;
+            if N == N_FULL {
+                phi[(9 + i, 9 + i)] = self.ba;
+            }
+            for j in 0..3 {
+                phi[(3 + i, 6 + j)] = self.va[(i, j)];
+                phi[(6 + i, 6 + j)] = self.aa[(i, j)];
+                if N == N_FULL {
+                    phi[(3 + i, 9 + j)] = self.vb[(i, j)];
                 }
             }
         }
-        pat
+        phi
     }
 
-    /// `Φ M`, skipping the structural zeros of `Φ`.
-    fn mul_left<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    /// `M Φᵀ`: column `j` is `Σ_c Φ[j, c] M[:, c]` (row `j` of Φ).
+    #[inline]
+    fn mul_t<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let bg = bg_idx(N);
+        let full = N == N_FULL;
         let mut out = SMatrix::<f64, N, N>::zeros();
-        for &(r, c, v) in &self.nz[..self.len] {
-            let (r, c) = (r as usize, c as usize);
-            for j in 0..N {
-                out[(r, j)] += v * m[(c, j)];
-            }
-        }
-        out
-    }
-
-    /// `Φᵀ y`, skipping the structural zeros of `Φ`.
-    fn mul_t_vec<const N: usize>(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut out = SVector::<f64, N>::zeros();
-        for &(r, c, v) in &self.nz[..self.len] {
-            out[c as usize] += v * y[r as usize];
-        }
-        out
-    }
-
-    /// `M Φᵀ`, skipping the structural zeros of `Φ`.
-    fn mul_right_t<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
-        let mut out = SMatrix::<f64, N, N>::zeros();
-        for &(j, c, v) in &self.nz[..self.len] {
-            let (j, c) = (j as usize, c as usize);
-            let src = m.column(c);
-            let mut dst = out.column_mut(j);
+        for i in 0..3 {
+            let (va, vb, aa) = (self.va.row(i), self.vb.row(i), self.aa.row(i));
             for r in 0..N {
-                dst[r] += v * src[r];
+                out[(r, i)] = m[(r, i)] + self.dt * m[(r, 3 + i)];
+                let mut v =
+                    m[(r, 3 + i)] + va[0] * m[(r, 6)] + va[1] * m[(r, 7)] + va[2] * m[(r, 8)];
+                if full {
+                    v += vb[0] * m[(r, 9)] + vb[1] * m[(r, 10)] + vb[2] * m[(r, 11)];
+                }
+                out[(r, 3 + i)] = v;
+                out[(r, 6 + i)] = aa[0] * m[(r, 6)] + aa[1] * m[(r, 7)] + aa[2] * m[(r, 8)]
+                    - self.dt * m[(r, bg + i)];
+                if full {
+                    out[(r, 9 + i)] = self.ba * m[(r, 9 + i)];
+                }
+                out[(r, bg + i)] = self.bg * m[(r, bg + i)];
             }
+        }
+        out
+    }
+
+    /// `M Φ`: column `j` is `Σ_c M[:, c] Φ[c, j]` (column `j` of Φ).
+    #[inline]
+    fn mul<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let bg = bg_idx(N);
+        let full = N == N_FULL;
+        let mut out = SMatrix::<f64, N, N>::zeros();
+        for i in 0..3 {
+            let (va, vb, aa) = (self.va.column(i), self.vb.column(i), self.aa.column(i));
+            for r in 0..N {
+                out[(r, i)] = m[(r, i)];
+                out[(r, 3 + i)] = self.dt * m[(r, i)] + m[(r, 3 + i)];
+                out[(r, 6 + i)] = va[0] * m[(r, 3)]
+                    + va[1] * m[(r, 4)]
+                    + va[2] * m[(r, 5)]
+                    + aa[0] * m[(r, 6)]
+                    + aa[1] * m[(r, 7)]
+                    + aa[2] * m[(r, 8)];
+                if full {
+                    out[(r, 9 + i)] = vb[0] * m[(r, 3)]
+                        + vb[1] * m[(r, 4)]
+                        + vb[2] * m[(r, 5)]
+                        + self.ba * m[(r, 9 + i)];
+                }
+                out[(r, bg + i)] = self.bg * m[(r, bg + i)] - self.dt * m[(r, 6 + i)];
+            }
+        }
+        out
+    }
+
+    /// `Φᵀ y` (the formulas of [`Self::mul`] on one row `yᵀ`).
+    #[inline]
+    fn tr_mul_vec<const N: usize>(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let bg = bg_idx(N);
+        let mut out = SVector::<f64, N>::zeros();
+        for i in 0..3 {
+            let (va, vb, aa) = (self.va.column(i), self.vb.column(i), self.aa.column(i));
+            out[i] = y[i];
+            out[3 + i] = self.dt * y[i] + y[3 + i];
+            out[6 + i] = va[0] * y[3]
+                + va[1] * y[4]
+                + va[2] * y[5]
+                + aa[0] * y[6]
+                + aa[1] * y[7]
+                + aa[2] * y[8];
+            if N == N_FULL {
+                out[9 + i] = vb[0] * y[3] + vb[1] * y[4] + vb[2] * y[5] + self.ba * y[9 + i];
+            }
+            out[bg + i] = self.bg * y[bg + i] - self.dt * y[6 + i];
         }
         out
     }
 }
 
-/// `Φ P Φᵀ + Q` using the sparsity of `Φ` (about 50 of 225 entries are non-zero).
-fn propagate_cov<const N: usize>(
-    phi: &SMatrix<f64, N, N>,
-    p: &SMatrix<f64, N, N>,
-    q: &SMatrix<f64, N, N>,
-) -> SMatrix<f64, N, N> {
-    let pat = Pattern::of(phi);
-    pat.mul_right_t(&pat.mul_left(p)) + q
+/// What the smoother needs of one scalar measurement update: the row `h`, the
+/// gain `k`, `ν/s` (innovation over its variance) and `1/s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ScalarMeas<const N: usize> {
+    h: SVector<f64, N>,
+    k: SVector<f64, N>,
+    nu_s: f64,
+    inv_s: f64,
+}
+
+impl<const N: usize> ScalarMeas<N> {
+    fn zero() -> Self {
+        ScalarMeas {
+            h: SVector::zeros(),
+            k: SVector::zeros(),
+            nu_s: 0.0,
+            inv_s: 0.0,
+        }
+    }
+
+    /// The adjoints back through this update, from after it to before it
+    /// (Bierman 1977 ch. X): `λ ← (I - k hᵀ)ᵀ λ - h ν/s` and, when `big` is
+    /// given, `Λ ← (I - k hᵀ)ᵀ Λ (I - k hᵀ) + h hᵀ / s`. With `u = Λ k`,
+    /// `c = kᵀ u` the latter is the symmetric rank-two update
+    /// `Λ - h wᵀ - w hᵀ`, `w = u - ½ (c + 1/s) h`, which only touches the rows
+    /// and columns where `h` is non-zero (one to four of them).
+    #[inline]
+    fn adjoint(&self, lam: &mut SVector<f64, N>, big: Option<&mut SMatrix<f64, N, N>>) {
+        let h = &self.h;
+        if let Some(big) = big {
+            let u = *big * self.k;
+            let c = self.k.dot(&u);
+            let w = u - h * (0.5 * (c + self.inv_s));
+            for i in 0..N {
+                let hi = h[i];
+                if hi != 0.0 {
+                    for j in 0..N {
+                        big[(i, j)] -= hi * w[j];
+                    }
+                    for j in 0..N {
+                        big[(j, i)] -= hi * w[j];
+                    }
+                }
+            }
+        }
+        let g = self.nu_s + self.k.dot(lam);
+        *lam -= h * g;
+    }
 }
 
 /// One scalar Kalman update (Joseph form), in place. Returns the normalised
-/// innovation squared `ν²/s`.
+/// innovation squared `ν²/s` and what the smoother needs of it.
 ///
-/// `(I - K hᵀ) P (I - K hᵀ)ᵀ + r K Kᵀ` is evaluated as rank-one corrections
-/// (`M = P - K (hᵀP)`, `M - (M h) Kᵀ + r K Kᵀ`): the same product, O(N²).
+/// `(I - k hᵀ) P (I - k hᵀ)ᵀ + r k kᵀ` is evaluated as rank-one corrections
+/// (`M = P - k (hᵀP)`, `M - (M h) kᵀ + r k kᵀ`): the same product, O(N²). `h`
+/// has one to four non-zero entries, so `P h`, `hᵀ P` and `M h` take O(N) each
+/// and `M` is never stored: the one pass over `P` forms `M` and the result.
+/// (Dropping the Joseph terms, `P - k (hᵀP)`, is the same in exact arithmetic
+/// but loses ~1e-9 of the golden agreement to cancellation.)
 fn scalar_update<const N: usize>(
     dx: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     h: &SVector<f64, N>,
     dz: f64,
     var: f64,
-) -> f64 {
-    let ph = *p * h;
+) -> (f64, ScalarMeas<N>) {
+    let mut ph = SVector::<f64, N>::zeros(); // P h
+    let mut htp = SVector::<f64, N>::zeros(); // (hᵀ P)ᵀ
+    for j in 0..N {
+        let hj = h[j];
+        if hj != 0.0 {
+            ph += p.column(j) * hj;
+            htp += p.row(j).transpose() * hj;
+        }
+    }
     let s = h.dot(&ph) + var;
     let k = ph / s;
     let nu = dz - h.dot(dx);
     *dx += k * nu;
-    let htp = h.transpose() * *p; // row vector hᵀ P
-    let m = *p - k * htp;
-    let mh = m * h;
-    *p = m - mh * k.transpose() + (k * k.transpose()) * var;
-    nu * nu / s
+    let mut mh = SVector::<f64, N>::zeros(); // M h
+    for j in 0..N {
+        let hj = h[j];
+        if hj != 0.0 {
+            mh += (p.column(j) - k * htp[j]) * hj;
+        }
+    }
+    let rk = k * var;
+    for c in 0..N {
+        let (tc, kc) = (htp[c], k[c]);
+        for r in 0..N {
+            p[(r, c)] = (p[(r, c)] - k[r] * tc) - mh[r] * kc + rk[r] * kc;
+        }
+    }
+    let meas = ScalarMeas {
+        h: *h,
+        k,
+        nu_s: nu / s,
+        inv_s: 1.0 / s,
+    };
+    (nu * nu / s, meas)
 }
 
 /// Inject an error state into a nominal state (multiplicative attitude reset).
@@ -842,16 +958,33 @@ fn strapdown(x: &mut NominalState, f: &Vec3, w: &Vec3, g_n: &Vec3, dt: f64) {
     ));
 }
 
-/// Storage of one forward step for the smoother: `Φ_k`, `Q_k` and hence
-/// `P⁻_{k+1} = Φ_k P_k Φ_kᵀ + Q_k` are recomputed (bit-identically) in the
-/// backward pass from `P_k` and the linearisation point, so only one N × N
-/// matrix is stored per sample.
-#[derive(Clone, Debug)]
-struct Step<const N: usize> {
-    x: NominalState,
-    dx: SVector<f64, N>,
-    p: SMatrix<f64, N, N>,
-    lin: Linearization,
+/// Entries of a packed symmetric `N × N` matrix (upper triangle by columns).
+const fn packed_len(n: usize) -> usize {
+    n * (n + 1) / 2
+}
+
+/// Append the upper triangle of `p`, column by column.
+#[inline]
+fn pack<const N: usize>(p: &SMatrix<f64, N, N>, out: &mut Vec<f64>) {
+    let s = p.as_slice();
+    for c in 0..N {
+        out.extend_from_slice(&s[c * N..c * N + c + 1]);
+    }
+}
+
+/// The symmetric matrix of a [`pack`]ed upper triangle.
+#[inline]
+fn unpack<const N: usize>(s: &[f64]) -> SMatrix<f64, N, N> {
+    let mut m = SMatrix::<f64, N, N>::zeros();
+    let mut o = 0;
+    for c in 0..N {
+        for r in 0..=c {
+            m[(r, c)] = s[o];
+            m[(c, r)] = s[o];
+            o += 1;
+        }
+    }
+    m
 }
 
 /// Output of the smoother (or of the forward pass) at each sample.
@@ -863,22 +996,38 @@ pub struct Trajectory<const N: usize> {
     pub p_diag: Vec<SVector<f64, N>>,
 }
 
-/// Fixed-interval Rauch–Tung–Striebel smoother around an [`AidedIns`].
+/// Fixed-interval smoother around an [`AidedIns`] (the modified
+/// Bryson–Frazier form of the Rauch–Tung–Striebel smoother, see the module
+/// documentation).
 #[derive(Clone, Debug)]
 pub struct Smoother<const N: usize> {
     ins: AidedIns<N>,
-    steps: Vec<Step<N>>,
+    /// A-posteriori nominal state of each step.
+    xs: Vec<NominalState>,
+    /// A-posteriori `P` of each step, packed ([`packed_len`] entries a step).
+    ps: Vec<f64>,
+    /// `Φ` from each step to the next.
+    phis: Vec<Transition>,
+    /// The scalar updates of all steps, in order.
+    meas: Vec<ScalarMeas<N>>,
+    /// End of each step's updates in `meas`.
+    meas_end: Vec<usize>,
     cov_smoothing: bool,
 }
 
 impl<const N: usize> Smoother<N> {
     /// Wrap a filter; `capacity` samples are preallocated (about
-    /// `(N² + N + 31) · 8` bytes each: 2.2 kB for `N = 15`). With `cov_smoothing =
+    /// `(N (N + 1) / 2 + 44) · 8` bytes each: 1.3 kB for `N = 15`, plus
+    /// `(2 N + 2) · 8` bytes per scalar aiding update). With `cov_smoothing =
     /// false` the smoothed covariance is not computed (returned as forward).
     pub fn new(ins: AidedIns<N>, capacity: usize, cov_smoothing: bool) -> Self {
         Self {
             ins,
-            steps: Vec::with_capacity(capacity),
+            xs: Vec::with_capacity(capacity),
+            ps: Vec::with_capacity(capacity * packed_len(N)),
+            phis: Vec::with_capacity(capacity),
+            meas: Vec::with_capacity(capacity),
+            meas_end: Vec::with_capacity(capacity),
             cov_smoothing,
         }
     }
@@ -890,92 +1039,108 @@ impl<const N: usize> Smoother<N> {
 
     /// Number of buffered samples.
     pub fn len(&self) -> usize {
-        self.steps.len()
+        self.xs.len()
     }
 
     /// Whether no sample is buffered.
     pub fn is_empty(&self) -> bool {
-        self.steps.is_empty()
+        self.xs.is_empty()
     }
 
     /// Drop the buffered interval (the filter keeps running).
     pub fn clear(&mut self) {
-        self.steps.clear();
+        self.xs.clear();
+        self.ps.clear();
+        self.phis.clear();
+        self.meas.clear();
+        self.meas_end.clear();
     }
 
     /// Forward filter step (see [`AidedIns::update`]) and buffer it.
     pub fn update(&mut self, imu: &ImuSample, aid: &Aiding) {
-        self.ins.update(imu, aid);
-        self.steps.push(Step {
-            x: self.ins.x,
-            dx: self.ins.dx,
-            p: self.ins.p,
-            lin: self.ins.lin,
-        });
+        let ins = &mut self.ins;
+        ins.update(imu, aid);
+        self.xs.push(ins.x);
+        pack(&ins.p, &mut self.ps);
+        self.phis.push(ins.phi);
+        self.meas.extend_from_slice(&ins.meas[..ins.nis.1]);
+        self.meas_end.push(self.meas.len());
+    }
+
+    /// Packed a-posteriori `P` of step `k`.
+    fn p_packed(&self, k: usize) -> &[f64] {
+        let m = packed_len(N);
+        &self.ps[k * m..(k + 1) * m]
     }
 
     /// Forward (filtered) trajectory of the buffered interval.
     pub fn forward(&self) -> Trajectory<N> {
+        let p_diag = (0..self.len())
+            .map(|k| {
+                let s = self.p_packed(k);
+                SVector::<f64, N>::from_fn(|c, _| s[packed_len(c) + c])
+            })
+            .collect();
         Trajectory {
-            states: self.steps.iter().map(|s| s.x).collect(),
-            p_diag: self.steps.iter().map(|s| s.p.diagonal()).collect(),
+            states: self.xs.clone(),
+            p_diag,
         }
     }
 
-    /// Backward RTS sweep over the buffered interval.
-    ///
-    /// The gain `A = P Φᵀ (P⁻)⁻¹` is computed by a Jacobi-scaled Cholesky
-    /// solve with `P⁻` (smsfusion uses an explicit inverse; the difference is
-    /// rounding, amplified by the condition number of `P⁻`).
+    /// Backward sweep over the buffered interval (modified Bryson–Frazier):
+    /// the adjoints `λ`, `Λ` run back through each step's scalar updates and
+    /// `Φ`; the smoothed error is `-P λ` and the smoothed covariance
+    /// `P - P Λ P` (only its diagonal is formed).
     pub fn smooth(&self) -> Trajectory<N> {
-        let n = self.steps.len();
-        let mut states = vec![NominalState::default(); n];
-        let mut p_diag = vec![SVector::<f64, N>::zeros(); n];
-        if n == 0 {
-            return Trajectory { states, p_diag };
-        }
-        let last = &self.steps[n - 1];
-        states[n - 1] = last.x;
-        p_diag[n - 1] = last.p.diagonal();
-        let mut dx_next = last.dx;
-        let mut p_next = last.p;
-        for k in (0..n - 1).rev() {
-            let s = &self.steps[k];
-            let (phi, q) = self.ins.transition(&s.lin);
-            let pat = Pattern::of(&phi);
-            let pp = &(pat.mul_right_t(&pat.mul_left(&s.p)) + q);
-            // A = P Φᵀ Pp⁻¹  ⇔  Ppᵀ Aᵀ = Φ Pᵀ, solved with Jacobi scaling
-            // D⁻¹ Ppᵀ D⁻¹ (D Aᵀ) = D⁻¹ Φ Pᵀ, D = √diag(Pp): P⁻ mixes variances
-            // from ~1e-9 to ~1e2 (condition numbers up to ~1e11 in VRU mode).
-            let (ddx, at) = if self.cov_smoothing {
-                let at = scaled_spd_solve(pp, &pat.mul_left(&s.p.transpose()));
-                (at.tr_mul(&dx_next), Some(at))
+        let n = self.len();
+        let mut states = Vec::with_capacity(n);
+        let mut p_diag = Vec::with_capacity(n);
+        let cov = self.cov_smoothing;
+        // λ̂_k, Λ̂_k: adjoints of the a-posteriori estimate of step k (zero at the end).
+        let mut lam = SVector::<f64, N>::zeros();
+        let mut big = SMatrix::<f64, N, N>::zeros();
+        for k in (0..n).rev() {
+            let p = unpack::<N>(self.p_packed(k));
+            if k == n - 1 {
+                states.push(self.xs[k]);
+                p_diag.push(p.diagonal());
             } else {
-                // states only: Δ = P Φᵀ (Pp⁻¹ δx), one right-hand side
-                let y = scaled_spd_solve(pp, &dx_next);
-                (s.p * pat.mul_t_vec(&y), None)
-            };
-            let dx_k = s.dx + ddx;
-            let mut x = s.x;
-            reset::<N>(&mut x, &ddx);
-            states[k] = x;
-            match at {
-                Some(at) => {
-                    let ps = s.p + at.tr_mul(&((p_next - pp) * at));
-                    p_diag[k] = ps.diagonal();
-                    p_next = ps;
+                let mut x = self.xs[k];
+                reset::<N>(&mut x, &-(p * lam));
+                states.push(x);
+                if cov {
+                    let w = big * p;
+                    p_diag.push(SVector::<f64, N>::from_fn(|c, _| {
+                        p[(c, c)] - p.column(c).dot(&w.column(c))
+                    }));
+                } else {
+                    p_diag.push(p.diagonal());
                 }
-                None => p_diag[k] = s.p.diagonal(),
             }
-            dx_next = dx_k;
+            if k == 0 {
+                break;
+            }
+            // Back through the updates of step k, last first, then Φ_{k-1}.
+            let start = self.meas_end[k - 1];
+            for m in self.meas[start..self.meas_end[k]].iter().rev() {
+                m.adjoint(&mut lam, cov.then_some(&mut big));
+            }
+            let phi = &self.phis[k - 1];
+            lam = phi.tr_mul_vec(&lam);
+            if cov {
+                big = phi.mul(&phi.mul(&big).transpose());
+                big = (big + big.transpose()) * 0.5;
+            }
         }
+        states.reverse();
+        p_diag.reverse();
         Trajectory { states, p_diag }
     }
 }
 
 /// Batch helper: forward filter over `imu` with `aiding[k]` at sample `k`
 /// (`aiding` may be empty for no aiding, otherwise it must have the length of
-/// `imu`), then the RTS sweep. Returns `(forward, smoothed)`.
+/// `imu`), then the backward sweep. Returns `(forward, smoothed)`.
 ///
 /// # Panics
 /// If `aiding` is neither empty nor as long as `imu`.
@@ -997,42 +1162,6 @@ pub fn filter_and_smooth<const N: usize>(
         sm.update(s, aiding.get(k).unwrap_or(&none));
     }
     (sm.forward(), sm.smooth())
-}
-
-/// Solve `Ppᵀ X = B` for `X` (SPD `Pp`) by a Jacobi-scaled Cholesky
-/// factorisation; falls back to the symmetric part, and to `X = 0` (no
-/// smoothing correction at that step) if `Pp` is not numerically positive
-/// definite.
-fn scaled_spd_solve<const N: usize, const C: usize>(
-    pp: &SMatrix<f64, N, N>,
-    b: &SMatrix<f64, N, C>,
-) -> SMatrix<f64, N, C> {
-    let d = pp.diagonal().map(|v| if v > 0.0 { v.sqrt() } else { 1.0 });
-    let mut m = pp.transpose();
-    let mut rhs = *b;
-    for r in 0..N {
-        for c in 0..N {
-            m[(r, c)] /= d[r] * d[c];
-        }
-        for c in 0..C {
-            rhs[(r, c)] /= d[r];
-        }
-    }
-    let ch = m
-        .cholesky()
-        .or_else(|| ((m + m.transpose()) * 0.5).cholesky());
-    match ch {
-        Some(ch) => {
-            let mut x = ch.solve(&rhs);
-            for r in 0..N {
-                for c in 0..C {
-                    x[(r, c)] /= d[r];
-                }
-            }
-            x
-        }
-        None => SMatrix::zeros(),
-    }
 }
 
 // ---------------------------------------------------------------------------
