@@ -9,6 +9,18 @@ mod ins_support;
 
 use std::time::Instant;
 
+/// CPU time of this thread \[s\]: on a shared machine the wall clock also counts the
+/// time other processes hold the core; this does not.
+fn thread_cpu_s() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid timespec to write; the clock exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64
+}
+
 fn main() {
     let path = std::env::args()
         .skip(1)
@@ -17,21 +29,24 @@ fn main() {
     let g = ins_support::load_path(&path);
     let n = g.inputs.f_imu.len();
     let mut best = [f64::INFINITY; 2];
-    for _ in 0..5 {
+    let mut best_cpu = [f64::INFINITY; 2];
+    for _ in 0..7 {
         let ins = seakeep::motion::ins::AidedIns15::new(&g.params(), g.x0()).expect("15 states");
         let imu = g.imu();
         let aid = g.aiding();
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), thread_cpu_s());
         let mut sm = seakeep::motion::ins::Smoother::new(ins, n, true);
         for (s, a) in imu.iter().zip(&aid) {
             sm.update(s, a);
         }
-        let t1 = Instant::now();
+        let (t1, c1) = (Instant::now(), thread_cpu_s());
         let smoothed = sm.smooth();
-        let t2 = Instant::now();
+        let (t2, c2) = (Instant::now(), thread_cpu_s());
         std::hint::black_box(&smoothed);
         best[0] = best[0].min((t1 - t0).as_secs_f64());
         best[1] = best[1].min((t2 - t1).as_secs_f64());
+        best_cpu[0] = best_cpu[0].min(c1 - c0);
+        best_cpu[1] = best_cpu[1].min(c2 - c1);
     }
     let ns = |s: f64| 1e9 * s / n as f64;
     println!(
@@ -39,5 +54,11 @@ fn main() {
         ns(best[0]),
         ns(best[1]),
         ns(best[0] + best[1])
+    );
+    println!(
+        "seakeep thread CPU time: forward {:.0} ns/sample, RTS {:.0} ns/sample, sum {:.0} ns/sample",
+        ns(best_cpu[0]),
+        ns(best_cpu[1]),
+        ns(best_cpu[0] + best_cpu[1])
     );
 }

@@ -456,10 +456,22 @@ pub struct AidedIns<const N: usize> {
     dx: SVector<f64, N>,
     /// Transition from the last sample to the next.
     phi: Transition,
+    /// Where `phi` was evaluated.
+    lin: Linearization,
     /// The scalar measurement updates of the last step, in order (`nis.1` of them).
     meas: [ScalarMeas<N>; MAX_SCALAR_UPDATES],
     /// Normalised innovation squared of the last update, and its dimension.
     nis: (f64, usize),
+}
+
+/// Where `Φ` was evaluated: attitude (body → nav) and bias-compensated IMU
+/// values of the a-priori state (15 numbers, from which the smoother rebuilds
+/// `Φ` bit-identically).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Linearization {
+    r: Matrix3<f64>,
+    f: Vec3,
+    w: Vec3,
 }
 
 /// Most scalar updates in one step: position 3, velocity 3, gravity 3, heading 1.
@@ -507,6 +519,11 @@ impl<const N: usize> AidedIns<N> {
             p: p0,
             dx: SVector::zeros(),
             phi: Transition::identity(),
+            lin: Linearization {
+                r: Matrix3::identity(),
+                f: Vec3::zeros(),
+                w: Vec3::zeros(),
+            },
             meas: [ScalarMeas::zero(); MAX_SCALAR_UPDATES],
             nis: (0.0, 0),
         })
@@ -550,10 +567,55 @@ impl<const N: usize> AidedIns<N> {
         self.nis
     }
 
+    /// `Φ` at a linearisation point.
+    #[inline]
+    fn transition(&self, lin: &Linearization) -> Transition {
+        Transition::new(
+            self.dt,
+            &lin.r,
+            &lin.f,
+            &lin.w,
+            self.beta_acc,
+            self.beta_gyro,
+        )
+    }
+
     /// Process one IMU sample with the aiding available at that sample:
     /// measurement update + reset (outputs: [`state`](Self::state),
     /// [`p`](Self::p)), then time propagation to the next sample.
     pub fn update(&mut self, imu: &ImuSample, aid: &Aiding) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx512f") {
+                // SAFETY: the CPU has AVX-512F, the only feature `update_avx512` enables.
+                return unsafe { self.update_avx512(imu, aid) };
+            }
+            if has!("avx2") {
+                // SAFETY: the CPU has AVX2, the only feature `update_avx2` enables.
+                return unsafe { self.update_avx2(imu, aid) };
+            }
+        }
+        self.update_impl(imu, aid)
+    }
+
+    /// [`Self::update`] compiled for AVX-512 (see `update_avx2`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn update_avx512(&mut self, imu: &ImuSample, aid: &Aiding) {
+        self.update_impl(imu, aid)
+    }
+
+    /// [`Self::update`] compiled for AVX2 (bit-identical results, see
+    /// [`Smoother::smooth`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn update_avx2(&mut self, imu: &ImuSample, aid: &Aiding) {
+        self.update_impl(imu, aid)
+    }
+
+    #[inline(always)]
+    fn update_impl(&mut self, imu: &ImuSample, aid: &Aiding) {
         let mut f_ins = imu.f - self.ins.bias_acc;
         let w_ins = imu.w - self.ins.bias_gyro;
 
@@ -570,7 +632,8 @@ impl<const N: usize> AidedIns<N> {
         let q = self.ins.q;
         let r = rot_from_q(&q);
         let mut dx = SVector::<f64, N>::zeros();
-        let mut p = self.p_prior;
+        self.p = self.p_prior;
+        let p = &mut self.p;
         let mut nis = 0.0;
         let mut n_meas = 0;
         let mut upd = |p: &mut SMatrix<f64, N, N>, h: &SVector<f64, N>, dz: f64, var: f64| {
@@ -592,7 +655,7 @@ impl<const N: usize> AidedIns<N> {
                 for j in 0..3 {
                     h[6 + j] = h_att[(i, j)];
                 }
-                upd(&mut p, &h, dz[i], pa.var[i]);
+                upd(p, &h, dz[i], pa.var[i]);
             }
         }
         if let Some(va) = &aid.vel {
@@ -603,7 +666,7 @@ impl<const N: usize> AidedIns<N> {
                 }
                 let mut h = SVector::<f64, N>::zeros();
                 h[3 + i] = 1.0;
-                upd(&mut p, &h, dz[i], va.var[i]);
+                upd(p, &h, dz[i], va.var[i]);
             }
         }
         if let Some(gvar) = &aid.gravity_ref_var {
@@ -616,7 +679,7 @@ impl<const N: usize> AidedIns<N> {
                 for j in 0..3 {
                     h[6 + j] = h_att[(i, j)];
                 }
-                upd(&mut p, &h, dz[i], gvar[i]);
+                upd(p, &h, dz[i], gvar[i]);
             }
         }
         if let Some(ha) = &aid.heading {
@@ -629,20 +692,25 @@ impl<const N: usize> AidedIns<N> {
             for j in 0..3 {
                 h[6 + j] = grad[j];
             }
-            upd(&mut p, &h, dz, ha.var);
+            upd(p, &h, dz, ha.var);
         }
         self.nis = (nis, n_meas);
         self.dx = dx;
 
         // System matrices at the a-priori nominal state, bias-compensated IMU values.
-        let phi = Transition::new(self.dt, &r, &f_ins, &w_ins, self.beta_acc, self.beta_gyro);
+        let lin = Linearization {
+            r,
+            f: f_ins,
+            w: w_ins,
+        };
+        let phi = self.transition(&lin);
+        self.lin = lin;
 
         // Reset the error state into the nominal state.
         if dx.iter().any(|&v| v != 0.0) {
             reset::<N>(&mut self.ins, &dx);
         }
         self.x = self.ins;
-        self.p = p;
         self.phi = phi;
 
         // Propagate to the next sample: P⁻ = Φ P Φᵀ + Q, Q = dt G W Gᵀ block
@@ -650,7 +718,8 @@ impl<const N: usize> AidedIns<N> {
         f_ins = imu.f - self.ins.bias_acc;
         let w_new = imu.w - self.ins.bias_gyro;
         strapdown(&mut self.ins, &f_ins, &w_new, &self.g_n, self.dt);
-        let mut pp = phi.mul_t(&phi.mul_t(&p).transpose());
+        let pp = &mut self.p_prior;
+        *pp = phi.mul_t(&phi.mul_t(&self.p).transpose());
         let rrt = (r * (self.dt * self.psd_acc)) * r.transpose();
         let bg = bg_idx(N);
         for i in 0..3 {
@@ -663,7 +732,6 @@ impl<const N: usize> AidedIns<N> {
                 pp[(9 + i, 9 + i)] += self.dt * self.psd_bacc;
             }
         }
-        self.p_prior = pp;
     }
 }
 
@@ -739,7 +807,7 @@ impl Transition {
     }
 
     /// `M Φᵀ`: column `j` is `Σ_c Φ[j, c] M[:, c]` (row `j` of Φ).
-    #[inline]
+    #[inline(always)]
     fn mul_t<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
         let bg = bg_idx(N);
         let full = N == N_FULL;
@@ -766,7 +834,7 @@ impl Transition {
     }
 
     /// `M Φ`: column `j` is `Σ_c M[:, c] Φ[c, j]` (column `j` of Φ).
-    #[inline]
+    #[inline(always)]
     fn mul<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
         let bg = bg_idx(N);
         let full = N == N_FULL;
@@ -844,11 +912,11 @@ impl<const N: usize> ScalarMeas<N> {
     /// `c = kᵀ u` the latter is the symmetric rank-two update
     /// `Λ - h wᵀ - w hᵀ`, `w = u - ½ (c + 1/s) h`, which only touches the rows
     /// and columns where `h` is non-zero (one to four of them).
-    #[inline]
+    #[inline(always)]
     fn adjoint(&self, lam: &mut SVector<f64, N>, big: Option<&mut SMatrix<f64, N, N>>) {
         let h = &self.h;
         if let Some(big) = big {
-            let u = *big * self.k;
+            let u = mat_vec(big, &self.k);
             let c = self.k.dot(&u);
             let w = u - h * (0.5 * (c + self.inv_s));
             for i in 0..N {
@@ -877,6 +945,7 @@ impl<const N: usize> ScalarMeas<N> {
 /// and `M` is never stored: the one pass over `P` forms `M` and the result.
 /// (Dropping the Joseph terms, `P - k (hᵀP)`, is the same in exact arithmetic
 /// but loses ~1e-9 of the golden agreement to cancellation.)
+#[inline(always)]
 fn scalar_update<const N: usize>(
     dx: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
@@ -885,7 +954,8 @@ fn scalar_update<const N: usize>(
     var: f64,
 ) -> (f64, ScalarMeas<N>) {
     let mut ph = SVector::<f64, N>::zeros(); // P h
-    let mut htp = SVector::<f64, N>::zeros(); // (hᵀ P)ᵀ
+    let mut htp = SVector::<f64, N>::zeros(); // (hᵀ P)ᵀ: P is symmetric only up to rounding,
+    // and here (a precise aiding, a large P) using P h for it instead costs ~3e-9.
     for j in 0..N {
         let hj = h[j];
         if hj != 0.0 {
@@ -958,22 +1028,84 @@ fn strapdown(x: &mut NominalState, f: &Vec3, w: &Vec3, g_n: &Vec3, dt: f64) {
     ));
 }
 
+/// `M v`, column by column (vectorises over rows).
+#[inline(always)]
+fn mat_vec<const N: usize>(m: &SMatrix<f64, N, N>, v: &SVector<f64, N>) -> SVector<f64, N> {
+    let mut out = SVector::<f64, N>::zeros();
+    for c in 0..N {
+        let vc = v[c];
+        for r in 0..N {
+            out[r] += m[(r, c)] * vc;
+        }
+    }
+    out
+}
+
+/// Diagonal of `P - P Λ P` for symmetric `P`, `Λ`: with `p_r` the columns
+/// (= rows) of `P`, `diag(P Λ P) = Σ_r Λ_rr p_r∘p_r + Σ_{r<j} 2 Λ_rj p_r∘p_j`
+/// (`∘` elementwise): N (N + 1) / 2 vector operations over the N diagonal
+/// entries at once, instead of forming `Λ P` (N³).
+#[inline(always)]
+fn diag_sub_congruence<const N: usize>(
+    p: &SMatrix<f64, N, N>,
+    big: &SMatrix<f64, N, N>,
+) -> SVector<f64, N> {
+    let mut acc = [0.0; N];
+    for j in 0..N {
+        let l = big[(j, j)];
+        for c in 0..N {
+            acc[c] += l * (p[(c, j)] * p[(c, j)]);
+        }
+        for r in 0..j {
+            let l2 = 2.0 * big[(r, j)];
+            for c in 0..N {
+                acc[c] += l2 * (p[(c, r)] * p[(c, j)]);
+            }
+        }
+    }
+    SVector::<f64, N>::from_fn(|c, _| p[(c, c)] - acc[c])
+}
+
+/// Ask for the cache lines of `s` ahead of use (the backward sweep reads the
+/// store in reverse, ~1 kB a step, which the hardware prefetcher does not
+/// anticipate across steps).
+#[inline(always)]
+fn prefetch(s: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in s.chunks(8) {
+        // SAFETY: a prefetch is a hint; it never faults nor changes memory.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                line.as_ptr().cast(),
+            )
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = s;
+}
+
 /// Entries of a packed symmetric `N × N` matrix (upper triangle by columns).
 const fn packed_len(n: usize) -> usize {
     n * (n + 1) / 2
 }
 
 /// Append the upper triangle of `p`, column by column.
-#[inline]
+#[inline(always)]
 fn pack<const N: usize>(p: &SMatrix<f64, N, N>, out: &mut Vec<f64>) {
-    let s = p.as_slice();
+    let start = out.len();
+    out.resize(start + packed_len(N), 0.0);
+    let dst = &mut out[start..];
+    let mut o = 0;
     for c in 0..N {
-        out.extend_from_slice(&s[c * N..c * N + c + 1]);
+        for r in 0..=c {
+            dst[o] = p[(r, c)];
+            o += 1;
+        }
     }
 }
 
 /// The symmetric matrix of a [`pack`]ed upper triangle.
-#[inline]
+#[inline(always)]
 fn unpack<const N: usize>(s: &[f64]) -> SMatrix<f64, N, N> {
     let mut m = SMatrix::<f64, N, N>::zeros();
     let mut o = 0;
@@ -985,6 +1117,28 @@ fn unpack<const N: usize>(s: &[f64]) -> SMatrix<f64, N, N> {
         }
     }
     m
+}
+
+/// An empty vector of `capacity` whose pages the kernel is asked to map as
+/// transparent huge pages (Linux): the smoother's store is ~1.4 kB a sample,
+/// written once, and is then mapped 2 MiB at a time instead of one 4 KiB page
+/// fault every three samples (as `ingest::numeric_csv` does for its columns).
+fn huge_vec<T>(capacity: usize) -> Vec<T> {
+    let v = Vec::with_capacity(capacity);
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let begin = v.as_ptr() as usize;
+        let start = begin.next_multiple_of(HUGE);
+        let end = (begin + v.capacity() * std::mem::size_of::<T>()) & !(HUGE - 1);
+        if end > start {
+            // SAFETY: advice on whole pages inside the vector's own allocation; it
+            // changes no content (MADV_HUGEPAGE never discards data). A refusal (no
+            // THP) is harmless.
+            unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
+        }
+    }
+    v
 }
 
 /// Output of the smoother (or of the forward pass) at each sample.
@@ -1006,8 +1160,8 @@ pub struct Smoother<const N: usize> {
     xs: Vec<NominalState>,
     /// A-posteriori `P` of each step, packed ([`packed_len`] entries a step).
     ps: Vec<f64>,
-    /// `Φ` from each step to the next.
-    phis: Vec<Transition>,
+    /// Where `Φ` from each step to the next was evaluated.
+    lins: Vec<Linearization>,
     /// The scalar updates of all steps, in order.
     meas: Vec<ScalarMeas<N>>,
     /// End of each step's updates in `meas`.
@@ -1023,11 +1177,11 @@ impl<const N: usize> Smoother<N> {
     pub fn new(ins: AidedIns<N>, capacity: usize, cov_smoothing: bool) -> Self {
         Self {
             ins,
-            xs: Vec::with_capacity(capacity),
-            ps: Vec::with_capacity(capacity * packed_len(N)),
-            phis: Vec::with_capacity(capacity),
-            meas: Vec::with_capacity(capacity),
-            meas_end: Vec::with_capacity(capacity),
+            xs: huge_vec(capacity),
+            ps: huge_vec(capacity * packed_len(N)),
+            lins: huge_vec(capacity),
+            meas: huge_vec(capacity),
+            meas_end: huge_vec(capacity),
             cov_smoothing,
         }
     }
@@ -1051,7 +1205,7 @@ impl<const N: usize> Smoother<N> {
     pub fn clear(&mut self) {
         self.xs.clear();
         self.ps.clear();
-        self.phis.clear();
+        self.lins.clear();
         self.meas.clear();
         self.meas_end.clear();
     }
@@ -1062,7 +1216,7 @@ impl<const N: usize> Smoother<N> {
         ins.update(imu, aid);
         self.xs.push(ins.x);
         pack(&ins.p, &mut self.ps);
-        self.phis.push(ins.phi);
+        self.lins.push(ins.lin);
         self.meas.extend_from_slice(&ins.meas[..ins.nis.1]);
         self.meas_end.push(self.meas.len());
     }
@@ -1092,30 +1246,64 @@ impl<const N: usize> Smoother<N> {
     /// `Φ`; the smoothed error is `-P λ` and the smoothed covariance
     /// `P - P Λ P` (only its diagonal is formed).
     pub fn smooth(&self) -> Trajectory<N> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx512f") {
+                // SAFETY: the CPU has AVX-512F, the only feature `smooth_avx512` enables.
+                return unsafe { self.smooth_avx512() };
+            }
+            if has!("avx2") {
+                // SAFETY: the CPU has AVX2, the only feature `smooth_avx2` enables.
+                return unsafe { self.smooth_avx2() };
+            }
+        }
+        self.smooth_impl()
+    }
+
+    /// [`Self::smooth`] compiled for AVX-512 (see `smooth_avx2`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn smooth_avx512(&self) -> Trajectory<N> {
+        self.smooth_impl()
+    }
+
+    /// [`Self::smooth`] compiled for AVX2 (wider vectors only: no FMA, so the
+    /// results are bit-identical to the baseline build's).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn smooth_avx2(&self) -> Trajectory<N> {
+        self.smooth_impl()
+    }
+
+    #[inline(always)]
+    fn smooth_impl(&self) -> Trajectory<N> {
         let n = self.len();
-        let mut states = Vec::with_capacity(n);
-        let mut p_diag = Vec::with_capacity(n);
+        let mut states = huge_vec(n);
+        states.resize(n, NominalState::default());
+        let mut p_diag = huge_vec(n);
+        p_diag.resize(n, SVector::<f64, N>::zeros());
         let cov = self.cov_smoothing;
         // λ̂_k, Λ̂_k: adjoints of the a-posteriori estimate of step k (zero at the end).
         let mut lam = SVector::<f64, N>::zeros();
         let mut big = SMatrix::<f64, N, N>::zeros();
         for k in (0..n).rev() {
+            if k >= 2 {
+                prefetch(self.p_packed(k - 2));
+            }
             let p = unpack::<N>(self.p_packed(k));
             if k == n - 1 {
-                states.push(self.xs[k]);
-                p_diag.push(p.diagonal());
+                states[k] = self.xs[k];
+                p_diag[k] = p.diagonal();
             } else {
                 let mut x = self.xs[k];
-                reset::<N>(&mut x, &-(p * lam));
-                states.push(x);
-                if cov {
-                    let w = big * p;
-                    p_diag.push(SVector::<f64, N>::from_fn(|c, _| {
-                        p[(c, c)] - p.column(c).dot(&w.column(c))
-                    }));
+                reset::<N>(&mut x, &-mat_vec(&p, &lam));
+                states[k] = x;
+                p_diag[k] = if cov {
+                    diag_sub_congruence(&p, &big)
                 } else {
-                    p_diag.push(p.diagonal());
-                }
+                    p.diagonal()
+                };
             }
             if k == 0 {
                 break;
@@ -1125,15 +1313,20 @@ impl<const N: usize> Smoother<N> {
             for m in self.meas[start..self.meas_end[k]].iter().rev() {
                 m.adjoint(&mut lam, cov.then_some(&mut big));
             }
-            let phi = &self.phis[k - 1];
+            let phi = &self.ins.transition(&self.lins[k - 1]);
             lam = phi.tr_mul_vec(&lam);
             if cov {
                 big = phi.mul(&phi.mul(&big).transpose());
-                big = (big + big.transpose()) * 0.5;
+                // Keep Λ exactly symmetric: left alone, the rounding's
+                // antisymmetric part grows over the sweep and costs ~1e-8 of
+                // the smoothed P (golden agreement 1e-10 with this).
+                for c in 0..N {
+                    for r in 0..c {
+                        big[(c, r)] = big[(r, c)];
+                    }
+                }
             }
         }
-        states.reverse();
-        p_diag.reverse();
         Trajectory { states, p_diag }
     }
 }
