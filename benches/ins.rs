@@ -2,7 +2,9 @@
 //! smsfusion's `FixedIntervalSmoother(cov_smoothing=True)`) on a golden-format input:
 //! prints ns per sample. `python3 benches/ins_vs_smsfusion.py` writes a 300-s input,
 //! times smsfusion on it and runs this beside it on the same file; without an argument
-//! the committed 60-s `tests/golden/ins_aided.json` is used.
+//! the committed 60-s `tests/golden/ins_aided.json` is used. Best of 7 runs, each with
+//! a fresh smoother (its store mapped anew, as for one record); the second line is the
+//! thread's CPU time, which on a loaded machine moves less than the wall clock.
 
 #[path = "../tests/ins_support/mod.rs"]
 mod ins_support;

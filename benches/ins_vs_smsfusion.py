@@ -5,7 +5,8 @@ Writes a 300-s, 100-Hz aided input (the kind of ``tests/golden/gen_ins.py``'s
 ``ins_aided``: IMU with biases and noise, 10 Hz position, velocity and heading aiding, a
 1 Hz gravity reference) in the golden format, times smsfusion's ``AidedINS`` inside its
 ``FixedIntervalSmoother`` (covariance smoothing on) on it, runs ``cargo bench --bench
-ins`` on the same file and prints both and their ratio.
+ins`` on the same file and prints both and their ratio (wall clock on both sides; the
+bench also prints its thread CPU time, steadier when the machine is shared).
 
     pip install smsfusion==1.9.1 numpy scipy
     python3 benches/ins_vs_smsfusion.py [--seconds 300]

@@ -1,6 +1,7 @@
 //! Aided inertial navigation: an error-state (multiplicative) extended Kalman
 //! filter for position, velocity, attitude and IMU biases, plus a
-//! Rauch–Tung–Striebel fixed-interval smoother.
+//! Rauch–Tung–Striebel fixed-interval smoother (run in its modified
+//! Bryson–Frazier form).
 //!
 //! # What this module owns
 //!
@@ -8,7 +9,7 @@
 //!   sample with optional [`Aiding`] (position, velocity, heading, gravity
 //!   reference; VRU pseudo-measurements via [`Aiding::vru`]).
 //! * [`Smoother`]: wraps an [`AidedIns`], stores what the backward pass needs
-//!   (in preallocated `Vec`s) and runs the RTS sweep in [`Smoother::smooth`].
+//!   (in preallocated `Vec`s) and runs the backward sweep in [`Smoother::smooth`].
 //! * Frame helpers ([`frames`]) between NED/FRD and ENU/FLU (seakeep's world
 //!   ENU z-up, body FLU x-forward y-port z-up).
 //!
@@ -19,9 +20,10 @@
 //! The filter is a re-implementation (not a copy) of the Python package
 //! `smsfusion` (MIT). Against its outputs on 60 s golden runs the forward
 //! filter agrees to ~1e-13 (states, relative to range) and ~1e-14 (diagonal
-//! of P); the smoother to ~1e-11 when aided, and in VRU mode to ~7e-9
-//! (states) / ~1.6e-6 (P diagonal), which is smsfusion's own rounding
-//! sensitivity there (its `P⁻` has condition numbers up to ~1e11).
+//! of P); the smoother to ~2e-12 (states) / ~1e-10 (P diagonal, smsfusion's
+//! own rounding sensitivity) when aided, and in VRU mode to ~7e-9 (states) /
+//! ~1.6e-6 (P diagonal), which is smsfusion's own rounding sensitivity there
+//! (its `P⁻` has condition numbers up to ~1e11).
 //!
 //! **Frames.** The navigation frame `n` is a local, fixed, inertial-like frame,
 //! either NED (gravity `g_n = [0, 0, +g]`) or ENU (`g_n = [0, 0, -g]`), see
@@ -105,6 +107,40 @@
 //! `P^s_k = P_k + A (P^s_{k+1} - P⁻_{k+1}) Aᵀ`, and the smoothed nominal state
 //! is the forward a-posteriori state reset with `Δ` (same reset as above).
 //!
+//! It is computed in the modified Bryson–Frazier form (Bierman 1973, 1977
+//! ch. X), which gives the same `Δ` and `P^s` for the same `Φ`, `h`, `k`, `r`
+//! without inverting `P⁻`: with adjoints `λ̂_k`, `Λ̂_k` of the a-posteriori
+//! estimate of step `k` (zero at `k = n-1`),
+//!
+//! ```text
+//! λ̃_k = λ̂_k, Λ̃_k = Λ̂_k, then for each scalar update of step k, last first:
+//!     λ̃ ← (I - k hᵀ)ᵀ λ̃ - h ν/s          Λ̃ ← (I - k hᵀ)ᵀ Λ̃ (I - k hᵀ) + h hᵀ/s
+//! λ̂_{k-1} = Φ_{k-1}ᵀ λ̃_k                 Λ̂_{k-1} = Φ_{k-1}ᵀ Λ̃_k Φ_{k-1}
+//! Δ_k = -P_k λ̂_k                          P^s_k = P_k - P_k Λ̂_k P_k
+//! ```
+//!
+//! (`ν`, `s = hᵀ P h + r` the innovation and its variance.) Equal to RTS because
+//! `δx^s_k + ... = -P⁻ λ̃` and `(P⁻)⁻¹ (P⁻ - P^s) (P⁻)⁻¹ = Λ̃` at every step.
+//! Only the diagonal of `P^s` is formed, the only part the smoother returns
+//! ([`Trajectory::p_diag`]); `Λ̂` is kept exactly symmetric (see
+//! [`Smoother::smooth`]).
+//!
+//! # Why hand-written, and what is exact
+//!
+//! The per-sample work is a handful of `N × N` products whose structure is
+//! fixed: `Φ` is identity plus five 3 × 3 blocks ([`Transition`] keeps its 29
+//! free numbers), each measurement row `h` has one to four non-zero entries,
+//! and the smoother needs `P Λ P` only on its diagonal. Written out as column
+//! loops over static sizes (no allocation per sample, vectorised over rows;
+//! AVX2 and AVX-512 builds of the filter step and of the sweep are chosen at
+//! run time, without FMA, so every build gives bit-identical results) this is
+//! ~20× less than dense `Φ P Φᵀ` and an `N × N` solve and product per step.
+//! Per step the smoother stores the a-posteriori state, the upper triangle of
+//! `P` (120 numbers for `N = 15`), the linearisation point (15) from which the
+//! backward pass rebuilds `Φ` bit-identically, and per scalar update `h`, `k`,
+//! `ν/s`, `1/s`. The filter's sums are evaluated in a different order than
+//! smsfusion's (numpy) ones: the agreement above is the result, not bit-equality.
+//!
 //! # References
 //!
 //! * P. D. Groves, *Principles of GNSS, Inertial, and Multisensor Integrated
@@ -117,6 +153,9 @@
 //!   Control*, 2nd ed., Wiley, 2021, ch. 14.
 //! * H. E. Rauch, F. Tung, C. T. Striebel, "Maximum likelihood estimates of
 //!   linear dynamic systems", AIAA Journal 3(8), 1965.
+//! * G. J. Bierman, "Fixed interval smoothing with discrete measurements",
+//!   Int. J. Control 18(1), 1973; *Factorization Methods for Discrete
+//!   Sequential Estimation*, Academic Press, 1977.
 //! * R. G. Brown, P. Y. C. Hwang, *Random Signals and Applied Kalman
 //!   Filtering*, 4th ed., Wiley, 2012.
 //! * smsfusion (SMS Motion), <https://pypi.org/project/smsfusion/>, v1.9.1.
@@ -1042,9 +1081,10 @@ fn mat_vec<const N: usize>(m: &SMatrix<f64, N, N>, v: &SVector<f64, N>) -> SVect
 }
 
 /// Diagonal of `P - P Λ P` for symmetric `P`, `Λ`: with `p_r` the columns
-/// (= rows) of `P`, `diag(P Λ P) = Σ_r Λ_rr p_r∘p_r + Σ_{r<j} 2 Λ_rj p_r∘p_j`
-/// (`∘` elementwise): N (N + 1) / 2 vector operations over the N diagonal
-/// entries at once, instead of forming `Λ P` (N³).
+/// (= rows) of `P`, `diag(P Λ P) = Σ_j p_j ∘ t_j`,
+/// `t_j = Λ_jj p_j + Σ_{r<j} 2 Λ_rj p_r` (`∘` elementwise): N (N + 1) / 2
+/// vector multiply–adds over the N diagonal entries at once, half of forming
+/// `Λ P`.
 #[inline(always)]
 fn diag_sub_congruence<const N: usize>(
     p: &SMatrix<f64, N, N>,
@@ -1052,15 +1092,19 @@ fn diag_sub_congruence<const N: usize>(
 ) -> SVector<f64, N> {
     let mut acc = [0.0; N];
     for j in 0..N {
+        let mut t = [0.0; N];
         let l = big[(j, j)];
         for c in 0..N {
-            acc[c] += l * (p[(c, j)] * p[(c, j)]);
+            t[c] = l * p[(c, j)];
         }
         for r in 0..j {
             let l2 = 2.0 * big[(r, j)];
             for c in 0..N {
-                acc[c] += l2 * (p[(c, r)] * p[(c, j)]);
+                t[c] += l2 * p[(c, r)];
             }
+        }
+        for c in 0..N {
+            acc[c] += t[c] * p[(c, j)];
         }
     }
     SVector::<f64, N>::from_fn(|c, _| p[(c, c)] - acc[c])
