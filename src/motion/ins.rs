@@ -1639,4 +1639,133 @@ mod tests {
         assert_eq!(ins.nis().1, 2);
         assert!(AidedIns::<13>::new(&p, NominalState::default()).is_err());
     }
+
+    /// A short aided run (10 Hz position, velocity and heading, 1 Hz gravity
+    /// reference, a lever arm) of `n` samples in a slow roll/pitch/yaw motion.
+    fn synthetic_run<const N: usize>(n: usize, vector_builds: bool) -> Smoother<N> {
+        let mut p = InsParams::new(100.0).with_p0_std(1.0, 0.1, 0.05, 0.01, 0.001);
+        p.lever_arm = Vec3::new(0.5, -0.2, -1.0);
+        let ins = AidedIns::<N>::new(&p, NominalState::default()).unwrap();
+        let mut sm = Smoother::new(ins, n, true);
+        for k in 0..n {
+            let t = k as f64 / 100.0;
+            let imu = ImuSample {
+                f: Vec3::new(0.1 * t.sin(), -0.2 * t.cos(), -STANDARD_GRAVITY),
+                w: Vec3::new(0.02 * t.cos(), 0.01 * (2.0 * t).sin(), 0.005),
+            };
+            let mut aid = Aiding::default();
+            if k % 10 == 0 {
+                aid.pos = Some(VecAiding {
+                    value: Vec3::new(0.01 * t, 0.0, 0.1 * t.sin()),
+                    var: Vec3::repeat(0.01),
+                });
+                aid.vel = Some(VecAiding {
+                    value: Vec3::new(0.01, 0.0, 0.1 * t.cos()),
+                    var: Vec3::repeat(0.001),
+                });
+                aid.heading = Some(ScalarAiding {
+                    value: 0.005 * t,
+                    var: 1e-4,
+                });
+            }
+            if k % 100 == 0 {
+                aid.gravity_ref_var = Some(Vec3::repeat(1e-3));
+            }
+            if vector_builds {
+                sm.update(&imu, &aid);
+            } else {
+                // the baseline build of the filter step, as `Smoother::update`
+                sm.ins.update_impl(&imu, &aid);
+                let ins = &sm.ins;
+                sm.xs.push(ins.x);
+                pack(&ins.p, &mut sm.ps);
+                sm.lins.push(ins.lin);
+                sm.meas.extend_from_slice(&ins.meas[..ins.nis.1]);
+                sm.meas_end.push(sm.meas.len());
+            }
+        }
+        sm
+    }
+
+    /// The AVX2 / AVX-512 builds chosen at run time give the baseline build's
+    /// results bit for bit (no FMA, no reassociation), forward and backward.
+    #[test]
+    fn vector_builds_are_bit_identical() {
+        fn check<const N: usize>() {
+            let a = synthetic_run::<N>(600, true);
+            let b = synthetic_run::<N>(600, false);
+            assert_eq!(a.ps, b.ps);
+            assert_eq!(a.xs, b.xs);
+            let (sa, sb) = (a.smooth(), b.smooth_impl());
+            assert_eq!(sa.states, sb.states);
+            assert_eq!(sa.p_diag, sb.p_diag);
+        }
+        check::<15>();
+        check::<12>();
+    }
+
+    /// The Bryson–Frazier sweep against a dense RTS pass (`A = P Φᵀ (P⁻)⁻¹`)
+    /// on the same forward run.
+    #[test]
+    fn bryson_frazier_equals_dense_rts() {
+        let sm = synthetic_run::<15>(400, true);
+        let n = sm.len();
+        let s = sm.smooth();
+        let q = |k: usize| {
+            // P⁻_{k+1} - Φ P_k Φᵀ = Q_k, recovered from the filter's own step
+            let lin = &sm.lins[k];
+            let ins = &sm.ins;
+            let r = lin.r;
+            let mut qd = SMatrix::<f64, 15, 15>::zeros();
+            let rrt = (r * (ins.dt * ins.psd_acc)) * r.transpose();
+            for i in 0..3 {
+                for j in 0..3 {
+                    qd[(3 + i, 3 + j)] = rrt[(i, j)];
+                }
+                qd[(6 + i, 6 + i)] = ins.dt * ins.psd_gyro;
+                qd[(9 + i, 9 + i)] = ins.dt * ins.psd_bacc;
+                qd[(12 + i, 12 + i)] = ins.dt * ins.psd_bgyro;
+            }
+            qd
+        };
+        let p = |k: usize| unpack::<15>(sm.p_packed(k));
+        let mut p_next = p(n - 1);
+        // δx of the last step: Σ k ν over its updates (the filter's dx)
+        let mut dx_next = SVector::<f64, 15>::zeros();
+        for m in &sm.meas[sm.meas_end[n - 2]..sm.meas_end[n - 1]] {
+            dx_next += m.k * (m.nu_s / m.inv_s); // k ν
+        }
+        let mut worst = (0.0f64, 0.0f64);
+        for k in (0..n - 1).rev() {
+            let phi = sm.ins.transition(&sm.lins[k]).dense::<15>();
+            let pk = p(k);
+            let pp = phi * pk * phi.transpose() + q(k);
+            let a = pk * phi.transpose() * pp.try_inverse().unwrap();
+            let ddx = a * dx_next;
+            let ps = pk + a * (p_next - pp) * a.transpose();
+            let mut x = sm.xs[k];
+            reset::<15>(&mut x, &ddx);
+            let e = (x.pos - s.states[k].pos).abs().max()
+                + (x.q.coords - s.states[k].q.coords).abs().max();
+            worst.0 = worst.0.max(e);
+            for i in 0..15 {
+                worst.1 = worst
+                    .1
+                    .max((ps[(i, i)] - s.p_diag[k][i]).abs() / ps[(i, i)]);
+            }
+            // δx_k of the filter: Σ k ν over the updates of step k
+            let (a0, b0) = (if k == 0 { 0 } else { sm.meas_end[k - 1] }, sm.meas_end[k]);
+            let mut dx = SVector::<f64, 15>::zeros();
+            for m in &sm.meas[a0..b0] {
+                dx += m.k * (m.nu_s / m.inv_s); // k ν
+            }
+            dx_next = dx + ddx;
+            p_next = ps;
+        }
+        println!(
+            "BF vs dense RTS: state {:.1e}, P diag rel {:.1e}",
+            worst.0, worst.1
+        );
+        assert!(worst.0 < 1e-12 && worst.1 < 1e-10, "{worst:?}");
+    }
 }
