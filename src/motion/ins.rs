@@ -135,10 +135,15 @@
 //! AVX2 and AVX-512 builds of the filter step and of the sweep are chosen at
 //! run time, without FMA, so every build gives bit-identical results) this is
 //! ~20× less than dense `Φ P Φᵀ` and an `N × N` solve and product per step.
-//! Per step the smoother stores the a-posteriori state, the upper triangle of
-//! `P` (120 numbers for `N = 15`), the linearisation point (15) from which the
-//! backward pass rebuilds `Φ` bit-identically, and per scalar update `h`, `k`,
-//! `ν/s`, `1/s`. The filter's sums are evaluated in a different order than
+//! Per step the smoother stores the a-posteriori state, the diagonal of `P`,
+//! the linearisation point (15 numbers) from which the backward pass rebuilds
+//! `Φ` bit-identically, per scalar update `h`, `k`, `ν/s`, `1/s`, and the upper
+//! triangle of `P` (120 numbers for `N = 15`) only at steps with an update and
+//! at least every 16th: in between `P_{k+1} = Φ_k P_k Φ_kᵀ + Q_k`, which the
+//! sweep recomputes (at 10 Hz aiding of a 100 Hz IMU that stores a tenth of
+//! the `P`s and halves the store, 0.7 instead of 1.4 kB a sample; measured on
+//! the bench, the recomputation costs the sweep about what the smaller store
+//! saves the forward pass, so the total is unchanged and the memory halved). The filter's sums are evaluated in a different order than
 //! smsfusion's (numpy) ones: the agreement above is the result, not bit-equality.
 //!
 //! # References
@@ -513,6 +518,9 @@ struct Linearization {
     w: Vec3,
 }
 
+/// Longest run of steps without a stored `P` in the smoother.
+const CHECKPOINT_EVERY: usize = 16;
+
 /// Most scalar updates in one step: position 3, velocity 3, gravity 3, heading 1.
 const MAX_SCALAR_UPDATES: usize = 10;
 
@@ -757,8 +765,19 @@ impl<const N: usize> AidedIns<N> {
         f_ins = imu.f - self.ins.bias_acc;
         let w_new = imu.w - self.ins.bias_gyro;
         strapdown(&mut self.ins, &f_ins, &w_new, &self.g_n, self.dt);
-        let pp = &mut self.p_prior;
-        *pp = phi.mul_t(&phi.mul_t(&self.p).transpose());
+        self.p_prior = self.propagate(&phi, &r, &self.p);
+    }
+
+    /// `Φ P Φᵀ + Q` with `Q` at attitude `r` (the smoother repeats it bit for
+    /// bit between its checkpoints).
+    #[inline(always)]
+    fn propagate(
+        &self,
+        phi: &Transition,
+        r: &Matrix3<f64>,
+        p: &SMatrix<f64, N, N>,
+    ) -> SMatrix<f64, N, N> {
+        let mut pp = phi.mul_t(&phi.mul_t(p).transpose());
         let rrt = (r * (self.dt * self.psd_acc)) * r.transpose();
         let bg = bg_idx(N);
         for i in 0..3 {
@@ -771,6 +790,7 @@ impl<const N: usize> AidedIns<N> {
                 pp[(9 + i, 9 + i)] += self.dt * self.psd_bacc;
             }
         }
+        pp
     }
 }
 
@@ -1202,7 +1222,13 @@ pub struct Smoother<const N: usize> {
     ins: AidedIns<N>,
     /// A-posteriori nominal state of each step.
     xs: Vec<NominalState>,
-    /// A-posteriori `P` of each step, packed ([`packed_len`] entries a step).
+    /// Diagonal of the a-posteriori `P` of each step.
+    p_diags: Vec<SVector<f64, N>>,
+    /// Steps whose a-posteriori `P` is stored: every step with a measurement
+    /// update, and at least every [`CHECKPOINT_EVERY`] steps. In between,
+    /// `P_{k+1} = Φ_k P_k Φ_kᵀ + Q_k` exactly, and the sweep recomputes it.
+    checkpoints: Vec<usize>,
+    /// `P` at each checkpoint, packed ([`packed_len`] entries each).
     ps: Vec<f64>,
     /// Where `Φ` from each step to the next was evaluated.
     lins: Vec<Linearization>,
@@ -1215,13 +1241,16 @@ pub struct Smoother<const N: usize> {
 
 impl<const N: usize> Smoother<N> {
     /// Wrap a filter; `capacity` samples are preallocated (about
-    /// `(N (N + 1) / 2 + 44) · 8` bytes each: 1.3 kB for `N = 15`, plus
-    /// `(2 N + 2) · 8` bytes per scalar aiding update). With `cov_smoothing =
+    /// `(N + 45) · 8` bytes each, plus `N (N + 1) / 2 · 8` (960 bytes for
+    /// `N = 15`) per step with aiding or every 16th, plus `(2 N + 2) · 8` bytes
+    /// per scalar aiding update). With `cov_smoothing =
     /// false` the smoothed covariance is not computed (returned as forward).
     pub fn new(ins: AidedIns<N>, capacity: usize, cov_smoothing: bool) -> Self {
         Self {
             ins,
             xs: huge_vec(capacity),
+            p_diags: huge_vec(capacity),
+            checkpoints: huge_vec(capacity),
             ps: huge_vec(capacity * packed_len(N)),
             lins: huge_vec(capacity),
             meas: huge_vec(capacity),
@@ -1248,6 +1277,8 @@ impl<const N: usize> Smoother<N> {
     /// Drop the buffered interval (the filter keeps running).
     pub fn clear(&mut self) {
         self.xs.clear();
+        self.p_diags.clear();
+        self.checkpoints.clear();
         self.ps.clear();
         self.lins.clear();
         self.meas.clear();
@@ -1256,32 +1287,44 @@ impl<const N: usize> Smoother<N> {
 
     /// Forward filter step (see [`AidedIns::update`]) and buffer it.
     pub fn update(&mut self, imu: &ImuSample, aid: &Aiding) {
-        let ins = &mut self.ins;
-        ins.update(imu, aid);
-        self.xs.push(ins.x);
-        pack(&ins.p, &mut self.ps);
-        self.lins.push(ins.lin);
-        self.meas.extend_from_slice(&ins.meas[..ins.nis.1]);
-        self.meas_end.push(self.meas.len());
+        self.ins.update(imu, aid);
+        self.record();
     }
 
-    /// Packed a-posteriori `P` of step `k`.
-    fn p_packed(&self, k: usize) -> &[f64] {
+    /// Buffer the filter's last step.
+    #[inline(always)]
+    fn record(&mut self) {
+        let ins = &self.ins;
+        let k = self.xs.len();
+        self.xs.push(ins.x);
+        self.p_diags.push(ins.p.diagonal());
+        self.lins.push(ins.lin);
+        let n_meas = ins.nis.1;
+        if n_meas > 0 {
+            self.meas.extend_from_slice(&ins.meas[..n_meas]);
+        }
+        self.meas_end.push(self.meas.len());
+        let due = match self.checkpoints.last() {
+            Some(&c) => k - c >= CHECKPOINT_EVERY,
+            None => true,
+        };
+        if n_meas > 0 || due {
+            self.checkpoints.push(k);
+            pack(&ins.p, &mut self.ps);
+        }
+    }
+
+    /// Packed `P` of checkpoint `i`.
+    fn p_packed(&self, i: usize) -> &[f64] {
         let m = packed_len(N);
-        &self.ps[k * m..(k + 1) * m]
+        &self.ps[i * m..(i + 1) * m]
     }
 
     /// Forward (filtered) trajectory of the buffered interval.
     pub fn forward(&self) -> Trajectory<N> {
-        let p_diag = (0..self.len())
-            .map(|k| {
-                let s = self.p_packed(k);
-                SVector::<f64, N>::from_fn(|c, _| s[packed_len(c) + c])
-            })
-            .collect();
         Trajectory {
             states: self.xs.clone(),
-            p_diag,
+            p_diag: self.p_diags.clone(),
         }
     }
 
@@ -1331,45 +1374,60 @@ impl<const N: usize> Smoother<N> {
         // λ̂_k, Λ̂_k: adjoints of the a-posteriori estimate of step k (zero at the end).
         let mut lam = SVector::<f64, N>::zeros();
         let mut big = SMatrix::<f64, N, N>::zeros();
-        for k in (0..n).rev() {
-            if k >= 2 {
-                prefetch(self.p_packed(k - 2));
+        // Segment by segment, last first: P at the checkpoint, then the steps
+        // up to the next checkpoint by propagation (no update in between).
+        let mut seg = [SMatrix::<f64, N, N>::zeros(); CHECKPOINT_EVERY];
+        let mut seg_end = n;
+        for i in (0..self.checkpoints.len()).rev() {
+            let a = self.checkpoints[i];
+            if i > 0 {
+                prefetch(self.p_packed(i - 1));
             }
-            let p = unpack::<N>(self.p_packed(k));
-            if k == n - 1 {
-                states[k] = self.xs[k];
-                p_diag[k] = p.diagonal();
-            } else {
-                let mut x = self.xs[k];
-                reset::<N>(&mut x, &-mat_vec(&p, &lam));
-                states[k] = x;
-                p_diag[k] = if cov {
-                    diag_sub_congruence(&p, &big)
+            seg[0] = unpack::<N>(self.p_packed(i));
+            for j in 1..seg_end - a {
+                let lin = &self.lins[a + j - 1];
+                seg[j] = self
+                    .ins
+                    .propagate(&self.ins.transition(lin), &lin.r, &seg[j - 1]);
+            }
+            for k in (a..seg_end).rev() {
+                let p = &seg[k - a];
+                if k == n - 1 {
+                    states[k] = self.xs[k];
+                    p_diag[k] = self.p_diags[k];
                 } else {
-                    p.diagonal()
-                };
-            }
-            if k == 0 {
-                break;
-            }
-            // Back through the updates of step k, last first, then Φ_{k-1}.
-            let start = self.meas_end[k - 1];
-            for m in self.meas[start..self.meas_end[k]].iter().rev() {
-                m.adjoint(&mut lam, cov.then_some(&mut big));
-            }
-            let phi = &self.ins.transition(&self.lins[k - 1]);
-            lam = phi.tr_mul_vec(&lam);
-            if cov {
-                big = phi.mul(&phi.mul(&big).transpose());
-                // Keep Λ exactly symmetric: left alone, the rounding's
-                // antisymmetric part grows over the sweep and costs ~1e-8 of
-                // the smoothed P (golden agreement 1e-10 with this).
-                for c in 0..N {
-                    for r in 0..c {
-                        big[(c, r)] = big[(r, c)];
+                    let mut x = self.xs[k];
+                    reset::<N>(&mut x, &-mat_vec(p, &lam));
+                    states[k] = x;
+                    p_diag[k] = if cov {
+                        diag_sub_congruence(p, &big)
+                    } else {
+                        self.p_diags[k]
+                    };
+                }
+                if k == 0 {
+                    break;
+                }
+                // Back through the updates of step k, last first, then Φ_{k-1}.
+                let start = self.meas_end[k - 1];
+                for m in self.meas[start..self.meas_end[k]].iter().rev() {
+                    m.adjoint(&mut lam, cov.then_some(&mut big));
+                }
+                let phi = &self.ins.transition(&self.lins[k - 1]);
+                lam = phi.tr_mul_vec(&lam);
+                if cov {
+                    big = phi.mul(&phi.mul(&big).transpose());
+                    // Keep Λ exactly symmetric: left alone, the rounding's
+                    // antisymmetric part grows over the sweep and costs ~1e-8 of
+                    // the smoothed P (golden agreement 1e-10 with this).
+                    for c in 0..N {
+                        for r in 0..c {
+                            big[(c, r)] = big[(r, c)];
+                        }
                     }
                 }
             }
+            seg_end = a;
         }
         Trajectory { states, p_diag }
     }
@@ -1642,7 +1700,12 @@ mod tests {
 
     /// A short aided run (10 Hz position, velocity and heading, 1 Hz gravity
     /// reference, a lever arm) of `n` samples in a slow roll/pitch/yaw motion.
-    fn synthetic_run<const N: usize>(n: usize, vector_builds: bool) -> Smoother<N> {
+    /// Also returns the filter's `P` of each step.
+    fn synthetic_run<const N: usize>(
+        n: usize,
+        vector_builds: bool,
+    ) -> (Smoother<N>, Vec<SMatrix<f64, N, N>>) {
+        let mut ps = Vec::new();
         let mut p = InsParams::new(100.0).with_p0_std(1.0, 0.1, 0.05, 0.01, 0.001);
         p.lever_arm = Vec3::new(0.5, -0.2, -1.0);
         let ins = AidedIns::<N>::new(&p, NominalState::default()).unwrap();
@@ -1676,15 +1739,11 @@ mod tests {
             } else {
                 // the baseline build of the filter step, as `Smoother::update`
                 sm.ins.update_impl(&imu, &aid);
-                let ins = &sm.ins;
-                sm.xs.push(ins.x);
-                pack(&ins.p, &mut sm.ps);
-                sm.lins.push(ins.lin);
-                sm.meas.extend_from_slice(&ins.meas[..ins.nis.1]);
-                sm.meas_end.push(sm.meas.len());
+                sm.record();
             }
+            ps.push(sm.ins.p);
         }
-        sm
+        (sm, ps)
     }
 
     /// The AVX2 / AVX-512 builds chosen at run time give the baseline build's
@@ -1692,10 +1751,16 @@ mod tests {
     #[test]
     fn vector_builds_are_bit_identical() {
         fn check<const N: usize>() {
-            let a = synthetic_run::<N>(600, true);
-            let b = synthetic_run::<N>(600, false);
+            let (a, pa) = synthetic_run::<N>(600, true);
+            let (b, pb) = synthetic_run::<N>(600, false);
+            assert_eq!(pa, pb);
             assert_eq!(a.ps, b.ps);
             assert_eq!(a.xs, b.xs);
+            let fa = a.forward();
+            assert_eq!(
+                fa.p_diag,
+                pa.iter().map(|p| p.diagonal()).collect::<Vec<_>>()
+            );
             let (sa, sb) = (a.smooth(), b.smooth_impl());
             assert_eq!(sa.states, sb.states);
             assert_eq!(sa.p_diag, sb.p_diag);
@@ -1708,7 +1773,7 @@ mod tests {
     /// on the same forward run.
     #[test]
     fn bryson_frazier_equals_dense_rts() {
-        let sm = synthetic_run::<15>(400, true);
+        let (sm, p_fwd) = synthetic_run::<15>(400, true);
         let n = sm.len();
         let s = sm.smooth();
         let q = |k: usize| {
@@ -1728,7 +1793,7 @@ mod tests {
             }
             qd
         };
-        let p = |k: usize| unpack::<15>(sm.p_packed(k));
+        let p = |k: usize| p_fwd[k];
         let mut p_next = p(n - 1);
         // δx of the last step: Σ k ν over its updates (the filter's dx)
         let mut dx_next = SVector::<f64, 15>::zeros();
