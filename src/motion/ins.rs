@@ -1,6 +1,7 @@
 //! Aided inertial navigation: an error-state (multiplicative) extended Kalman
 //! filter for position, velocity, attitude and IMU biases, plus a
-//! Rauch–Tung–Striebel fixed-interval smoother.
+//! Rauch–Tung–Striebel fixed-interval smoother (run in its modified
+//! Bryson–Frazier form).
 //!
 //! # What this module owns
 //!
@@ -8,7 +9,7 @@
 //!   sample with optional [`Aiding`] (position, velocity, heading, gravity
 //!   reference; VRU pseudo-measurements via [`Aiding::vru`]).
 //! * [`Smoother`]: wraps an [`AidedIns`], stores what the backward pass needs
-//!   (in preallocated `Vec`s) and runs the RTS sweep in [`Smoother::smooth`].
+//!   (in preallocated `Vec`s) and runs the backward sweep in [`Smoother::smooth`].
 //! * Frame helpers ([`frames`]) between NED/FRD and ENU/FLU (seakeep's world
 //!   ENU z-up, body FLU x-forward y-port z-up).
 //!
@@ -19,9 +20,10 @@
 //! The filter is a re-implementation (not a copy) of the Python package
 //! `smsfusion` (MIT). Against its outputs on 60 s golden runs the forward
 //! filter agrees to ~1e-13 (states, relative to range) and ~1e-14 (diagonal
-//! of P); the smoother to ~1e-11 when aided, and in VRU mode to ~7e-9
-//! (states) / ~1.6e-6 (P diagonal), which is smsfusion's own rounding
-//! sensitivity there (its `P⁻` has condition numbers up to ~1e11).
+//! of P); the smoother to ~2e-12 (states) / ~1e-10 (P diagonal, smsfusion's
+//! own rounding sensitivity) when aided, and in VRU mode to ~7e-9 (states) /
+//! ~1.6e-6 (P diagonal), which is smsfusion's own rounding sensitivity there
+//! (its `P⁻` has condition numbers up to ~1e11).
 //!
 //! **Frames.** The navigation frame `n` is a local, fixed, inertial-like frame,
 //! either NED (gravity `g_n = [0, 0, +g]`) or ENU (`g_n = [0, 0, -g]`), see
@@ -105,6 +107,45 @@
 //! `P^s_k = P_k + A (P^s_{k+1} - P⁻_{k+1}) Aᵀ`, and the smoothed nominal state
 //! is the forward a-posteriori state reset with `Δ` (same reset as above).
 //!
+//! It is computed in the modified Bryson–Frazier form (Bierman 1973, 1977
+//! ch. X), which gives the same `Δ` and `P^s` for the same `Φ`, `h`, `k`, `r`
+//! without inverting `P⁻`: with adjoints `λ̂_k`, `Λ̂_k` of the a-posteriori
+//! estimate of step `k` (zero at `k = n-1`),
+//!
+//! ```text
+//! λ̃_k = λ̂_k, Λ̃_k = Λ̂_k, then for each scalar update of step k, last first:
+//!     λ̃ ← (I - k hᵀ)ᵀ λ̃ - h ν/s          Λ̃ ← (I - k hᵀ)ᵀ Λ̃ (I - k hᵀ) + h hᵀ/s
+//! λ̂_{k-1} = Φ_{k-1}ᵀ λ̃_k                 Λ̂_{k-1} = Φ_{k-1}ᵀ Λ̃_k Φ_{k-1}
+//! Δ_k = -P_k λ̂_k                          P^s_k = P_k - P_k Λ̂_k P_k
+//! ```
+//!
+//! (`ν`, `s = hᵀ P h + r` the innovation and its variance.) Equal to RTS because
+//! `δx^s_k + ... = -P⁻ λ̃` and `(P⁻)⁻¹ (P⁻ - P^s) (P⁻)⁻¹ = Λ̃` at every step.
+//! Only the diagonal of `P^s` is formed, the only part the smoother returns
+//! ([`Trajectory::p_diag`]); `Λ̂` is kept exactly symmetric (see
+//! [`Smoother::smooth`]).
+//!
+//! # Why hand-written, and what is exact
+//!
+//! The per-sample work is a handful of `N × N` products whose structure is
+//! fixed: `Φ` is identity plus five 3 × 3 blocks ([`Transition`] keeps its 29
+//! free numbers), each measurement row `h` has one to four non-zero entries,
+//! and the smoother needs `P Λ P` only on its diagonal. Written out as column
+//! loops over static sizes (no allocation per sample, vectorised over rows;
+//! AVX2 and AVX-512 builds of the filter step and of the sweep are chosen at
+//! run time, without FMA, so every build gives bit-identical results) this is
+//! ~20× less than dense `Φ P Φᵀ` and an `N × N` solve and product per step.
+//! Per step the smoother stores the a-posteriori state, the diagonal of `P`,
+//! the linearisation point (15 numbers) from which the backward pass rebuilds
+//! `Φ` bit-identically, per scalar update `h`, `k`, `ν/s`, `1/s`, and the upper
+//! triangle of `P` (120 numbers for `N = 15`) only at steps with an update and
+//! at least every 16th: in between `P_{k+1} = Φ_k P_k Φ_kᵀ + Q_k`, which the
+//! sweep recomputes (at 10 Hz aiding of a 100 Hz IMU that stores a tenth of
+//! the `P`s and halves the store, 0.7 instead of 1.4 kB a sample; measured on
+//! the bench, the recomputation costs the sweep about what the smaller store
+//! saves the forward pass, so the total is unchanged and the memory halved). The filter's sums are evaluated in a different order than
+//! smsfusion's (numpy) ones: the agreement above is the result, not bit-equality.
+//!
 //! # References
 //!
 //! * P. D. Groves, *Principles of GNSS, Inertial, and Multisensor Integrated
@@ -117,6 +158,9 @@
 //!   Control*, 2nd ed., Wiley, 2021, ch. 14.
 //! * H. E. Rauch, F. Tung, C. T. Striebel, "Maximum likelihood estimates of
 //!   linear dynamic systems", AIAA Journal 3(8), 1965.
+//! * G. J. Bierman, "Fixed interval smoothing with discrete measurements",
+//!   Int. J. Control 18(1), 1973; *Factorization Methods for Discrete
+//!   Sequential Estimation*, Academic Press, 1977.
 //! * R. G. Brown, P. Y. C. Hwang, *Random Signals and Applied Kalman
 //!   Filtering*, 4th ed., Wiley, 2012.
 //! * smsfusion (SMS Motion), <https://pypi.org/project/smsfusion/>, v1.9.1.
@@ -454,23 +498,31 @@ pub struct AidedIns<const N: usize> {
     p: SMatrix<f64, N, N>,
     /// Error-state estimate of the last update before the reset.
     dx: SVector<f64, N>,
-    /// Transition matrix from the last sample to the next.
-    phi: SMatrix<f64, N, N>,
-    /// Linearisation point of `phi`.
+    /// Transition from the last sample to the next.
+    phi: Transition,
+    /// Where `phi` was evaluated.
     lin: Linearization,
+    /// The scalar measurement updates of the last step, in order (`nis.1` of them).
+    meas: [ScalarMeas<N>; MAX_SCALAR_UPDATES],
     /// Normalised innovation squared of the last update, and its dimension.
     nis: (f64, usize),
 }
 
-/// Where `F` and `G` were evaluated: attitude (body → nav) and
-/// bias-compensated IMU values of the a-priori state (15 numbers instead of
-/// the 225 of `Φ`, which the smoother rebuilds bit-identically).
+/// Where `Φ` was evaluated: attitude (body → nav) and bias-compensated IMU
+/// values of the a-priori state (15 numbers, from which the smoother rebuilds
+/// `Φ` bit-identically).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Linearization {
     r: Matrix3<f64>,
     f: Vec3,
     w: Vec3,
 }
+
+/// Longest run of steps without a stored `P` in the smoother.
+const CHECKPOINT_EVERY: usize = 16;
+
+/// Most scalar updates in one step: position 3, velocity 3, gravity 3, heading 1.
+const MAX_SCALAR_UPDATES: usize = 10;
 
 /// Column of the gyro-bias error block.
 const fn bg_idx(n: usize) -> usize {
@@ -513,12 +565,13 @@ impl<const N: usize> AidedIns<N> {
             p_prior: p0,
             p: p0,
             dx: SVector::zeros(),
-            phi: SMatrix::identity(),
+            phi: Transition::identity(),
             lin: Linearization {
                 r: Matrix3::identity(),
                 f: Vec3::zeros(),
                 w: Vec3::zeros(),
             },
+            meas: [ScalarMeas::zero(); MAX_SCALAR_UPDATES],
             nis: (0.0, 0),
         })
     }
@@ -549,9 +602,10 @@ impl<const N: usize> AidedIns<N> {
         &self.dx
     }
 
-    /// State transition matrix `Φ` from the last sample to the next.
-    pub fn phi(&self) -> &SMatrix<f64, N, N> {
-        &self.phi
+    /// State transition matrix `Φ` from the last sample to the next (built
+    /// from the free entries the filter keeps).
+    pub fn phi(&self) -> SMatrix<f64, N, N> {
+        self.phi.dense()
     }
 
     /// Sum of normalised innovations squared `δz²/(h P hᵀ + r)` of the
@@ -560,51 +614,55 @@ impl<const N: usize> AidedIns<N> {
         self.nis
     }
 
-    /// Discrete transition `Φ = I + dt F` and process noise `Q = dt G W Gᵀ`
-    /// at a linearisation point.
-    fn transition(&self, lin: &Linearization) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
-        let dt = self.dt;
-        let bg = bg_idx(N);
-        let mut phi = SMatrix::<f64, N, N>::identity();
-        let r = lin.r;
-        let rsf = r * skew(&lin.f);
-        let sw = skew(&lin.w);
-        for i in 0..3 {
-            phi[(i, 3 + i)] += dt;
-            phi[(6 + i, bg + i)] -= dt;
-            phi[(bg + i, bg + i)] -= dt * self.beta_gyro;
-            if N == N_FULL {
-                phi[(9 + i, 9 + i)] -= dt * self.beta_acc;
-            }
-            for j in 0..3 {
-                phi[(3 + i, 6 + j)] -= dt * rsf[(i, j)];
-                phi[(6 + i, 6 + j)] -= dt * sw[(i, j)];
-                if N == N_FULL {
-                    phi[(3 + i, 9 + j)] -= dt * r[(i, j)];
-                }
-            }
-        }
-        // Q = dt G W Gᵀ (block diagonal).
-        let mut qd = SMatrix::<f64, N, N>::zeros();
-        let rrt = (r * (dt * self.psd_acc)) * r.transpose();
-        for i in 0..3 {
-            for j in 0..3 {
-                qd[(3 + i, 3 + j)] = rrt[(i, j)];
-            }
-            qd[(6 + i, 6 + i)] = dt * self.psd_gyro;
-            qd[(bg + i, bg + i)] = dt * self.psd_bgyro;
-            if N == N_FULL {
-                qd[(9 + i, 9 + i)] = dt * self.psd_bacc;
-            }
-        }
-
-        (phi, qd)
+    /// `Φ` at a linearisation point.
+    #[inline]
+    fn transition(&self, lin: &Linearization) -> Transition {
+        Transition::new(
+            self.dt,
+            &lin.r,
+            &lin.f,
+            &lin.w,
+            self.beta_acc,
+            self.beta_gyro,
+        )
     }
 
     /// Process one IMU sample with the aiding available at that sample:
     /// measurement update + reset (outputs: [`state`](Self::state),
     /// [`p`](Self::p)), then time propagation to the next sample.
     pub fn update(&mut self, imu: &ImuSample, aid: &Aiding) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx512f") {
+                // SAFETY: the CPU has AVX-512F, the only feature `update_avx512` enables.
+                return unsafe { self.update_avx512(imu, aid) };
+            }
+            if has!("avx2") {
+                // SAFETY: the CPU has AVX2, the only feature `update_avx2` enables.
+                return unsafe { self.update_avx2(imu, aid) };
+            }
+        }
+        self.update_impl(imu, aid)
+    }
+
+    /// [`Self::update`] compiled for AVX-512 (see `update_avx2`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn update_avx512(&mut self, imu: &ImuSample, aid: &Aiding) {
+        self.update_impl(imu, aid)
+    }
+
+    /// [`Self::update`] compiled for AVX2 (bit-identical results, see
+    /// [`Smoother::smooth`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn update_avx2(&mut self, imu: &ImuSample, aid: &Aiding) {
+        self.update_impl(imu, aid)
+    }
+
+    #[inline(always)]
+    fn update_impl(&mut self, imu: &ImuSample, aid: &Aiding) {
         let mut f_ins = imu.f - self.ins.bias_acc;
         let w_ins = imu.w - self.ins.bias_gyro;
 
@@ -621,9 +679,16 @@ impl<const N: usize> AidedIns<N> {
         let q = self.ins.q;
         let r = rot_from_q(&q);
         let mut dx = SVector::<f64, N>::zeros();
-        let mut p = self.p_prior;
+        self.p = self.p_prior;
+        let p = &mut self.p;
         let mut nis = 0.0;
         let mut n_meas = 0;
+        let mut upd = |p: &mut SMatrix<f64, N, N>, h: &SVector<f64, N>, dz: f64, var: f64| {
+            let (e, m) = scalar_update(&mut dx, p, h, dz, var);
+            nis += e;
+            self.meas[n_meas] = m;
+            n_meas += 1;
+        };
 
         if let Some(pa) = &aid.pos {
             let dz = pa.value - self.ins.pos - r * self.lever_arm;
@@ -637,8 +702,7 @@ impl<const N: usize> AidedIns<N> {
                 for j in 0..3 {
                     h[6 + j] = h_att[(i, j)];
                 }
-                nis += scalar_update(&mut dx, &mut p, &h, dz[i], pa.var[i]);
-                n_meas += 1;
+                upd(p, &h, dz[i], pa.var[i]);
             }
         }
         if let Some(va) = &aid.vel {
@@ -649,8 +713,7 @@ impl<const N: usize> AidedIns<N> {
                 }
                 let mut h = SVector::<f64, N>::zeros();
                 h[3 + i] = 1.0;
-                nis += scalar_update(&mut dx, &mut p, &h, dz[i], va.var[i]);
-                n_meas += 1;
+                upd(p, &h, dz[i], va.var[i]);
             }
         }
         if let Some(gvar) = &aid.gravity_ref_var {
@@ -663,8 +726,7 @@ impl<const N: usize> AidedIns<N> {
                 for j in 0..3 {
                     h[6 + j] = h_att[(i, j)];
                 }
-                nis += scalar_update(&mut dx, &mut p, &h, dz[i], gvar[i]);
-                n_meas += 1;
+                upd(p, &h, dz[i], gvar[i]);
             }
         }
         if let Some(ha) = &aid.heading {
@@ -677,19 +739,18 @@ impl<const N: usize> AidedIns<N> {
             for j in 0..3 {
                 h[6 + j] = grad[j];
             }
-            nis += scalar_update(&mut dx, &mut p, &h, dz, ha.var);
-            n_meas += 1;
+            upd(p, &h, dz, ha.var);
         }
         self.nis = (nis, n_meas);
         self.dx = dx;
 
-        // System matrices at the a-priori nominal state.
+        // System matrices at the a-priori nominal state, bias-compensated IMU values.
         let lin = Linearization {
             r,
             f: f_ins,
             w: w_ins,
         };
-        let (phi, qd) = self.transition(&lin);
+        let phi = self.transition(&lin);
         self.lin = lin;
 
         // Reset the error state into the nominal state.
@@ -697,111 +758,295 @@ impl<const N: usize> AidedIns<N> {
             reset::<N>(&mut self.ins, &dx);
         }
         self.x = self.ins;
-        self.p = p;
         self.phi = phi;
 
-        // Propagate to the next sample.
+        // Propagate to the next sample: P⁻ = Φ P Φᵀ + Q, Q = dt G W Gᵀ block
+        // diagonal (δv: dt N_a² R Rᵀ; δa: dt N_g² I; biases dt 2 B² β I).
         f_ins = imu.f - self.ins.bias_acc;
         let w_new = imu.w - self.ins.bias_gyro;
         strapdown(&mut self.ins, &f_ins, &w_new, &self.g_n, self.dt);
-        self.p_prior = propagate_cov(&phi, &p, &qd);
+        self.p_prior = self.propagate(&phi, &r, &self.p);
+    }
+
+    /// `Φ P Φᵀ + Q` with `Q` at attitude `r` (the smoother repeats it bit for
+    /// bit between its checkpoints).
+    #[inline(always)]
+    fn propagate(
+        &self,
+        phi: &Transition,
+        r: &Matrix3<f64>,
+        p: &SMatrix<f64, N, N>,
+    ) -> SMatrix<f64, N, N> {
+        let mut pp = phi.mul_t(&phi.mul_t(p).transpose());
+        let rrt = (r * (self.dt * self.psd_acc)) * r.transpose();
+        let bg = bg_idx(N);
+        for i in 0..3 {
+            for j in 0..3 {
+                pp[(3 + i, 3 + j)] += rrt[(i, j)];
+            }
+            pp[(6 + i, 6 + i)] += self.dt * self.psd_gyro;
+            pp[(bg + i, bg + i)] += self.dt * self.psd_bgyro;
+            if N == N_FULL {
+                pp[(9 + i, 9 + i)] += self.dt * self.psd_bacc;
+            }
+        }
+        pp
     }
 }
 
-/// Non-zero pattern of a transition matrix `Φ` (at most 15 × 15 entries),
-/// in row-major order.
-struct Pattern {
-    len: usize,
-    nz: [(u8, u8, f64); 225],
+/// `Φ = I + dt F` by its free entries. In 3 × 3 blocks over
+/// `[δp, δv, δa, δb_a, δb_g]` (for `N = 12` without the δb_a row and column):
+///
+/// ```text
+///        δp   δv     δa     δb_a    δb_g
+/// δp  [  I   dt I    0       0       0    ]
+/// δv  [  0    I     VA      VB       0    ]   VA = -dt R S(f), VB = -dt R
+/// δa  [  0    0     AA       0     -dt I  ]   AA = I - dt S(w)
+/// δb_a[  0    0      0    β_a' I     0    ]   β' = 1 - dt β
+/// δb_g[  0    0      0       0    β_g' I  ]
+/// ```
+///
+/// The products below are these blocks written out: about 50 of Φ's 225
+/// entries are non-zero, and the structure is fixed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Transition {
+    dt: f64,
+    va: Matrix3<f64>,
+    vb: Matrix3<f64>,
+    aa: Matrix3<f64>,
+    ba: f64,
+    bg: f64,
 }
 
-impl Pattern {
-    fn of<const N: usize>(phi: &SMatrix<f64, N, N>) -> Self {
-        assert!(N <= 15);
-        let mut pat = Pattern {
-            len: 0,
-            nz: [(0, 0, 0.0); 225],
-        };
-        for r in 0..N {
-            for c in 0..N {
-                let v = phi[(r, c)];
-                if v != 0.0 {
-                    pat.nz[pat.len] = (r as u8, c as u8, v);
-                    pat.len += 1;
+impl Transition {
+    /// `Φ = I`.
+    fn identity() -> Self {
+        Transition {
+            dt: 0.0,
+            va: Matrix3::zeros(),
+            vb: Matrix3::zeros(),
+            aa: Matrix3::identity(),
+            ba: 1.0,
+            bg: 1.0,
+        }
+    }
+
+    /// At attitude `r` with bias-compensated `f`, `w`.
+    fn new(dt: f64, r: &Matrix3<f64>, f: &Vec3, w: &Vec3, beta_acc: f64, beta_gyro: f64) -> Self {
+        Transition {
+            dt,
+            va: (r * skew(f)) * -dt,
+            vb: r * -dt,
+            aa: Matrix3::identity() + skew(w) * -dt,
+            ba: 1.0 - dt * beta_acc,
+            bg: 1.0 - dt * beta_gyro,
+        }
+    }
+
+    /// The full matrix (for [`AidedIns::phi`] and the tests).
+    fn dense<const N: usize>(&self) -> SMatrix<f64, N, N> {
+        let bg = bg_idx(N);
+        let mut phi = SMatrix::<f64, N, N>::identity();
+        for i in 0..3 {
+            phi[(i, 3 + i)] = self.dt;
+            phi[(6 + i, bg + i)] = -self.dt;
+            phi[(bg + i, bg + i)] = self.bg;
+            if N == N_FULL {
+                phi[(9 + i, 9 + i)] = self.ba;
+            }
+            for j in 0..3 {
+                phi[(3 + i, 6 + j)] = self.va[(i, j)];
+                phi[(6 + i, 6 + j)] = self.aa[(i, j)];
+                if N == N_FULL {
+                    phi[(3 + i, 9 + j)] = self.vb[(i, j)];
                 }
             }
         }
-        pat
+        phi
     }
 
-    /// `Φ M`, skipping the structural zeros of `Φ`.
-    fn mul_left<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    /// `M Φᵀ`: column `j` is `Σ_c Φ[j, c] M[:, c]` (row `j` of Φ).
+    #[inline(always)]
+    fn mul_t<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let bg = bg_idx(N);
+        let full = N == N_FULL;
         let mut out = SMatrix::<f64, N, N>::zeros();
-        for &(r, c, v) in &self.nz[..self.len] {
-            let (r, c) = (r as usize, c as usize);
-            for j in 0..N {
-                out[(r, j)] += v * m[(c, j)];
-            }
-        }
-        out
-    }
-
-    /// `Φᵀ y`, skipping the structural zeros of `Φ`.
-    fn mul_t_vec<const N: usize>(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut out = SVector::<f64, N>::zeros();
-        for &(r, c, v) in &self.nz[..self.len] {
-            out[c as usize] += v * y[r as usize];
-        }
-        out
-    }
-
-    /// `M Φᵀ`, skipping the structural zeros of `Φ`.
-    fn mul_right_t<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
-        let mut out = SMatrix::<f64, N, N>::zeros();
-        for &(j, c, v) in &self.nz[..self.len] {
-            let (j, c) = (j as usize, c as usize);
-            let src = m.column(c);
-            let mut dst = out.column_mut(j);
+        for i in 0..3 {
+            let (va, vb, aa) = (self.va.row(i), self.vb.row(i), self.aa.row(i));
             for r in 0..N {
-                dst[r] += v * src[r];
+                out[(r, i)] = m[(r, i)] + self.dt * m[(r, 3 + i)];
+                let mut v =
+                    m[(r, 3 + i)] + va[0] * m[(r, 6)] + va[1] * m[(r, 7)] + va[2] * m[(r, 8)];
+                if full {
+                    v += vb[0] * m[(r, 9)] + vb[1] * m[(r, 10)] + vb[2] * m[(r, 11)];
+                }
+                out[(r, 3 + i)] = v;
+                out[(r, 6 + i)] = aa[0] * m[(r, 6)] + aa[1] * m[(r, 7)] + aa[2] * m[(r, 8)]
+                    - self.dt * m[(r, bg + i)];
+                if full {
+                    out[(r, 9 + i)] = self.ba * m[(r, 9 + i)];
+                }
+                out[(r, bg + i)] = self.bg * m[(r, bg + i)];
             }
+        }
+        out
+    }
+
+    /// `M Φ`: column `j` is `Σ_c M[:, c] Φ[c, j]` (column `j` of Φ).
+    #[inline(always)]
+    fn mul<const N: usize>(&self, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let bg = bg_idx(N);
+        let full = N == N_FULL;
+        let mut out = SMatrix::<f64, N, N>::zeros();
+        for i in 0..3 {
+            let (va, vb, aa) = (self.va.column(i), self.vb.column(i), self.aa.column(i));
+            for r in 0..N {
+                out[(r, i)] = m[(r, i)];
+                out[(r, 3 + i)] = self.dt * m[(r, i)] + m[(r, 3 + i)];
+                out[(r, 6 + i)] = va[0] * m[(r, 3)]
+                    + va[1] * m[(r, 4)]
+                    + va[2] * m[(r, 5)]
+                    + aa[0] * m[(r, 6)]
+                    + aa[1] * m[(r, 7)]
+                    + aa[2] * m[(r, 8)];
+                if full {
+                    out[(r, 9 + i)] = vb[0] * m[(r, 3)]
+                        + vb[1] * m[(r, 4)]
+                        + vb[2] * m[(r, 5)]
+                        + self.ba * m[(r, 9 + i)];
+                }
+                out[(r, bg + i)] = self.bg * m[(r, bg + i)] - self.dt * m[(r, 6 + i)];
+            }
+        }
+        out
+    }
+
+    /// `Φᵀ y` (the formulas of [`Self::mul`] on one row `yᵀ`).
+    #[inline]
+    fn tr_mul_vec<const N: usize>(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let bg = bg_idx(N);
+        let mut out = SVector::<f64, N>::zeros();
+        for i in 0..3 {
+            let (va, vb, aa) = (self.va.column(i), self.vb.column(i), self.aa.column(i));
+            out[i] = y[i];
+            out[3 + i] = self.dt * y[i] + y[3 + i];
+            out[6 + i] = va[0] * y[3]
+                + va[1] * y[4]
+                + va[2] * y[5]
+                + aa[0] * y[6]
+                + aa[1] * y[7]
+                + aa[2] * y[8];
+            if N == N_FULL {
+                out[9 + i] = vb[0] * y[3] + vb[1] * y[4] + vb[2] * y[5] + self.ba * y[9 + i];
+            }
+            out[bg + i] = self.bg * y[bg + i] - self.dt * y[6 + i];
         }
         out
     }
 }
 
-/// `Φ P Φᵀ + Q` using the sparsity of `Φ` (about 50 of 225 entries are non-zero).
-fn propagate_cov<const N: usize>(
-    phi: &SMatrix<f64, N, N>,
-    p: &SMatrix<f64, N, N>,
-    q: &SMatrix<f64, N, N>,
-) -> SMatrix<f64, N, N> {
-    let pat = Pattern::of(phi);
-    pat.mul_right_t(&pat.mul_left(p)) + q
+/// What the smoother needs of one scalar measurement update: the row `h`, the
+/// gain `k`, `ν/s` (innovation over its variance) and `1/s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ScalarMeas<const N: usize> {
+    h: SVector<f64, N>,
+    k: SVector<f64, N>,
+    nu_s: f64,
+    inv_s: f64,
+}
+
+impl<const N: usize> ScalarMeas<N> {
+    fn zero() -> Self {
+        ScalarMeas {
+            h: SVector::zeros(),
+            k: SVector::zeros(),
+            nu_s: 0.0,
+            inv_s: 0.0,
+        }
+    }
+
+    /// The adjoints back through this update, from after it to before it
+    /// (Bierman 1977 ch. X): `λ ← (I - k hᵀ)ᵀ λ - h ν/s` and, when `big` is
+    /// given, `Λ ← (I - k hᵀ)ᵀ Λ (I - k hᵀ) + h hᵀ / s`. With `u = Λ k`,
+    /// `c = kᵀ u` the latter is the symmetric rank-two update
+    /// `Λ - h wᵀ - w hᵀ`, `w = u - ½ (c + 1/s) h`, which only touches the rows
+    /// and columns where `h` is non-zero (one to four of them).
+    #[inline(always)]
+    fn adjoint(&self, lam: &mut SVector<f64, N>, big: Option<&mut SMatrix<f64, N, N>>) {
+        let h = &self.h;
+        if let Some(big) = big {
+            let u = mat_vec(big, &self.k);
+            let c = self.k.dot(&u);
+            let w = u - h * (0.5 * (c + self.inv_s));
+            for i in 0..N {
+                let hi = h[i];
+                if hi != 0.0 {
+                    for j in 0..N {
+                        big[(i, j)] -= hi * w[j];
+                    }
+                    for j in 0..N {
+                        big[(j, i)] -= hi * w[j];
+                    }
+                }
+            }
+        }
+        let g = self.nu_s + self.k.dot(lam);
+        *lam -= h * g;
+    }
 }
 
 /// One scalar Kalman update (Joseph form), in place. Returns the normalised
-/// innovation squared `ν²/s`.
+/// innovation squared `ν²/s` and what the smoother needs of it.
 ///
-/// `(I - K hᵀ) P (I - K hᵀ)ᵀ + r K Kᵀ` is evaluated as rank-one corrections
-/// (`M = P - K (hᵀP)`, `M - (M h) Kᵀ + r K Kᵀ`): the same product, O(N²).
+/// `(I - k hᵀ) P (I - k hᵀ)ᵀ + r k kᵀ` is evaluated as rank-one corrections
+/// (`M = P - k (hᵀP)`, `M - (M h) kᵀ + r k kᵀ`): the same product, O(N²). `h`
+/// has one to four non-zero entries, so `P h`, `hᵀ P` and `M h` take O(N) each
+/// and `M` is never stored: the one pass over `P` forms `M` and the result.
+/// (Dropping the Joseph terms, `P - k (hᵀP)`, is the same in exact arithmetic
+/// but loses ~1e-9 of the golden agreement to cancellation.)
+#[inline(always)]
 fn scalar_update<const N: usize>(
     dx: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     h: &SVector<f64, N>,
     dz: f64,
     var: f64,
-) -> f64 {
-    let ph = *p * h;
+) -> (f64, ScalarMeas<N>) {
+    let mut ph = SVector::<f64, N>::zeros(); // P h
+    let mut htp = SVector::<f64, N>::zeros(); // (hᵀ P)ᵀ: P is symmetric only up to rounding,
+    // and here (a precise aiding, a large P) using P h for it instead costs ~3e-9.
+    for j in 0..N {
+        let hj = h[j];
+        if hj != 0.0 {
+            ph += p.column(j) * hj;
+            htp += p.row(j).transpose() * hj;
+        }
+    }
     let s = h.dot(&ph) + var;
     let k = ph / s;
     let nu = dz - h.dot(dx);
     *dx += k * nu;
-    let htp = h.transpose() * *p; // row vector hᵀ P
-    let m = *p - k * htp;
-    let mh = m * h;
-    *p = m - mh * k.transpose() + (k * k.transpose()) * var;
-    nu * nu / s
+    let mut mh = SVector::<f64, N>::zeros(); // M h
+    for j in 0..N {
+        let hj = h[j];
+        if hj != 0.0 {
+            mh += (p.column(j) - k * htp[j]) * hj;
+        }
+    }
+    let rk = k * var;
+    for c in 0..N {
+        let (tc, kc) = (htp[c], k[c]);
+        for r in 0..N {
+            p[(r, c)] = (p[(r, c)] - k[r] * tc) - mh[r] * kc + rk[r] * kc;
+        }
+    }
+    let meas = ScalarMeas {
+        h: *h,
+        k,
+        nu_s: nu / s,
+        inv_s: 1.0 / s,
+    };
+    (nu * nu / s, meas)
 }
 
 /// Inject an error state into a nominal state (multiplicative attitude reset).
@@ -842,16 +1087,122 @@ fn strapdown(x: &mut NominalState, f: &Vec3, w: &Vec3, g_n: &Vec3, dt: f64) {
     ));
 }
 
-/// Storage of one forward step for the smoother: `Φ_k`, `Q_k` and hence
-/// `P⁻_{k+1} = Φ_k P_k Φ_kᵀ + Q_k` are recomputed (bit-identically) in the
-/// backward pass from `P_k` and the linearisation point, so only one N × N
-/// matrix is stored per sample.
-#[derive(Clone, Debug)]
-struct Step<const N: usize> {
-    x: NominalState,
-    dx: SVector<f64, N>,
-    p: SMatrix<f64, N, N>,
-    lin: Linearization,
+/// `M v`, column by column (vectorises over rows).
+#[inline(always)]
+fn mat_vec<const N: usize>(m: &SMatrix<f64, N, N>, v: &SVector<f64, N>) -> SVector<f64, N> {
+    let mut out = SVector::<f64, N>::zeros();
+    for c in 0..N {
+        let vc = v[c];
+        for r in 0..N {
+            out[r] += m[(r, c)] * vc;
+        }
+    }
+    out
+}
+
+/// Diagonal of `P - P Λ P` for symmetric `P`, `Λ`: with `p_r` the columns
+/// (= rows) of `P`, `diag(P Λ P) = Σ_j p_j ∘ t_j`,
+/// `t_j = Λ_jj p_j + Σ_{r<j} 2 Λ_rj p_r` (`∘` elementwise): N (N + 1) / 2
+/// vector multiply–adds over the N diagonal entries at once, half of forming
+/// `Λ P`.
+#[inline(always)]
+fn diag_sub_congruence<const N: usize>(
+    p: &SMatrix<f64, N, N>,
+    big: &SMatrix<f64, N, N>,
+) -> SVector<f64, N> {
+    let mut acc = [0.0; N];
+    for j in 0..N {
+        let mut t = [0.0; N];
+        let l = big[(j, j)];
+        for c in 0..N {
+            t[c] = l * p[(c, j)];
+        }
+        for r in 0..j {
+            let l2 = 2.0 * big[(r, j)];
+            for c in 0..N {
+                t[c] += l2 * p[(c, r)];
+            }
+        }
+        for c in 0..N {
+            acc[c] += t[c] * p[(c, j)];
+        }
+    }
+    SVector::<f64, N>::from_fn(|c, _| p[(c, c)] - acc[c])
+}
+
+/// Ask for the cache lines of `s` ahead of use (the backward sweep reads the
+/// store in reverse, ~1 kB a step, which the hardware prefetcher does not
+/// anticipate across steps).
+#[inline(always)]
+fn prefetch(s: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in s.chunks(8) {
+        // SAFETY: a prefetch is a hint; it never faults nor changes memory.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                line.as_ptr().cast(),
+            )
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = s;
+}
+
+/// Entries of a packed symmetric `N × N` matrix (upper triangle by columns).
+const fn packed_len(n: usize) -> usize {
+    n * (n + 1) / 2
+}
+
+/// Append the upper triangle of `p`, column by column.
+#[inline(always)]
+fn pack<const N: usize>(p: &SMatrix<f64, N, N>, out: &mut Vec<f64>) {
+    let start = out.len();
+    out.resize(start + packed_len(N), 0.0);
+    let dst = &mut out[start..];
+    let mut o = 0;
+    for c in 0..N {
+        for r in 0..=c {
+            dst[o] = p[(r, c)];
+            o += 1;
+        }
+    }
+}
+
+/// The symmetric matrix of a [`pack`]ed upper triangle.
+#[inline(always)]
+fn unpack<const N: usize>(s: &[f64]) -> SMatrix<f64, N, N> {
+    let mut m = SMatrix::<f64, N, N>::zeros();
+    let mut o = 0;
+    for c in 0..N {
+        for r in 0..=c {
+            m[(r, c)] = s[o];
+            m[(c, r)] = s[o];
+            o += 1;
+        }
+    }
+    m
+}
+
+/// An empty vector of `capacity` whose pages the kernel is asked to map as
+/// transparent huge pages (Linux): the smoother's store is ~1.4 kB a sample,
+/// written once, and is then mapped 2 MiB at a time instead of one 4 KiB page
+/// fault every three samples (as `ingest::numeric_csv` does for its columns).
+fn huge_vec<T>(capacity: usize) -> Vec<T> {
+    let v = Vec::with_capacity(capacity);
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let begin = v.as_ptr() as usize;
+        let start = begin.next_multiple_of(HUGE);
+        let end = (begin + v.capacity() * std::mem::size_of::<T>()) & !(HUGE - 1);
+        if end > start {
+            // SAFETY: advice on whole pages inside the vector's own allocation; it
+            // changes no content (MADV_HUGEPAGE never discards data). A refusal (no
+            // THP) is harmless.
+            unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
+        }
+    }
+    v
 }
 
 /// Output of the smoother (or of the forward pass) at each sample.
@@ -863,22 +1214,47 @@ pub struct Trajectory<const N: usize> {
     pub p_diag: Vec<SVector<f64, N>>,
 }
 
-/// Fixed-interval Rauch–Tung–Striebel smoother around an [`AidedIns`].
+/// Fixed-interval smoother around an [`AidedIns`] (the modified
+/// Bryson–Frazier form of the Rauch–Tung–Striebel smoother, see the module
+/// documentation).
 #[derive(Clone, Debug)]
 pub struct Smoother<const N: usize> {
     ins: AidedIns<N>,
-    steps: Vec<Step<N>>,
+    /// A-posteriori nominal state of each step.
+    xs: Vec<NominalState>,
+    /// Diagonal of the a-posteriori `P` of each step.
+    p_diags: Vec<SVector<f64, N>>,
+    /// Steps whose a-posteriori `P` is stored: every step with a measurement
+    /// update, and at least every [`CHECKPOINT_EVERY`] steps. In between,
+    /// `P_{k+1} = Φ_k P_k Φ_kᵀ + Q_k` exactly, and the sweep recomputes it.
+    checkpoints: Vec<usize>,
+    /// `P` at each checkpoint, packed ([`packed_len`] entries each).
+    ps: Vec<f64>,
+    /// Where `Φ` from each step to the next was evaluated.
+    lins: Vec<Linearization>,
+    /// The scalar updates of all steps, in order.
+    meas: Vec<ScalarMeas<N>>,
+    /// End of each step's updates in `meas`.
+    meas_end: Vec<usize>,
     cov_smoothing: bool,
 }
 
 impl<const N: usize> Smoother<N> {
     /// Wrap a filter; `capacity` samples are preallocated (about
-    /// `(N² + N + 31) · 8` bytes each: 2.2 kB for `N = 15`). With `cov_smoothing =
+    /// `(N + 45) · 8` bytes each, plus `N (N + 1) / 2 · 8` (960 bytes for
+    /// `N = 15`) per step with aiding or every 16th, plus `(2 N + 2) · 8` bytes
+    /// per scalar aiding update). With `cov_smoothing =
     /// false` the smoothed covariance is not computed (returned as forward).
     pub fn new(ins: AidedIns<N>, capacity: usize, cov_smoothing: bool) -> Self {
         Self {
             ins,
-            steps: Vec::with_capacity(capacity),
+            xs: huge_vec(capacity),
+            p_diags: huge_vec(capacity),
+            checkpoints: huge_vec(capacity),
+            ps: huge_vec(capacity * packed_len(N)),
+            lins: huge_vec(capacity),
+            meas: huge_vec(capacity),
+            meas_end: huge_vec(capacity),
             cov_smoothing,
         }
     }
@@ -890,84 +1266,168 @@ impl<const N: usize> Smoother<N> {
 
     /// Number of buffered samples.
     pub fn len(&self) -> usize {
-        self.steps.len()
+        self.xs.len()
     }
 
     /// Whether no sample is buffered.
     pub fn is_empty(&self) -> bool {
-        self.steps.is_empty()
+        self.xs.is_empty()
     }
 
     /// Drop the buffered interval (the filter keeps running).
     pub fn clear(&mut self) {
-        self.steps.clear();
+        self.xs.clear();
+        self.p_diags.clear();
+        self.checkpoints.clear();
+        self.ps.clear();
+        self.lins.clear();
+        self.meas.clear();
+        self.meas_end.clear();
     }
 
     /// Forward filter step (see [`AidedIns::update`]) and buffer it.
     pub fn update(&mut self, imu: &ImuSample, aid: &Aiding) {
         self.ins.update(imu, aid);
-        self.steps.push(Step {
-            x: self.ins.x,
-            dx: self.ins.dx,
-            p: self.ins.p,
-            lin: self.ins.lin,
-        });
+        self.record();
+    }
+
+    /// Buffer the filter's last step.
+    #[inline(always)]
+    fn record(&mut self) {
+        let ins = &self.ins;
+        let k = self.xs.len();
+        self.xs.push(ins.x);
+        self.p_diags.push(ins.p.diagonal());
+        self.lins.push(ins.lin);
+        let n_meas = ins.nis.1;
+        if n_meas > 0 {
+            self.meas.extend_from_slice(&ins.meas[..n_meas]);
+        }
+        self.meas_end.push(self.meas.len());
+        let due = match self.checkpoints.last() {
+            Some(&c) => k - c >= CHECKPOINT_EVERY,
+            None => true,
+        };
+        if n_meas > 0 || due {
+            self.checkpoints.push(k);
+            pack(&ins.p, &mut self.ps);
+        }
+    }
+
+    /// Packed `P` of checkpoint `i`.
+    fn p_packed(&self, i: usize) -> &[f64] {
+        let m = packed_len(N);
+        &self.ps[i * m..(i + 1) * m]
     }
 
     /// Forward (filtered) trajectory of the buffered interval.
     pub fn forward(&self) -> Trajectory<N> {
         Trajectory {
-            states: self.steps.iter().map(|s| s.x).collect(),
-            p_diag: self.steps.iter().map(|s| s.p.diagonal()).collect(),
+            states: self.xs.clone(),
+            p_diag: self.p_diags.clone(),
         }
     }
 
-    /// Backward RTS sweep over the buffered interval.
-    ///
-    /// The gain `A = P Φᵀ (P⁻)⁻¹` is computed by a Jacobi-scaled Cholesky
-    /// solve with `P⁻` (smsfusion uses an explicit inverse; the difference is
-    /// rounding, amplified by the condition number of `P⁻`).
+    /// Backward sweep over the buffered interval (modified Bryson–Frazier):
+    /// the adjoints `λ`, `Λ` run back through each step's scalar updates and
+    /// `Φ`; the smoothed error is `-P λ` and the smoothed covariance
+    /// `P - P Λ P` (only its diagonal is formed).
     pub fn smooth(&self) -> Trajectory<N> {
-        let n = self.steps.len();
-        let mut states = vec![NominalState::default(); n];
-        let mut p_diag = vec![SVector::<f64, N>::zeros(); n];
-        if n == 0 {
-            return Trajectory { states, p_diag };
-        }
-        let last = &self.steps[n - 1];
-        states[n - 1] = last.x;
-        p_diag[n - 1] = last.p.diagonal();
-        let mut dx_next = last.dx;
-        let mut p_next = last.p;
-        for k in (0..n - 1).rev() {
-            let s = &self.steps[k];
-            let (phi, q) = self.ins.transition(&s.lin);
-            let pat = Pattern::of(&phi);
-            let pp = &(pat.mul_right_t(&pat.mul_left(&s.p)) + q);
-            // A = P Φᵀ Pp⁻¹  ⇔  Ppᵀ Aᵀ = Φ Pᵀ, solved with Jacobi scaling
-            // D⁻¹ Ppᵀ D⁻¹ (D Aᵀ) = D⁻¹ Φ Pᵀ, D = √diag(Pp): P⁻ mixes variances
-            // from ~1e-9 to ~1e2 (condition numbers up to ~1e11 in VRU mode).
-            let (ddx, at) = if self.cov_smoothing {
-                let at = scaled_spd_solve(pp, &pat.mul_left(&s.p.transpose()));
-                (at.tr_mul(&dx_next), Some(at))
-            } else {
-                // states only: Δ = P Φᵀ (Pp⁻¹ δx), one right-hand side
-                let y = scaled_spd_solve(pp, &dx_next);
-                (s.p * pat.mul_t_vec(&y), None)
-            };
-            let dx_k = s.dx + ddx;
-            let mut x = s.x;
-            reset::<N>(&mut x, &ddx);
-            states[k] = x;
-            match at {
-                Some(at) => {
-                    let ps = s.p + at.tr_mul(&((p_next - pp) * at));
-                    p_diag[k] = ps.diagonal();
-                    p_next = ps;
-                }
-                None => p_diag[k] = s.p.diagonal(),
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx512f") {
+                // SAFETY: the CPU has AVX-512F, the only feature `smooth_avx512` enables.
+                return unsafe { self.smooth_avx512() };
             }
-            dx_next = dx_k;
+            if has!("avx2") {
+                // SAFETY: the CPU has AVX2, the only feature `smooth_avx2` enables.
+                return unsafe { self.smooth_avx2() };
+            }
+        }
+        self.smooth_impl()
+    }
+
+    /// [`Self::smooth`] compiled for AVX-512 (see `smooth_avx2`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn smooth_avx512(&self) -> Trajectory<N> {
+        self.smooth_impl()
+    }
+
+    /// [`Self::smooth`] compiled for AVX2 (wider vectors only: no FMA, so the
+    /// results are bit-identical to the baseline build's).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn smooth_avx2(&self) -> Trajectory<N> {
+        self.smooth_impl()
+    }
+
+    #[inline(always)]
+    fn smooth_impl(&self) -> Trajectory<N> {
+        let n = self.len();
+        let mut states = huge_vec(n);
+        states.resize(n, NominalState::default());
+        let mut p_diag = huge_vec(n);
+        p_diag.resize(n, SVector::<f64, N>::zeros());
+        let cov = self.cov_smoothing;
+        // λ̂_k, Λ̂_k: adjoints of the a-posteriori estimate of step k (zero at the end).
+        let mut lam = SVector::<f64, N>::zeros();
+        let mut big = SMatrix::<f64, N, N>::zeros();
+        // Segment by segment, last first: P at the checkpoint, then the steps
+        // up to the next checkpoint by propagation (no update in between).
+        let mut seg = [SMatrix::<f64, N, N>::zeros(); CHECKPOINT_EVERY];
+        let mut seg_end = n;
+        for i in (0..self.checkpoints.len()).rev() {
+            let a = self.checkpoints[i];
+            if i > 0 {
+                prefetch(self.p_packed(i - 1));
+            }
+            seg[0] = unpack::<N>(self.p_packed(i));
+            for j in 1..seg_end - a {
+                let lin = &self.lins[a + j - 1];
+                seg[j] = self
+                    .ins
+                    .propagate(&self.ins.transition(lin), &lin.r, &seg[j - 1]);
+            }
+            for k in (a..seg_end).rev() {
+                let p = &seg[k - a];
+                if k == n - 1 {
+                    states[k] = self.xs[k];
+                    p_diag[k] = self.p_diags[k];
+                } else {
+                    let mut x = self.xs[k];
+                    reset::<N>(&mut x, &-mat_vec(p, &lam));
+                    states[k] = x;
+                    p_diag[k] = if cov {
+                        diag_sub_congruence(p, &big)
+                    } else {
+                        self.p_diags[k]
+                    };
+                }
+                if k == 0 {
+                    break;
+                }
+                // Back through the updates of step k, last first, then Φ_{k-1}.
+                let start = self.meas_end[k - 1];
+                for m in self.meas[start..self.meas_end[k]].iter().rev() {
+                    m.adjoint(&mut lam, cov.then_some(&mut big));
+                }
+                let phi = &self.ins.transition(&self.lins[k - 1]);
+                lam = phi.tr_mul_vec(&lam);
+                if cov {
+                    big = phi.mul(&phi.mul(&big).transpose());
+                    // Keep Λ exactly symmetric: left alone, the rounding's
+                    // antisymmetric part grows over the sweep and costs ~1e-8 of
+                    // the smoothed P (golden agreement 1e-10 with this).
+                    for c in 0..N {
+                        for r in 0..c {
+                            big[(c, r)] = big[(r, c)];
+                        }
+                    }
+                }
+            }
+            seg_end = a;
         }
         Trajectory { states, p_diag }
     }
@@ -975,7 +1435,7 @@ impl<const N: usize> Smoother<N> {
 
 /// Batch helper: forward filter over `imu` with `aiding[k]` at sample `k`
 /// (`aiding` may be empty for no aiding, otherwise it must have the length of
-/// `imu`), then the RTS sweep. Returns `(forward, smoothed)`.
+/// `imu`), then the backward sweep. Returns `(forward, smoothed)`.
 ///
 /// # Panics
 /// If `aiding` is neither empty nor as long as `imu`.
@@ -997,42 +1457,6 @@ pub fn filter_and_smooth<const N: usize>(
         sm.update(s, aiding.get(k).unwrap_or(&none));
     }
     (sm.forward(), sm.smooth())
-}
-
-/// Solve `Ppᵀ X = B` for `X` (SPD `Pp`) by a Jacobi-scaled Cholesky
-/// factorisation; falls back to the symmetric part, and to `X = 0` (no
-/// smoothing correction at that step) if `Pp` is not numerically positive
-/// definite.
-fn scaled_spd_solve<const N: usize, const C: usize>(
-    pp: &SMatrix<f64, N, N>,
-    b: &SMatrix<f64, N, C>,
-) -> SMatrix<f64, N, C> {
-    let d = pp.diagonal().map(|v| if v > 0.0 { v.sqrt() } else { 1.0 });
-    let mut m = pp.transpose();
-    let mut rhs = *b;
-    for r in 0..N {
-        for c in 0..N {
-            m[(r, c)] /= d[r] * d[c];
-        }
-        for c in 0..C {
-            rhs[(r, c)] /= d[r];
-        }
-    }
-    let ch = m
-        .cholesky()
-        .or_else(|| ((m + m.transpose()) * 0.5).cholesky());
-    match ch {
-        Some(ch) => {
-            let mut x = ch.solve(&rhs);
-            for r in 0..N {
-                for c in 0..C {
-                    x[(r, c)] /= d[r];
-                }
-            }
-            x
-        }
-        None => SMatrix::zeros(),
-    }
 }
 
 // ---------------------------------------------------------------------------
@@ -1272,5 +1696,141 @@ mod tests {
         assert!(x.pos.z > 0.45 && x.pos.z < 0.5);
         assert_eq!(ins.nis().1, 2);
         assert!(AidedIns::<13>::new(&p, NominalState::default()).is_err());
+    }
+
+    /// A short aided run (10 Hz position, velocity and heading, 1 Hz gravity
+    /// reference, a lever arm) of `n` samples in a slow roll/pitch/yaw motion.
+    /// Also returns the filter's `P` of each step.
+    fn synthetic_run<const N: usize>(
+        n: usize,
+        vector_builds: bool,
+    ) -> (Smoother<N>, Vec<SMatrix<f64, N, N>>) {
+        let mut ps = Vec::new();
+        let mut p = InsParams::new(100.0).with_p0_std(1.0, 0.1, 0.05, 0.01, 0.001);
+        p.lever_arm = Vec3::new(0.5, -0.2, -1.0);
+        let ins = AidedIns::<N>::new(&p, NominalState::default()).unwrap();
+        let mut sm = Smoother::new(ins, n, true);
+        for k in 0..n {
+            let t = k as f64 / 100.0;
+            let imu = ImuSample {
+                f: Vec3::new(0.1 * t.sin(), -0.2 * t.cos(), -STANDARD_GRAVITY),
+                w: Vec3::new(0.02 * t.cos(), 0.01 * (2.0 * t).sin(), 0.005),
+            };
+            let mut aid = Aiding::default();
+            if k % 10 == 0 {
+                aid.pos = Some(VecAiding {
+                    value: Vec3::new(0.01 * t, 0.0, 0.1 * t.sin()),
+                    var: Vec3::repeat(0.01),
+                });
+                aid.vel = Some(VecAiding {
+                    value: Vec3::new(0.01, 0.0, 0.1 * t.cos()),
+                    var: Vec3::repeat(0.001),
+                });
+                aid.heading = Some(ScalarAiding {
+                    value: 0.005 * t,
+                    var: 1e-4,
+                });
+            }
+            if k % 100 == 0 {
+                aid.gravity_ref_var = Some(Vec3::repeat(1e-3));
+            }
+            if vector_builds {
+                sm.update(&imu, &aid);
+            } else {
+                // the baseline build of the filter step, as `Smoother::update`
+                sm.ins.update_impl(&imu, &aid);
+                sm.record();
+            }
+            ps.push(sm.ins.p);
+        }
+        (sm, ps)
+    }
+
+    /// The AVX2 / AVX-512 builds chosen at run time give the baseline build's
+    /// results bit for bit (no FMA, no reassociation), forward and backward.
+    #[test]
+    fn vector_builds_are_bit_identical() {
+        fn check<const N: usize>() {
+            let (a, pa) = synthetic_run::<N>(600, true);
+            let (b, pb) = synthetic_run::<N>(600, false);
+            assert_eq!(pa, pb);
+            assert_eq!(a.ps, b.ps);
+            assert_eq!(a.xs, b.xs);
+            let fa = a.forward();
+            assert_eq!(
+                fa.p_diag,
+                pa.iter().map(|p| p.diagonal()).collect::<Vec<_>>()
+            );
+            let (sa, sb) = (a.smooth(), b.smooth_impl());
+            assert_eq!(sa.states, sb.states);
+            assert_eq!(sa.p_diag, sb.p_diag);
+        }
+        check::<15>();
+        check::<12>();
+    }
+
+    /// The Bryson–Frazier sweep against a dense RTS pass (`A = P Φᵀ (P⁻)⁻¹`)
+    /// on the same forward run.
+    #[test]
+    fn bryson_frazier_equals_dense_rts() {
+        let (sm, p_fwd) = synthetic_run::<15>(400, true);
+        let n = sm.len();
+        let s = sm.smooth();
+        let q = |k: usize| {
+            // P⁻_{k+1} - Φ P_k Φᵀ = Q_k, recovered from the filter's own step
+            let lin = &sm.lins[k];
+            let ins = &sm.ins;
+            let r = lin.r;
+            let mut qd = SMatrix::<f64, 15, 15>::zeros();
+            let rrt = (r * (ins.dt * ins.psd_acc)) * r.transpose();
+            for i in 0..3 {
+                for j in 0..3 {
+                    qd[(3 + i, 3 + j)] = rrt[(i, j)];
+                }
+                qd[(6 + i, 6 + i)] = ins.dt * ins.psd_gyro;
+                qd[(9 + i, 9 + i)] = ins.dt * ins.psd_bacc;
+                qd[(12 + i, 12 + i)] = ins.dt * ins.psd_bgyro;
+            }
+            qd
+        };
+        let p = |k: usize| p_fwd[k];
+        let mut p_next = p(n - 1);
+        // δx of the last step: Σ k ν over its updates (the filter's dx)
+        let mut dx_next = SVector::<f64, 15>::zeros();
+        for m in &sm.meas[sm.meas_end[n - 2]..sm.meas_end[n - 1]] {
+            dx_next += m.k * (m.nu_s / m.inv_s); // k ν
+        }
+        let mut worst = (0.0f64, 0.0f64);
+        for k in (0..n - 1).rev() {
+            let phi = sm.ins.transition(&sm.lins[k]).dense::<15>();
+            let pk = p(k);
+            let pp = phi * pk * phi.transpose() + q(k);
+            let a = pk * phi.transpose() * pp.try_inverse().unwrap();
+            let ddx = a * dx_next;
+            let ps = pk + a * (p_next - pp) * a.transpose();
+            let mut x = sm.xs[k];
+            reset::<15>(&mut x, &ddx);
+            let e = (x.pos - s.states[k].pos).abs().max()
+                + (x.q.coords - s.states[k].q.coords).abs().max();
+            worst.0 = worst.0.max(e);
+            for i in 0..15 {
+                worst.1 = worst
+                    .1
+                    .max((ps[(i, i)] - s.p_diag[k][i]).abs() / ps[(i, i)]);
+            }
+            // δx_k of the filter: Σ k ν over the updates of step k
+            let (a0, b0) = (if k == 0 { 0 } else { sm.meas_end[k - 1] }, sm.meas_end[k]);
+            let mut dx = SVector::<f64, 15>::zeros();
+            for m in &sm.meas[a0..b0] {
+                dx += m.k * (m.nu_s / m.inv_s); // k ν
+            }
+            dx_next = dx + ddx;
+            p_next = ps;
+        }
+        println!(
+            "BF vs dense RTS: state {:.1e}, P diag rel {:.1e}",
+            worst.0, worst.1
+        );
+        assert!(worst.0 < 1e-12 && worst.1 < 1e-10, "{worst:?}");
     }
 }
