@@ -3,7 +3,7 @@
 //! merged.
 
 use crate::common::seakeep;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn csv_rows(path: &Path) -> usize {
     std::fs::read_to_string(path).unwrap().lines().count() - 1
@@ -147,23 +147,30 @@ fn a_small_campaign_is_batched_skipped_and_sharded() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
-    // One missing and one invalid trial file stopped the whole campaign with exit 2.
-    let dir = std::env::temp_dir().join(format!("seakeep-batch-broken-{}", std::process::id()));
+/// A fresh scratch folder named after `name` with `runs` synthetic runs of `duration`
+/// seconds in its `camp/`; returns (scratch, manifest).
+fn small_campaign(name: &str, runs: &str, duration: &str) -> (PathBuf, PathBuf) {
+    let dir = std::env::temp_dir().join(format!("seakeep-batch-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let (camp, out) = (dir.join("camp"), dir.join("out"));
+    let camp = dir.join("camp");
     let o = seakeep(&[
         "synth",
         "--out",
         camp.to_str().unwrap(),
         "--runs",
-        "2",
+        runs,
         "--duration",
-        "30",
+        duration,
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let manifest = camp.join("campaign.toml");
+    (dir, camp.join("campaign.toml"))
+}
+
+#[test]
+fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
+    // One missing and one invalid trial file stopped the whole campaign with exit 2.
+    let (dir, manifest) = small_campaign("broken", "2", "30");
+    let (camp, out) = (dir.join("camp"), dir.join("out"));
     let mut text = std::fs::read_to_string(&manifest).unwrap();
     text.push_str(
         "\n[[run]]\ntrial = \"gone/trial.toml\"\n\n[[run]]\ntrial = \"bad/trial.toml\"\n",
@@ -204,26 +211,6 @@ fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Every file under `dir`, relative, with its bytes.
-fn tree(dir: &Path) -> std::collections::BTreeMap<std::path::PathBuf, Vec<u8>> {
-    let mut out = std::collections::BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.insert(
-                    p.strip_prefix(dir).unwrap().to_path_buf(),
-                    std::fs::read(&p).unwrap(),
-                );
-            }
-        }
-    }
-    out
-}
-
 /// The fault campaign of issue 15: a clean campaign, then the same with runs broken in
 /// each way the issue lists added. The batch finishes with exit 3, every good run's
 /// outputs are byte-identical to the clean batch's, a run that cannot be read or
@@ -231,20 +218,8 @@ fn tree(dir: &Path) -> std::collections::BTreeMap<std::path::PathBuf, Vec<u8>> {
 /// with its findings.
 #[test]
 fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() {
-    let dir = std::env::temp_dir().join(format!("seakeep-batch-faults-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let (dir, manifest) = small_campaign("faults", "4", "20");
     let camp = dir.join("camp");
-    let o = seakeep(&[
-        "synth",
-        "--out",
-        camp.to_str().unwrap(),
-        "--runs",
-        "4",
-        "--duration",
-        "20",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let manifest = camp.join("campaign.toml");
     let clean_out = dir.join("clean");
     let o = seakeep(&[
         "batch",
@@ -394,8 +369,8 @@ fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() 
     assert_eq!(summary["processed"], 4 + 5);
 
     // The good runs: byte for byte what the clean batch wrote.
-    let clean = tree(&clean_out.join("runs"));
-    let faulty = tree(&out.join("runs"));
+    let clean = crate::common::all_files(&clean_out.join("runs"));
+    let faulty = crate::common::all_files(&out.join("runs"));
     let mut compared = 0;
     for (path, bytes) in &clean {
         assert!(

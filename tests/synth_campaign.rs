@@ -388,25 +388,6 @@ fn gps_positions(path: &Path) -> Vec<(String, String)> {
     }
 }
 
-fn all_files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.insert(
-                    p.strip_prefix(dir).unwrap().to_path_buf(),
-                    std::fs::read(&p).unwrap(),
-                );
-            }
-        }
-    }
-    out
-}
-
 #[test]
 fn same_seed_gives_byte_identical_files_on_any_thread_count() {
     // the first six runs hold every format: CSV in three styles, MCAP, NMEA
@@ -419,7 +400,7 @@ fn same_seed_gives_byte_identical_files_on_any_thread_count() {
         .unwrap();
     one.install(|| generate_runs(&specs, &b, "det", 42))
         .unwrap();
-    let (fa, fb) = (all_files(&a), all_files(&b));
+    let (fa, fb) = (crate::common::all_files(&a), crate::common::all_files(&b));
     assert_eq!(
         fa.len(),
         5 * 5 + 4 + 1,
@@ -434,7 +415,7 @@ fn same_seed_gives_byte_identical_files_on_any_thread_count() {
     // and another seed gives other data
     let other = plan(6, 15.0, 200.0, 43);
     generate_runs(&other, &c, "det", 43).unwrap();
-    let fc = all_files(&c);
+    let fc = crate::common::all_files(&c);
     let imu = fa.keys().find(|p| p.ends_with("imu.csv")).unwrap();
     assert_ne!(fa.get(imu), fc.get(imu));
     for d in [a, b, c] {
