@@ -211,14 +211,14 @@ fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The fault campaign of issue 15: a clean campaign, then the same with runs broken in
-/// each way the issue lists added. The batch finishes with exit 3, every good run's
-/// outputs are byte-identical to the clean batch's, a run that cannot be read or
-/// processed has its error in the report, and a run with damaged records is processed
-/// with its findings.
+/// The fault campaign of issue 15: a clean campaign of 31 runs, then the same with nine
+/// more broken in the ways the issue lists, 40 in all. The batch finishes with exit 3,
+/// every good run's outputs are byte-identical to the clean batch's, a run that cannot be
+/// read or processed has its error in the report, and a run with damaged records is
+/// processed with its findings.
 #[test]
 fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() {
-    let (dir, manifest) = small_campaign("faults", "4", "20");
+    let (dir, manifest) = small_campaign("faults", "31", "20");
     let camp = dir.join("camp");
     let clean_out = dir.join("clean");
     let o = seakeep(&[
@@ -348,7 +348,7 @@ fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() 
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let runs = summary["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 4 + 8 + 1);
+    assert_eq!(runs.len(), 31 + 8 + 1);
     let by_id = |id: &str| {
         runs.iter()
             .find(|r| r["id"] == id)
@@ -366,7 +366,7 @@ fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() 
         assert!(r["summary"]["verdict"].is_string(), "{id}");
     }
     assert_eq!(summary["failed"], 4);
-    assert_eq!(summary["processed"], 4 + 5);
+    assert_eq!(summary["processed"], 31 + 5);
 
     // The good runs: byte for byte what the clean batch wrote.
     let clean = crate::common::all_files(&clean_out.join("runs"));
@@ -380,6 +380,6 @@ fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() 
         );
         compared += 1;
     }
-    assert!(compared >= 4 * 3, "{compared} files");
+    assert!(compared >= 31 * 3, "{compared} files");
     let _ = std::fs::remove_dir_all(&dir);
 }
