@@ -67,3 +67,88 @@ impl Error {
         }
     }
 }
+
+/// Text taken from an input for a one-line message: control characters escaped (a quoted
+/// CSV field or a stray carriage return can hold line ends), at most `max` characters
+/// (then `…`).
+pub fn quote(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    for c in text.chars().take(max) {
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    if text.chars().nth(max).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+/// A TOML reader's error as one line: `line L, column C: what` when the error has a place
+/// in `text` (the file as read), else `what` alone. The parser's own Display spans 2-6
+/// lines (a snippet of the file with a caret, then the message); the message's lines
+/// are joined with `; `.
+pub fn toml_message(err: &toml::de::Error, text: Option<&str>) -> String {
+    let what = err
+        .message()
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ");
+    let (Some(span), Some(text)) = (err.span(), text) else {
+        return what;
+    };
+    let before = &text.as_bytes()[..span.start.min(text.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    let column = String::from_utf8_lossy(&before[start..]).chars().count() + 1;
+    format!("line {line}, column {column}: {what}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{quote, toml_message};
+
+    #[test]
+    fn quoted_text_is_one_line_and_bounded() {
+        assert_eq!(quote("a\nb\r\u{b}c", 40), "a\\nb\\r\\u{b}c");
+        assert_eq!(quote("ééé", 2), "éé…");
+        assert_eq!(quote("`x` 1.5", 40), "`x` 1.5");
+    }
+
+    #[test]
+    fn a_toml_error_is_one_line_naming_line_and_column() {
+        let text = "a = 1\nb = \"x\nc = 2\n";
+        let err = toml::from_str::<toml::Table>(text).unwrap_err();
+        assert!(err.to_string().lines().count() > 1, "{err}");
+        let line = toml_message(&err, Some(text));
+        assert!(!line.contains('\n'), "{line}");
+        assert!(line.starts_with("line 2, column "), "{line}");
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct S {
+            a: i64,
+        }
+        let err = toml::from_str::<S>("a = 1\nzz = 2\n").unwrap_err();
+        let line = toml_message(&err, Some("a = 1\nzz = 2\n"));
+        assert!(
+            line.starts_with("line 2, column 1: unknown field `zz`"),
+            "{line}"
+        );
+        let err = toml::Value::Table(toml::Table::from_iter([("zz".into(), 2.into())]))
+            .try_into::<S>()
+            .unwrap_err();
+        let line = toml_message(&err, None);
+        assert!(
+            line.contains("unknown field `zz`") && !line.contains('\n'),
+            "{line}"
+        );
+    }
+}

@@ -90,8 +90,8 @@ impl RequirementSet {
     /// fit the channel, a non-positive limit; each naming the file.
     pub fn from_path(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let set: RequirementSet =
-            toml::from_str(&text).map_err(|e| Error::input(path, e.to_string()))?;
+        let set: RequirementSet = toml::from_str(&text)
+            .map_err(|e| Error::input(path, crate::error::toml_message(&e, Some(&text))))?;
         set.validate().map_err(|m| Error::input(path, m))?;
         Ok(set)
     }

@@ -56,8 +56,8 @@ impl FilterSpec {
     /// describes an invalid design; the message names the file.
     pub fn from_path(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let mut spec: FilterSpec =
-            toml::from_str(&text).map_err(|e| Error::input(path, e.to_string()))?;
+        let mut spec: FilterSpec = toml::from_str(&text)
+            .map_err(|e| Error::input(path, crate::error::toml_message(&e, Some(&text))))?;
         if spec.name.is_none() {
             spec.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
         }

@@ -113,7 +113,7 @@ impl Campaign {
                 .try_into()
                 .map_err(|e: toml::de::Error| IngestError::Toml {
                     path: path.to_path_buf(),
-                    message: e.to_string(),
+                    message: crate::error::toml_message(&e, None),
                 })?;
         let mut defaults = manifest.defaults;
         resolve_source_paths(&mut defaults, &dir);

@@ -56,7 +56,10 @@ pub fn column_names(path: &Path, delimiter: u8, header: bool) -> Result<Vec<Stri
 fn polars_error(path: &Path, e: impl std::fmt::Display) -> IngestError {
     IngestError::Read {
         path: path.to_path_buf(),
-        message: format!("not readable as CSV: {e}"),
+        message: format!(
+            "not readable as CSV: {}",
+            crate::error::quote(&e.to_string(), 200)
+        ),
         hint: "check delimiter and header in the trial file".into(),
     }
 }
@@ -401,7 +404,7 @@ fn report_unparsable(
     for (k, &(s, len)) in runs.iter().enumerate() {
         let what = match text.get(k).and_then(Option::as_deref) {
             Some("") => "an empty cell".to_string(),
-            Some(t) => format!("`{t}`"),
+            Some(t) => format!("`{}`", crate::error::quote(t, 40)),
             None => "a value that is not a number".to_string(),
         };
         out.add(

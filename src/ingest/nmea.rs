@@ -150,7 +150,12 @@ pub(crate) fn read(
                     1,
                     None,
                     None,
-                    format!("line {}: {e}: `{}`; dropped", n + 1, line.trim()),
+                    format!(
+                        "line {}: {}: `{}`; dropped",
+                        n + 1,
+                        crate::error::quote(&e, 120),
+                        crate::error::quote(line.trim(), 120)
+                    ),
                 );
                 continue;
             }
@@ -169,7 +174,7 @@ pub(crate) fn read(
                     rows: 1,
                     t_start_s: None,
                     duration_s: None,
-                    message: format!("line {}: checksum *{stated:02X} but the sentence gives *{computed:02X}: `{sentence}`; dropped", n + 1),
+                    message: format!("line {}: checksum *{stated:02X} but the sentence gives *{computed:02X}: `{}`; dropped", n + 1, crate::error::quote(sentence, 120)),
                 },
                 current.as_ref().map(|_| fixes.len()),
             ));
@@ -187,7 +192,12 @@ pub(crate) fn read(
                     1,
                     None,
                     None,
-                    format!("line {}: {e:?}: `{sentence}`; dropped", n + 1),
+                    format!(
+                        "line {}: {}: `{}`; dropped",
+                        n + 1,
+                        crate::error::quote(&format!("{e:?}"), 200),
+                        crate::error::quote(sentence, 120)
+                    ),
                 );
                 continue;
             }

@@ -245,11 +245,29 @@ pub struct TwistWithCovarianceStamped {
     pub twist: TwistWithCovariance,
 }
 
-/// Decodes a CDR message (with its 4-byte encapsulation header, either endianness).
+/// Decodes a CDR message (with its 4-byte encapsulation header, either endianness) of a
+/// type that starts with a `std_msgs/Header`, as every type here does.
 ///
 /// # Errors
-/// The CDR decoder's message when the bytes do not hold a `T`.
+/// The CDR decoder's message when the bytes do not hold a `T`; a header whose `frame_id`
+/// is longer than the message (the decoder would allocate and zero the length it reads,
+/// up to 4 GiB per message, before finding the bytes missing).
 pub fn decode_cdr<T: for<'de> Deserialize<'de>>(data: &[u8]) -> Result<T, String> {
+    // Encapsulation (4), stamp sec and nanosec (8), then the string's u32 length.
+    if let (Some(kind), Some(len)) = (data.get(1), data.get(12..16)) {
+        let len: [u8; 4] = len.try_into().unwrap_or_default();
+        let len = if kind & 1 == 1 {
+            u32::from_le_bytes(len)
+        } else {
+            u32::from_be_bytes(len)
+        };
+        let room = data.len() - 16;
+        if len as usize > room {
+            return Err(format!(
+                "header.frame_id of {len} bytes in a message with {room} bytes left"
+            ));
+        }
+    }
     cdr::deserialize::<T>(data).map_err(|e| e.to_string())
 }
 

@@ -529,7 +529,7 @@ pub(crate) fn read_table(path: &Path) -> Result<toml::Table, IngestError> {
     })?;
     text.parse::<toml::Table>().map_err(|e| IngestError::Toml {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        message: crate::error::toml_message(&e, Some(&text)),
     })
 }
 
@@ -588,7 +588,7 @@ impl TrialSpec {
                 .try_into()
                 .map_err(|e: toml::de::Error| IngestError::Toml {
                     path: path.to_path_buf(),
-                    message: e.to_string(),
+                    message: crate::error::toml_message(&e, None),
                 })?;
         spec.file = Some(path.to_path_buf());
         spec.validate(path)?;

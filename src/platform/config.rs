@@ -187,7 +187,7 @@ impl Platform {
         let config: PlatformConfig =
             toml::from_str(text).map_err(|err| PlatformError::ConfigParse {
                 path: path.to_path_buf(),
-                message: err.message().to_string(),
+                message: crate::error::toml_message(&err, Some(text)),
             })?;
         Self::validate(config, path)
     }

@@ -50,7 +50,8 @@ pub fn read_surge_sway_csv(
             match text.parse::<f64>() {
                 Ok(x) if x.is_finite() => Ok(x),
                 _ => Err(err(format!(
-                    "line {line}, column `{column}`: `{text}` is not a finite number"
+                    "line {line}, column `{column}`: `{}` is not a finite number",
+                    crate::error::quote(text, 40)
                 ))),
             }
         };

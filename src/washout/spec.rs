@@ -149,7 +149,7 @@ impl WashoutSpec {
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, WashoutError> {
         let spec: WashoutSpec = toml::from_str(text).map_err(|e| WashoutError::SpecParse {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            message: crate::error::toml_message(&e, Some(text)),
         })?;
         spec.validate(path)?;
         Ok(spec)
