@@ -6,6 +6,9 @@
 //! integration MODULE::` runs one file.
 
 mod common;
+// The fuzz targets' entry points, shared with `fuzz/` (see tests/fuzz_readers.rs).
+#[path = "../fuzz/src/readers.rs"]
+mod fuzz_harness;
 mod ins_support;
 mod report_common;
 mod washout_support;
@@ -17,6 +20,7 @@ mod cli_validity;
 mod cli_washout;
 mod dsp_golden;
 mod dsp_properties;
+mod fuzz_readers;
 mod ingest_cli;
 mod ingest_csv;
 mod ingest_gnss;
