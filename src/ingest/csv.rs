@@ -228,7 +228,8 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     let header = spec.header.unwrap_or(true);
     let names = column_names(path, spec.delimiter_byte(), header)?;
     let has = |c: &str| names.iter().any(|n| n == c);
-    let list = names.join(", ");
+    // Names as the file spells them, for one-line messages (a stray CR stays visible).
+    let list = crate::error::quote(&names.join(", "), 400);
 
     let mut fields = Vec::new();
     let time = spec
