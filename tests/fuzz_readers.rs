@@ -666,6 +666,7 @@ fn regressions_do_not_crash() {
 #[test]
 #[ignore = "open bugs of issue 15 (items 1 and 3: the time base of a jumped clock; the mcap crate's unchecked record length): see fuzz/README.md"]
 fn open_regressions_do_not_crash() {
+    h::allow_jumps();
     assert!(feed(&root().join("tests/fuzz_regressions/open")) > 0);
 }
 

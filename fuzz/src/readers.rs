@@ -72,6 +72,68 @@ fn text(data: &[u8]) -> String {
 }
 
 // ---------------------------------------------------------------------------------------
+// The open bug the loaders' targets step around (unless `SEAKEEP_FUZZ_JUMPS=1`).
+
+static JUMPS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Lets jumped clocks through to the loaders from now on, in this process (as
+/// `SEAKEEP_FUZZ_JUMPS=1` does): for the inputs of the open bug.
+pub fn allow_jumps() {
+    JUMPS.store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether stamps put on one uniform grid stay a grid of at most 2e6 samples: finite,
+/// spanning at most 2e6 median intervals. A clock that jumps past that makes
+/// `ingest::load` allocate the whole grid (issue 15 item 1, open: an allocation of up to
+/// 1e19 bytes, an abort) or overflow the grid index in `align::line_sums` (item 3): the
+/// first inputs of every loader target. Skipping them lets the fuzzer look past them.
+pub fn grid_bounded(times: &[f64]) -> bool {
+    if JUMPS.load(std::sync::atomic::Ordering::Relaxed)
+        || std::env::var_os("SEAKEEP_FUZZ_JUMPS").is_some()
+    {
+        return true;
+    }
+    if times.iter().any(|t| !t.is_finite()) {
+        return false;
+    }
+    let mut dt: Vec<f64> = times.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    dt.sort_by(f64::total_cmp);
+    let Some(&median) = dt.get(dt.len() / 2) else {
+        return true;
+    };
+    let (lo, hi) = times
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+            (a.min(t), b.max(t))
+        });
+    median > 0.0 && (hi - lo) / median <= 2e6 || hi - lo == 0.0
+}
+
+/// The first field of each line after the header, as the trial reads times (numbers, or
+/// ISO 8601 with `iso`); fields that are neither are left out.
+fn first_fields(data: &[u8], delimiter: char, iso: bool) -> Vec<f64> {
+    String::from_utf8_lossy(data)
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(delimiter).next())
+        .map(|f| f.trim().trim_matches('"'))
+        .filter_map(|f| {
+            if iso {
+                seakeep::ingest::csv::parse_iso_s(f)
+            } else {
+                f.parse::<f64>().ok()
+            }
+        })
+        .collect()
+}
+
+/// The header stamp of a CDR message (every type here starts with one).
+#[derive(serde::Deserialize)]
+struct Stamped {
+    header: ros2::Header,
+}
+
+// ---------------------------------------------------------------------------------------
 // Trials: the log readers through `ingest::load`.
 
 /// The FRD IMU CSV of the example trial (`tests/fixtures/ingest/imu_frd.csv`).
@@ -182,12 +244,18 @@ pub fn check_ingested(what: &str, t: &Ingested) {
 /// The CSV reader as the example trial uses it: the numeric fast path, and polars when a
 /// field starts with a quote.
 pub fn csv_trial(data: &[u8]) {
+    if !grid_bounded(&first_fields(data, ';', false)) {
+        return;
+    }
     put("data.csv", data);
     load_checked("csv", &trial("csv.toml", CSV_TRIAL));
 }
 
 /// The CSV reader's polars path (ISO 8601 time column).
 pub fn csv_polars(data: &[u8]) {
+    if !grid_bounded(&first_fields(data, ',', true)) {
+        return;
+    }
     put("data.csv", data);
     load_checked("csv (polars)", &trial("csv-iso.toml", CSV_ISO_TRIAL));
 }
@@ -311,6 +379,14 @@ pub fn mcap_cdr(data: &[u8]) {
         ),
     };
     let payloads = records(rest);
+    let stamps: Vec<f64> = payloads
+        .iter()
+        .filter_map(|p| ros2::decode_cdr::<Stamped>(p).ok())
+        .map(|m| m.header.stamp.seconds())
+        .collect();
+    if !grid_bounded(&stamps) {
+        return;
+    }
     let bytes = write_mcap(topic, schema, "ros2msg", "cdr", &payloads, true);
     put("data.mcap", &bytes);
     load_checked(
@@ -323,6 +399,17 @@ pub fn mcap_cdr(data: &[u8]) {
 /// the fixture's trial maps them.
 pub fn json_messages(data: &[u8]) {
     let payloads: Vec<&[u8]> = data.split(|&b| b == b'\n').collect();
+    let stamps: Vec<f64> = payloads
+        .iter()
+        .filter_map(|p| serde_json::from_slice::<serde_json::Value>(p).ok())
+        .filter_map(|v| {
+            let s = &v["header"]["stamp"];
+            Some(s["sec"].as_f64()? + s["nanosec"].as_f64().unwrap_or(0.0) * 1e-9)
+        })
+        .collect();
+    if !grid_bounded(&stamps) {
+        return;
+    }
     let bytes = write_mcap(
         "/imu/json",
         "seakeep.ImuJson",
