@@ -86,21 +86,22 @@ pub fn quote(text: &str, max: usize) -> String {
     out
 }
 
-/// A TOML reader's error as one line: `line L, column C: what` when the error has a place
-/// in `text` (the file as read), else `what` alone. The parser's own Display spans 2-6
-/// lines (a snippet of the file with a caret, then the message); the message's lines
-/// are joined with `; `.
+/// A TOML reader's error as one line: `line L, column C (`the line`): what` when the
+/// error has a place in `text` (the file as read), else the error's own lines (the
+/// message, then `in `key``) joined with `; `. The parser's Display spans 2-6 lines (a
+/// snippet of the file with a caret, then the message).
 pub fn toml_message(err: &toml::de::Error, text: Option<&str>) -> String {
-    let what = err
-        .message()
-        .lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join("; ");
-    let (Some(span), Some(text)) = (err.span(), text) else {
-        return what;
+    let join = |s: &str| {
+        s.lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join("; ")
     };
+    let (Some(span), Some(text)) = (err.span(), text) else {
+        return join(&err.to_string());
+    };
+    let what = join(err.message());
     let before = &text.as_bytes()[..span.start.min(text.len())];
     let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
     let start = before
@@ -108,7 +109,11 @@ pub fn toml_message(err: &toml::de::Error, text: Option<&str>) -> String {
         .rposition(|&b| b == b'\n')
         .map_or(0, |i| i + 1);
     let column = String::from_utf8_lossy(&before[start..]).chars().count() + 1;
-    format!("line {line}, column {column}: {what}")
+    let source = text.lines().nth(line - 1).unwrap_or("").trim();
+    format!(
+        "line {line}, column {column} (`{}`): {what}",
+        quote(source, 80)
+    )
 }
 
 #[cfg(test)]
@@ -139,7 +144,7 @@ mod tests {
         let err = toml::from_str::<S>("a = 1\nzz = 2\n").unwrap_err();
         let line = toml_message(&err, Some("a = 1\nzz = 2\n"));
         assert!(
-            line.starts_with("line 2, column 1: unknown field `zz`"),
+            line.starts_with("line 2, column 1 (`zz = 2`): unknown field `zz`"),
             "{line}"
         );
         let err = toml::Value::Table(toml::Table::from_iter([("zz".into(), 2.into())]))
