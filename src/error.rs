@@ -67,3 +67,64 @@ impl Error {
         }
     }
 }
+
+/// Text taken from an input for a one-line message: control characters escaped (a quoted
+/// CSV field or a stray carriage return can hold line ends), at most `max` characters
+/// (then `…`).
+pub fn quote(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    for c in text.chars().take(max) {
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    if text.chars().nth(max).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quote;
+    use crate::toml_error::one_line as toml_message;
+
+    #[test]
+    fn quoted_text_is_one_line_and_bounded() {
+        assert_eq!(quote("a\nb\r\u{b}c", 40), "a\\nb\\r\\u{b}c");
+        assert_eq!(quote("ééé", 2), "éé…");
+        assert_eq!(quote("`x` 1.5", 40), "`x` 1.5");
+    }
+
+    #[test]
+    fn a_toml_error_is_one_line_naming_line_and_column() {
+        let text = "a = 1\nb = \"x\nc = 2\n";
+        let err = toml::from_str::<toml::Table>(text).unwrap_err();
+        assert!(err.to_string().lines().count() > 1, "{err}");
+        let line = toml_message(&err, Some(text));
+        assert!(!line.contains('\n'), "{line}");
+        assert!(line.starts_with("line 2, column "), "{line}");
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct S {
+            a: i64,
+        }
+        let err = toml::from_str::<S>("a = 1\nzz = 2\n").unwrap_err();
+        let line = toml_message(&err, Some("a = 1\nzz = 2\n"));
+        assert!(
+            line.starts_with("line 2, column 1: unknown field `zz`"),
+            "{line}"
+        );
+        let err = toml::Value::Table(toml::Table::from_iter([("zz".into(), 2.into())]))
+            .try_into::<S>()
+            .unwrap_err();
+        let line = toml_message(&err, None);
+        assert!(
+            line.contains("unknown field `zz`") && !line.contains('\n'),
+            "{line}"
+        );
+    }
+}

@@ -58,7 +58,10 @@ pub fn column_names(path: &Path, delimiter: u8, header: bool) -> Result<Vec<Stri
 fn polars_error(path: &Path, e: impl std::fmt::Display) -> IngestError {
     IngestError::Read {
         path: path.to_path_buf(),
-        message: format!("not readable as CSV: {e}"),
+        message: format!(
+            "not readable as CSV: {}",
+            crate::error::quote(&e.to_string(), 200)
+        ),
         hint: "check delimiter and header in the trial file".into(),
     }
 }
@@ -237,10 +240,9 @@ fn column_list(names: &[String], delimiter: u8) -> String {
             char::from(delimiter)
         );
     }
-    let cut = |n: &String| match n.char_indices().nth(MAX_CHARS) {
-        Some((i, _)) => format!("{}…", &n[..i]),
-        None => n.clone(),
-    };
+    // Names as the file spells them, control characters escaped (a stray CR stays
+    // visible and the message one line).
+    let cut = |n: &String| crate::error::quote(n, MAX_CHARS);
     let mut list: Vec<String> = names.iter().take(MAX_NAMES).map(cut).collect();
     if names.len() > MAX_NAMES {
         list.push(format!("and {} more", names.len() - MAX_NAMES));
@@ -477,7 +479,7 @@ fn report_unparsable(
     for (k, &(s, len)) in runs.iter().enumerate() {
         let what = match text.get(k).and_then(Option::as_deref) {
             Some("") => "an empty cell".to_string(),
-            Some(t) => format!("`{t}`"),
+            Some(t) => format!("`{}`", crate::error::quote(t, 40)),
             None => "a value that is not a number".to_string(),
         };
         out.add(

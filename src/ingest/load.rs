@@ -44,6 +44,18 @@ pub fn load(spec: &TrialSpec) -> Result<Ingested, IngestError> {
     let primary = primary_source(&prepared)?;
     keep_densest_stretch(&mut prepared[primary], &mut out);
     let (base, idx) = time_base(&prepared[primary], spec, &mut out);
+    if base.len < 2 || !(base.dt_s.is_finite() && base.dt_s > 0.0) {
+        // Times so large that their intervals round to nothing (1e52 s): no grid.
+        let p = &prepared[primary];
+        return Err(IngestError::NoData {
+            path: p.raw.file.clone(),
+            records: p.raw.t_s.len(),
+            hint: format!(
+                "the times give no sample interval (grid period {} s): check the time column's unit",
+                base.dt_s
+            ),
+        });
+    }
     let mut frame = FrameBuilder::new(&base, prepared[primary].raw.file.clone());
     for (k, p) in prepared.iter_mut().enumerate() {
         let placement = (k == primary && !base.resampled).then_some(idx.as_deref());
