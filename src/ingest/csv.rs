@@ -82,20 +82,42 @@ fn read_frame(
     quiet_polars();
     let names: Vec<PlSmallStr> = fields.iter().map(|f| f.name().clone()).collect();
     let schema = Schema::from_iter(fields);
-    CsvReadOptions::default()
-        .with_has_header(spec.header.unwrap_or(true))
-        .with_columns(Some(names.into()))
-        .with_schema_overwrite(Some(schema.into()))
-        .with_ignore_errors(true)
-        .with_rechunk(false)
-        .with_parse_options(
-            CsvParseOptions::default()
-                .with_separator(spec.delimiter_byte())
-                .with_truncate_ragged_lines(true),
-        )
-        .try_into_reader_with_file_path(Some(path.to_path_buf()))
-        .and_then(|r| r.finish())
-        .map_err(|e| polars_error(path, e))
+    // polars 0.55's reader panics on some damaged files (`slice index starts at 1 but
+    // ends at 0` in its CSV builder, found by the `csv_polars` fuzz target): the panic is
+    // caught and becomes this file's error, so that a batch goes on.
+    let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        CsvReadOptions::default()
+            .with_has_header(spec.header.unwrap_or(true))
+            .with_columns(Some(names.into()))
+            .with_schema_overwrite(Some(schema.into()))
+            .with_ignore_errors(true)
+            .with_rechunk(false)
+            .with_parse_options(
+                CsvParseOptions::default()
+                    .with_separator(spec.delimiter_byte())
+                    .with_truncate_ragged_lines(true),
+            )
+            .try_into_reader_with_file_path(Some(path.to_path_buf()))
+            .and_then(|r| r.finish())
+    }));
+    match read {
+        Ok(frame) => frame.map_err(|e| polars_error(path, e)),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("a panic");
+            Err(IngestError::Read {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the general CSV reader (polars) failed on this file: {}",
+                    crate::error::quote(what, 200)
+                ),
+                hint: "check the file for binary content or a damaged line".into(),
+            })
+        }
+    }
 }
 
 /// A float column as values (NaN for nulls) and the indices of the nulls.
