@@ -156,26 +156,32 @@ pub const GRID_SLACK: usize = 1 << 16;
 /// ```
 pub fn densest_stretch(t_s: &[f64], dt_s: f64) -> Option<std::ops::Range<usize>> {
     let n = t_s.len();
-    let mut grid = Vec::with_capacity(n);
-    let mut k = 0usize;
-    for i in 0..n {
-        k = k.saturating_add(steps(t_s, i, dt_s));
-        grid.push(k);
-    }
-    let bound = |records: usize| records.saturating_mul(2).saturating_add(GRID_SLACK);
-    if n == 0 || grid[n - 1].saturating_add(1) <= bound(n) {
+    // Grid index of each stamp, in a pass that allocates nothing: the usual record fills
+    // its grid and returns here.
+    let grid = || {
+        (0..n).scan(0usize, move |k, i| {
+            *k = k.saturating_add(steps(t_s, i, dt_s));
+            Some(*k)
+        })
+    };
+    let bound = n.saturating_mul(2).saturating_add(GRID_SLACK);
+    if grid()
+        .last()
+        .is_none_or(|last| last.saturating_add(1) <= bound)
+    {
         return None;
     }
-    let h = |k: usize| grid[k] as i128 - 2 * k as i128;
-    let mut prefix_max = Vec::with_capacity(n);
-    let mut m = i128::MIN;
-    for k in 0..n {
-        m = m.max(h(k));
-        prefix_max.push(m);
-    }
+    let h = |k: usize, g: usize| g as i128 - 2 * k as i128;
+    let prefix_max: Vec<i128> = grid()
+        .enumerate()
+        .scan(i128::MIN, |m, (k, g)| {
+            *m = (*m).max(h(k, g));
+            Some(*m)
+        })
+        .collect();
     let mut best = 0..1;
-    for j in 0..n {
-        let need = h(j) - GRID_SLACK as i128 - 1;
+    for (j, g) in grid().enumerate() {
+        let need = h(j, g) - GRID_SLACK as i128 - 1;
         let i = prefix_max.partition_point(|&p| p < need);
         if i <= j && j + 1 - i > best.len() {
             best = i..j + 1;
