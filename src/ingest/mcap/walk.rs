@@ -126,13 +126,17 @@ impl Skipped {
                 b.saturating_sub(a) as f64 * 1e-9
             )
         });
+        // The cause can echo the file's bytes (a compression name), and a topic is the
+        // file's: control characters escaped, so that the finding stays one line.
+        let shown = crate::error::quote(topic, 200);
         let held = self.messages_of(topic).map_or_else(
-            || format!("an unknown number of messages of topic {topic}"),
-            |n| format!("{n} messages of topic {topic}"),
+            || format!("an unknown number of messages of topic {shown}"),
+            |n| format!("{n} messages of topic {shown}"),
         );
         format!(
             "{what} is unreadable ({}){span}: skipped with {held}; reading resumed at byte {}",
-            self.cause, self.resumed_at
+            crate::error::quote(&self.cause, 200),
+            self.resumed_at
         )
     }
 }
