@@ -92,7 +92,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect::<Result<_, _>>()?;
 
     let names = [
-        "ingest", "motion", "checks", "platform", "washout", "csv/json", "figures",
+        "ingest",
+        "motion",
+        "checks",
+        "platform",
+        "washout",
+        "series+json",
+        "figures",
     ];
     let sums: Vec<f64> = (0..7)
         .map(|k| per_run.iter().map(|r| r[k].as_secs_f64()).sum())
@@ -124,6 +130,40 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         total.as_secs_f64(),
         total.as_secs_f64() / 60.0
     );
+    print_sizes(&out);
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
+}
+
+/// The bytes of the demo's output directory, in all and by file name (the run files
+/// summed over the runs, largest first).
+fn print_sizes(out: &std::path::Path) {
+    let mut by_name = std::collections::BTreeMap::<String, u64>::new();
+    let mut stack = vec![out.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let Ok(meta) = e.metadata() else { continue };
+            if meta.is_dir() {
+                stack.push(e.path());
+            } else {
+                let under_figures = e.path().components().any(|c| c.as_os_str() == "figures");
+                let key = if under_figures {
+                    "figures/".to_string()
+                } else {
+                    e.file_name().to_string_lossy().into_owned()
+                };
+                *by_name.entry(key).or_default() += meta.len();
+            }
+        }
+    }
+    let total: u64 = by_name.values().sum();
+    println!("  output           {:7.1} MB in all", total as f64 / 1e6);
+    let mut rows: Vec<_> = by_name.into_iter().collect();
+    rows.sort_by_key(|r| std::cmp::Reverse(r.1));
+    for (name, bytes) in rows.iter().take(8) {
+        println!("    {name:<16} {:7.1} MB", *bytes as f64 / 1e6);
+    }
 }

@@ -54,9 +54,8 @@ fn a_small_campaign_is_batched_skipped_and_sharded() {
     assert_eq!(first[col], "fits_raw");
     let id = summary["runs"][0]["id"].as_str().unwrap();
     for f in [
-        "motion.csv",
-        "platform.csv",
-        "cues.csv",
+        "series.parquet",
+        "replay.mcap",
         "figures/cues.svg",
         "figures/heave.png",
         "figures/heave.svg",
@@ -109,11 +108,13 @@ fn a_small_campaign_is_batched_skipped_and_sharded() {
         assert!(row.contains(&verdict), "{row} lacks {verdict}");
     }
 
-    // 60 s at 200 Hz minus the edges: the motion file has one row per sample.
-    assert_eq!(
-        csv_rows(&out.join("runs").join(id).join("motion.csv")),
-        12_000
-    );
+    // 60 s at 200 Hz: the series table has one row per sample.
+    let series = out.join("runs").join(id).join("series.parquet");
+    use polars::prelude::SerReader;
+    let df = polars::prelude::ParquetReader::new(std::fs::File::open(&series).unwrap())
+        .finish()
+        .unwrap();
+    assert_eq!(df.height(), 12_000);
 
     // Unchanged inputs: skipped.
     let o = seakeep(&["batch", m, "--out", out_s]);

@@ -11,7 +11,14 @@ fn both_shipped_examples_process_with_the_paper_band_and_a_nonzero_heave() {
             std::process::id(),
             trial.len()
         ));
-        let o = seakeep(&["process", trial, "--out", out.to_str().unwrap()]);
+        let o = seakeep(&[
+            "process",
+            trial,
+            "--out",
+            out.to_str().unwrap(),
+            "--series",
+            "csv",
+        ]);
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(0), "{trial}: {stderr}");
         assert!(

@@ -43,6 +43,7 @@ mod platform_workspace;
 mod report_figures;
 mod report_html;
 mod report_pdf;
+mod results_export;
 mod synth_campaign;
 mod synth_gnss;
 mod synth_physics;

@@ -24,7 +24,10 @@ use seakeep::checks::Status;
 /// the faults' influence; 1 elsewhere (hsb-07 has a dropout of every IMU channel).
 fn check_valid_column(out: &RunOutput, dir: &std::path::Path) {
     let run_dir = dir.join("valid-column");
-    batch::write_outputs(&run_dir, out).unwrap();
+    let mut out_csv = out.clone();
+    out_csv.outputs.series = batch::SeriesFormat::Csv;
+    out_csv.outputs.replay = false;
+    batch::write_outputs(&run_dir, &out_csv).unwrap();
     let text = std::fs::read_to_string(run_dir.join("motion.csv")).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap().rsplit(',').next(), Some("valid"));

@@ -1,6 +1,7 @@
 //! The campaign's results gathered from its run directories (`OUT/runs/ID/summary.json`
 //! or `error.json`), whoever processed them (one `batch`, or many shards), and the
-//! campaign tables: `summary.csv` (one row per run) and `summary.json`.
+//! campaign tables: `summary.csv` (one row per run), the same as `summary.parquet`, and
+//! `summary.json`.
 
 use std::path::Path;
 
@@ -259,7 +260,76 @@ fn value_cell(v: &Value) -> String {
     }
 }
 
-/// Writes `summary.csv` and `summary.json` into `out_dir`.
+/// Columns of `summary.csv` that are text in `summary.parquet` (the others are numbers,
+/// but [`BOOL_COLUMNS`] and [`INT_COLUMNS`]).
+const TEXT_COLUMNS: [&str; 9] = [
+    "id",
+    "status",
+    "verdict",
+    "heading",
+    "heave_status",
+    "roll_status",
+    "pitch_status",
+    "washout",
+    "error",
+];
+const BOOL_COLUMNS: [&str; 1] = ["platform_fits"];
+const INT_COLUMNS: [&str; 3] = ["sea_state", "quality_errors", "quality_warnings"];
+
+/// `summary.csv`'s table as Parquet: the same columns and rows, typed (text, boolean,
+/// integer, f64; an empty cell is null), zstd.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn write_summary_parquet(rows: &[Vec<String>], path: &Path) -> Result<()> {
+    use polars::prelude::{
+        BooleanChunked, Column, DataFrame, Float64Chunked, Int64Chunked, IntoSeries,
+        NewChunkedArray, ParquetCompression, ParquetWriter, StringChunked,
+    };
+    let cells = |k: usize| {
+        rows.iter()
+            .map(move |r| Some(r[k].as_str()).filter(|c| !c.is_empty()))
+    };
+    let columns: Vec<Column> = SUMMARY_COLUMNS
+        .iter()
+        .enumerate()
+        .map(|(k, &name)| {
+            let series = if TEXT_COLUMNS.contains(&name) {
+                StringChunked::from_iter_options(name.into(), cells(k)).into_series()
+            } else if BOOL_COLUMNS.contains(&name) {
+                BooleanChunked::from_iter_options(
+                    name.into(),
+                    cells(k).map(|c| c.map(|c| c == "true")),
+                )
+                .into_series()
+            } else if INT_COLUMNS.contains(&name) {
+                Int64Chunked::from_iter_options(
+                    name.into(),
+                    cells(k).map(|c| c.and_then(|c| c.parse().ok())),
+                )
+                .into_series()
+            } else {
+                Float64Chunked::from_iter_options(
+                    name.into(),
+                    cells(k).map(|c| c.and_then(|c| c.parse().ok())),
+                )
+                .into_series()
+            };
+            Column::from(series)
+        })
+        .collect();
+    let mut frame = DataFrame::new(rows.len(), columns)
+        .map_err(|e| Error::input(path, format!("cannot build the table: {e}")))?;
+    let mut file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    ParquetWriter::new(&mut file)
+        .with_compression(ParquetCompression::Zstd(None))
+        .set_parallel(false)
+        .finish(&mut frame)
+        .map(|_| ())
+        .map_err(|e| Error::input(path, format!("cannot write: {e}")))
+}
+
+/// Writes `summary.csv`, `summary.parquet` and `summary.json` into `out_dir`.
 ///
 /// # Errors
 /// A file cannot be written.
@@ -269,10 +339,12 @@ pub fn write_tables(result: &CampaignResult, out_dir: &Path) -> Result<()> {
     let err = |e: csv::Error| Error::input(&path, format!("cannot write: {e}"));
     let mut w = csv::Writer::from_path(&path).map_err(err)?;
     w.write_record(SUMMARY_COLUMNS).map_err(err)?;
-    for r in &result.runs {
-        w.write_record(summary_row(r)).map_err(err)?;
+    let rows: Vec<Vec<String>> = result.runs.iter().map(summary_row).collect();
+    for row in &rows {
+        w.write_record(row).map_err(err)?;
     }
     w.flush().map_err(|e| Error::io(&path, e))?;
+    write_summary_parquet(&rows, &out_dir.join("summary.parquet"))?;
     let path = out_dir.join("summary.json");
     let json =
         serde_json::to_string_pretty(result).map_err(|e| Error::input(&path, e.to_string()))?;

@@ -1,5 +1,7 @@
 //! Processing on top of the layers: one trial end to end ([`trial`]: ingest → motion →
-//! platform → checks, the files of `seakeep process`), its figures ([`figures`]), the run
+//! platform → checks, the files of `seakeep process`), its figures ([`figures`]), its
+//! series table ([`series`]: Parquet or CSV) and replay ([`replay`]: MCAP for Foxglove),
+//! both also written later from a processed run ([`export`]), the run
 //! summary's schema ([`summary`], documented in `trials/SUMMARY.md`), whole campaigns in
 //! parallel with shards and skipping of unchanged runs ([`campaign`]), the campaign's
 //! tables ([`collate`]) and its PDF/HTML report ([`document`]).
@@ -7,7 +9,10 @@
 pub mod campaign;
 pub mod collate;
 pub mod document;
+pub mod export;
 pub mod figures;
+pub mod replay;
+pub mod series;
 pub mod summary;
 pub mod trial;
 pub mod validity;
@@ -18,8 +23,9 @@ pub use campaign::{
 pub use collate::{CampaignResult, RunEntry, collate, write_tables};
 pub use document::{campaign_document, write_reports};
 pub use figures::write_figures;
+pub use series::{RunSeries, SeriesFormat};
 pub use summary::{RunSummary, Verdict};
-pub use trial::{ProcessOptions, RunOutput, StageTimes, process, write_outputs};
+pub use trial::{Outputs, ProcessOptions, RunOutput, StageTimes, process, write_outputs};
 
 use std::path::Path;
 

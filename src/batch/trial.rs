@@ -1,6 +1,7 @@
 //! One trial from its description to its outputs: ingest → motion → platform → checks
-//! (→ washout, when asked), and the files of `seakeep process` (`motion.csv`,
-//! `platform.csv`, `cues.csv`, `summary.json`).
+//! (→ washout, when asked), and the files of `seakeep process`: `series.parquet` (or,
+//! with [`SeriesFormat::Csv`], `motion.csv`, `platform.csv`, `cues.csv`), `replay.mcap`
+//! and `summary.json`.
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +13,8 @@ use crate::motion::{self, Band, ChainFilters, HeaveMethod, ImuInput, Motion, Mot
 use crate::platform::{Platform, Sample, Trajectory, trajectory_from_columns, violation_spans};
 use crate::washout::{self, BoatMotion, WashoutSpec};
 
+use super::replay::{REPLAY_FILE, ReplayInput, write_replay};
+use super::series::{RunSeries, SeriesFormat};
 use super::summary::{Methods, NamedStats, PlatformSummary, RunSummary, SCHEMA};
 use super::validity::assess_validity;
 use crate::checks::Status;
@@ -34,6 +37,26 @@ pub struct ProcessOptions {
     /// The washout spec and the name of its file: with a platform, each run is also
     /// analysed for washout (does it fit raw, or only washed out). `None`: skipped.
     pub washout: Option<(WashoutSpec, String)>,
+    /// Which files [`write_outputs`] writes.
+    pub outputs: Outputs,
+}
+
+/// The files of a run beside `summary.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Outputs {
+    /// The series as one Parquet table or as CSV files.
+    pub series: SeriesFormat,
+    /// Whether to write `replay.mcap`.
+    pub replay: bool,
+}
+
+impl Default for Outputs {
+    fn default() -> Self {
+        Outputs {
+            series: SeriesFormat::Parquet,
+            replay: true,
+        }
+    }
 }
 
 impl ProcessOptions {
@@ -47,6 +70,7 @@ impl ProcessOptions {
             band: None,
             attitude: None,
             washout: None,
+            outputs: Outputs::default(),
         }
     }
 }
@@ -93,6 +117,12 @@ pub struct RunOutput {
     pub washout: Option<washout::Outcome>,
     /// How long each stage took.
     pub timings: StageTimes,
+    /// The ingested frame (`t` and the canonical channels), for the replay.
+    pub input: polars::prelude::DataFrame,
+    /// The platform the run was analysed on (for the replay's 3D scene).
+    pub platform: Option<Platform>,
+    /// Which files [`write_outputs`] writes.
+    pub outputs: Outputs,
 }
 
 /// Processes one trial.
@@ -210,6 +240,9 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
         platform_envelope,
         washout: washed,
         timings,
+        input: data.frame.clone(),
+        platform: opts.platform.as_ref().map(|(p, _)| p.clone()),
+        outputs: opts.outputs,
     })
 }
 
@@ -489,13 +522,59 @@ impl PlatformSummary {
     }
 }
 
-/// Writes `motion.csv`, `platform.csv` (when the stage ran), `cues.csv` (when the washout
-/// ran) and `summary.json` into `dir`.
+/// Writes the run's files into `dir` (as [`RunOutput::outputs`] says): `series.parquet`
+/// or the CSV files, `replay.mcap`, and `summary.json`. Files of the other series format
+/// left by an earlier run are removed, so that a directory never holds two versions.
 ///
 /// # Errors
 /// The directory or a file cannot be written.
 pub fn write_outputs(dir: &Path, run: &RunOutput) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let stale: &[&str] = match run.outputs.series {
+        SeriesFormat::Parquet => &["motion.csv", "platform.csv", "cues.csv"],
+        SeriesFormat::Csv => &[SERIES_FILE],
+    };
+    let replay = dir.join(REPLAY_FILE);
+    for name in stale
+        .iter()
+        .map(|n| dir.join(n))
+        .chain((!run.outputs.replay).then_some(replay.clone()))
+    {
+        if name.exists() {
+            std::fs::remove_file(&name).map_err(|e| Error::io(&name, e))?;
+        }
+    }
+    let needs_table = run.outputs.series == SeriesFormat::Parquet || run.outputs.replay;
+    let table = needs_table.then(|| RunSeries::from_run(run)).transpose()?;
+    if let Some(table) = &table {
+        if run.outputs.series == SeriesFormat::Parquet {
+            table.write_parquet(&dir.join(SERIES_FILE), &run.summary.id)?;
+        }
+        if run.outputs.replay {
+            let input = ReplayInput {
+                run_id: &run.summary.id,
+                series: table,
+                raw: Some(&run.input),
+                platform: run.platform.as_ref(),
+            };
+            write_replay(&replay, &input)?;
+        }
+    }
+    if run.outputs.series == SeriesFormat::Csv {
+        write_csv_series(dir, run)?;
+    }
+    write_summary(dir, run)
+}
+
+fn write_summary(dir: &Path, run: &RunOutput) -> Result<()> {
+    let path = dir.join("summary.json");
+    let json = serde_json::to_string_pretty(&run.summary)
+        .map_err(|e| Error::input(&path, e.to_string()))?;
+    std::fs::write(&path, json + "\n").map_err(|e| Error::io(&path, e))
+}
+
+/// `motion.csv`, `platform.csv` (when the stage ran), `cues.csv` (when the washout ran).
+fn write_csv_series(dir: &Path, run: &RunOutput) -> Result<()> {
     write_motion_csv(&dir.join("motion.csv"), &run.t_s, &run.motion, &run.valid)?;
     if !run.platform_samples.is_empty() {
         let valid = run.valid_at(run.platform_samples.iter().map(|s| s.row.t_s));
@@ -511,10 +590,7 @@ pub fn write_outputs(dir: &Path, run: &RunOutput) -> Result<()> {
         washout::io::write_cues_csv(&path, outcome, Some(&valid))
             .map_err(|e| Error::input(&path, e.to_string()))?;
     }
-    let path = dir.join("summary.json");
-    let json = serde_json::to_string_pretty(&run.summary)
-        .map_err(|e| Error::input(&path, e.to_string()))?;
-    std::fs::write(&path, json + "\n").map_err(|e| Error::io(&path, e))
+    Ok(())
 }
 
 impl RunOutput {
@@ -528,6 +604,9 @@ impl RunOutput {
         .collect()
     }
 }
+
+/// The series table's file name in a run directory.
+pub const SERIES_FILE: &str = "series.parquet";
 
 /// Columns of `motion.csv`, with their series (then `valid`: 1 inside the statistics
 /// window and free of input faults, else 0).

@@ -14,7 +14,7 @@ use std::sync::Mutex;
 use seakeep::batch::{self, BatchOptions, CampaignResult};
 use seakeep::ingest::Campaign;
 
-use super::process::options;
+use super::process::{OutputArgs, options};
 
 /// Options of `seakeep batch`.
 #[derive(Debug, clap::Args)]
@@ -58,6 +58,8 @@ pub struct Common {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub outputs: OutputArgs,
 }
 
 /// Options of `seakeep summarize`.
@@ -85,6 +87,8 @@ pub struct DemoArgs {
     /// Duration of each run when the campaign is generated, s.
     #[arg(long, default_value_t = 300.0)]
     pub duration: f64,
+    #[command(flatten)]
+    pub outputs: OutputArgs,
 }
 
 fn platform_for(campaign: &Campaign, common: &Common) -> Option<PathBuf> {
@@ -116,7 +120,7 @@ fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
     let campaign = Campaign::from_path(&args.manifest)?;
     let platform = platform_for(&campaign, &args.common);
     let washout = washout_for(&args.common, platform.as_ref());
-    let process = options(
+    let mut process = options(
         args.common.requirements.as_ref(),
         platform.as_ref(),
         &args.common.filters,
@@ -125,6 +129,7 @@ fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
         None,
         washout.as_ref(),
     )?;
+    process.outputs = args.common.outputs.outputs();
     if let Some(j) = args.common.jobs {
         rayon::ThreadPoolBuilder::new()
             .num_threads(j)
@@ -260,6 +265,7 @@ pub fn run_demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
             washout: None,
             no_washout: false,
             jobs: None,
+            outputs: args.outputs,
         },
     })?;
     // The built-in campaign has exceedances and faults on purpose: only a run that could

@@ -1,6 +1,7 @@
 //! Subcommands: each file maps arguments onto library calls and prints; no maths here.
 
 mod batch;
+mod export;
 mod filter;
 mod ingest;
 mod inspect;
@@ -25,7 +26,7 @@ struct Cli {
 enum Command {
     /// List what a log file holds: columns or topics, schemas, counts, rates, spans, gaps.
     Inspect(inspect::Args),
-    /// One trial through the whole chain: motion.csv, platform.csv, summary.json.
+    /// One trial through the whole chain: series.parquet, replay.mcap, summary.json.
     Process(process::Args),
     /// A campaign in parallel, and its report (summary.csv/json, report.pdf, index.html).
     Batch(batch::Args),
@@ -33,6 +34,8 @@ enum Command {
     Summarize(batch::SummarizeArgs),
     /// The built-in demo: generate the synthetic campaign if missing, batch it.
     Demo(batch::DemoArgs),
+    /// Write series.parquet and replay.mcap for runs already processed.
+    Export(export::Args),
     /// Read a trial's logs into the canonical frame and write it (Parquet or CSV).
     Ingest(ingest::Args),
     /// Design, apply and inspect the filters of the DSP layer.
@@ -56,6 +59,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Batch(args) => batch::run(args),
         Command::Summarize(args) => batch::run_summarize(args),
         Command::Demo(args) => batch::run_demo(args),
+        Command::Export(args) => export::run(args),
         Command::Ingest(args) => ingest::run(args),
         Command::Filter(cmd) => filter::run(cmd).map(|()| ExitCode::SUCCESS),
         Command::Platform(args) => platform::run(args),

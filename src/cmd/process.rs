@@ -16,9 +16,11 @@ use seakeep::platform::Platform;
 pub struct Args {
     /// The trial description (trials/FORMAT.md).
     pub trial: PathBuf,
-    /// Output directory: motion.csv, platform.csv, cues.csv, summary.json.
+    /// Output directory: series.parquet (or the CSV files), replay.mcap, summary.json.
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub outputs: OutputArgs,
     /// Requirement set file (default: the paper's roll/pitch ±15°, heave ±250 mm).
     #[arg(long)]
     pub requirements: Option<PathBuf>,
@@ -47,6 +49,32 @@ pub struct Args {
     /// Exit 0 even when a requirement fails.
     #[arg(long)]
     pub no_fail: bool,
+}
+
+/// Which files a run gets (shared by `process`, `batch` and `demo`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct OutputArgs {
+    /// The time series as one Parquet table (`series.parquet`) or as `motion.csv`,
+    /// `platform.csv` and `cues.csv`.
+    #[arg(long, value_parser = ["parquet", "csv"], default_value = "parquet")]
+    pub series: String,
+    /// Do not write `replay.mcap`.
+    #[arg(long)]
+    pub no_replay: bool,
+}
+
+impl OutputArgs {
+    /// The library's [`batch::Outputs`].
+    pub fn outputs(&self) -> batch::Outputs {
+        batch::Outputs {
+            series: if self.series == "csv" {
+                batch::SeriesFormat::Csv
+            } else {
+                batch::SeriesFormat::Parquet
+            },
+            replay: !self.no_replay,
+        }
+    }
 }
 
 /// Parses `auto` or `LOW,HIGH`.
@@ -113,6 +141,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.no_platform {
         opts.platform = None;
     }
+    opts.outputs = args.outputs.outputs();
     let spec = TrialSpec::from_path(&args.trial)?;
     let run = batch::process(&spec, &opts)?;
     batch::write_outputs(&args.out, &run)?;

@@ -25,6 +25,7 @@ mod figure;
 pub mod fonts;
 pub mod html;
 pub mod pdf;
+pub mod replay;
 mod spectrum;
 mod style;
 mod timeseries;
