@@ -214,8 +214,7 @@ fn parquet_and_replay_read_back_and_export_matches_the_batch() {
         );
     }
     let expect_ns = (t[k_last].unwrap() - t[0].unwrap()) * 1e9;
-    let got_ns = last["timestamp"]["sec"].as_f64().unwrap() * 1e9
-        + last["timestamp"]["nsec"].as_f64().unwrap();
+    let got_ns = last_time["/motion"] as f64;
     assert!((got_ns - expect_ns).abs() < 1.0, "{got_ns} vs {expect_ns}");
     let k0 = (0..n).step_by(every).find(|&k| f_pq[k].is_some()).unwrap();
     let (legs_first, _) = &first_last["/platform/legs"];

@@ -173,8 +173,10 @@ impl ReplayWriter {
             .map_err(|e| mcap_error(path, e))
     }
 
-    /// A series topic: each message `{"timestamp": …, field: number, …}`; `fields` are
-    /// `(name, description)`, names with their unit (`heave_m`).
+    /// A series topic: each message `{field: number, …}`, its time the message's log
+    /// time (the record header's, which Foxglove's and PlotJuggler's plots use); `fields`
+    /// are `(name, description)`, names with their unit (`heave_m`). A timestamp field in
+    /// every message cost 0.4 MB of a 5-minute run's replay and a tenth of its writing.
     ///
     /// # Errors
     /// The MCAP writer fails.
@@ -184,11 +186,14 @@ impl ReplayWriter {
         schema_name: &str,
         fields: &[(&str, &str)],
     ) -> Result<TopicId, ReportError> {
-        let mut props = String::from(TIME_PROPERTY);
-        for (name, description) in fields {
+        let mut props = String::new();
+        for (k, (name, description)) in fields.iter().enumerate() {
+            if k > 0 {
+                props.push(',');
+            }
             let _ = write!(
                 props,
-                r#","{}":{{"type":["number","null"],"description":{}}}"#,
+                r#""{}":{{"type":["number","null"],"description":{}}}"#,
                 name,
                 json_string(description)
             );
@@ -263,11 +268,13 @@ impl ReplayWriter {
             });
         }
         self.buf.clear();
-        self.buf.push('{');
-        push_time(&mut self.buf, "timestamp", t_ns);
-        for (name, v) in names.iter().zip(values) {
-            let _ = write!(self.buf, r#","{name}":"#);
+        for (k, (name, v)) in names.iter().zip(values).enumerate() {
+            self.buf.push(if k == 0 { '{' } else { ',' });
+            let _ = write!(self.buf, r#""{name}":"#);
             push_number(&mut self.buf, *v);
+        }
+        if self.buf.is_empty() {
+            self.buf.push('{');
         }
         self.buf.push('}');
         self.emit(id, t_ns)
@@ -508,8 +515,6 @@ fn push_entity(buf: &mut String, t_ns: u64, e: &Entity) {
     }
     buf.push_str(r#"],"triangles":[],"texts":[],"models":[]}"#);
 }
-
-const TIME_PROPERTY: &str = r#""timestamp":{"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}}"#;
 
 /// The fields of `foxglove.FrameTransform` (translation and rotation as Foxglove's
 /// `Vector3` and `Quaternion`).
