@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use super::replay::{MessageCounts, REPLAY_FILE, ReplayInput, write_replay};
-use super::series::{CUE_COLUMNS, RunSeries, platform_columns};
+use super::series::{RunSeries, cue_columns, f32_column, platform_columns};
 use super::trial::{MOTION_COLUMNS, SERIES_FILE};
 use crate::error::{Error, Result};
 use crate::ingest::TrialSpec;
@@ -132,8 +132,8 @@ fn summary_platform(
 /// placed on the motion's grid by time.
 fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
     use polars::prelude::{
-        BooleanChunked, Column, DataFrame, Float32Chunked, Float64Chunked, IntoSeries,
-        NewChunkedArray, StringChunked,
+        BooleanChunked, Column, DataFrame, Float64Chunked, IntoSeries, NewChunkedArray,
+        StringChunked,
     };
     let motion_path = dir.join("motion.csv");
     if !motion_path.exists() {
@@ -161,15 +161,7 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
         let k = ((x - t0) * fs_hz).round();
         (k >= 0.0 && (k as usize) < n).then_some(k as usize)
     };
-    let f32_col = |name: &str, v: Vec<Option<f64>>| {
-        Column::from(
-            Float32Chunked::from_iter_options(
-                name.into(),
-                v.into_iter().map(|x| x.map(|x| x as f32)),
-            )
-            .into_series(),
-        )
-    };
+    let f32_col = |name: &str, v: Vec<Option<f64>>| f32_column(name, v.into_iter());
     let mut cols = vec![Column::from(
         Float64Chunked::from_vec("t_s".into(), t.clone()).into_series(),
     )];
@@ -235,7 +227,7 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
         StringChunked::from_iter_options("violation".into(), violation.into_iter()).into_series(),
     ));
     let cue_path = dir.join("cues.csv");
-    let mut cues = vec![vec![None; n]; CUE_COLUMNS.len()];
+    let mut cues = vec![vec![None; n]; cue_columns().len()];
     if cue_path.exists() {
         let table = crate::table::Table::read_csv(&cue_path)?;
         let tc = get(&table, &cue_path, "t_s")?;
@@ -246,7 +238,7 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
             "sim_pitch_rad" => "pitch_rad",
             other => other,
         };
-        let sources: Vec<Vec<f64>> = CUE_COLUMNS
+        let sources: Vec<Vec<f64>> = cue_columns()
             .iter()
             .map(|c| get(&table, &cue_path, csv_name(c)))
             .collect::<Result<_>>()?;
@@ -257,7 +249,7 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
             }
         }
     }
-    for (name, v) in CUE_COLUMNS.iter().zip(cues) {
+    for (name, v) in cue_columns().iter().zip(cues) {
         cols.push(f32_col(name, v));
     }
     let frame = DataFrame::new(n, cols)

@@ -8,7 +8,7 @@
 //!   acceleration, force, revolute angle and slider, the condition number, the violated
 //!   limit; power is force × speed) where the platform stage has a sample (inside the
 //!   window and the mechanism's reach), null elsewhere;
-//! - the washout cues ([`CUE_COLUMNS`]) inside the window when the washout ran, null
+//! - the washout cues ([`cue_columns`]) inside the window when the washout ran, null
 //!   elsewhere.
 //!
 //! Values other than time are stored as f32 ([`Precision`]): a float's low mantissa bits
@@ -27,7 +27,7 @@ use polars::prelude::{
     StringChunked,
 };
 
-use super::trial::{MOTION_COLUMNS, RunOutput};
+use super::trial::{MOTION_COLUMNS, RunOutput, motion_series};
 use crate::error::{Error, Result};
 
 /// The schema name in the Parquet file's key-value metadata (`seakeep.schema`).
@@ -72,25 +72,13 @@ pub fn platform_columns() -> Vec<String> {
     names
 }
 
-/// The washout cues' columns: the simulator's pose, then the boat's and the simulator's
-/// specific force and angular rate at the head.
-pub const CUE_COLUMNS: [&str; 15] = [
-    "sim_heave_m",
-    "sim_roll_rad",
-    "sim_pitch_rad",
-    "boat_fx_mps2",
-    "boat_fy_mps2",
-    "boat_fz_mps2",
-    "sim_fx_mps2",
-    "sim_fy_mps2",
-    "sim_fz_mps2",
-    "boat_wx_radps",
-    "boat_wy_radps",
-    "boat_wz_radps",
-    "sim_wx_radps",
-    "sim_wy_radps",
-    "sim_wz_radps",
-];
+/// The washout cues' columns: the simulator's pose (`sim_heave_m`, `sim_roll_rad`,
+/// `sim_pitch_rad`), then [`crate::washout::io::CUE_COLUMNS`].
+pub fn cue_columns() -> Vec<&'static str> {
+    let mut names = vec!["sim_heave_m", "sim_roll_rad", "sim_pitch_rad"];
+    names.extend(crate::washout::io::CUE_COLUMNS);
+    names
+}
 
 /// A run's series table (module doc), with the run's id and sample rate.
 #[derive(Debug, Clone)]
@@ -113,19 +101,7 @@ impl RunSeries {
             let k = ((t - t0) * fs).round();
             (k >= 0.0 && (k as usize) < n).then_some(k as usize)
         };
-        let m = &run.motion;
-        let motion: [&[f64]; 10] = [
-            &m.heave.position_m,
-            &m.heave.velocity_mps,
-            &m.heave.accel_mps2,
-            &m.attitude.roll_rad,
-            &m.roll_rate_radps,
-            &m.roll_accel_radps2,
-            &m.attitude.pitch_rad,
-            &m.pitch_rate_radps,
-            &m.pitch_accel_radps2,
-            &m.a_up_mps2,
-        ];
+        let motion = motion_series(&run.motion);
         let mut cols = vec![Column::from(
             Float64Chunked::from_slice(MOTION_COLUMNS[0].into(), &run.t_s).into_series(),
         )];
@@ -171,23 +147,20 @@ impl RunSeries {
                 .into_series(),
         ));
 
-        let mut cues = vec![vec![None; n]; CUE_COLUMNS.len()];
+        let cue_names = cue_columns();
+        let mut cues = vec![vec![None; n]; cue_names.len()];
         if let Some(o) = &run.washout {
-            let (b, s) = (&o.boat_cues, &o.sim_cues);
             for (i, r) in o.sim.rows.iter().enumerate() {
                 let Some(k) = index(r.t_s) else { continue };
                 let row = [r.heave_m, r.roll_rad, r.pitch_rad]
                     .into_iter()
-                    .chain(b.specific_force_mps2[i])
-                    .chain(s.specific_force_mps2[i])
-                    .chain(b.angular_rate_radps[i])
-                    .chain(s.angular_rate_radps[i]);
+                    .chain(crate::washout::io::cue_row(o, i));
                 for (c, v) in row.enumerate() {
                     cues[c][k] = Some(v);
                 }
             }
         }
-        for (name, v) in CUE_COLUMNS.iter().zip(&cues) {
+        for (name, v) in cue_names.iter().zip(&cues) {
             cols.push(f32_column(name, v.iter().copied()));
         }
         let frame = DataFrame::new(n, cols).map_err(|e| {
@@ -284,7 +257,8 @@ impl RunSeries {
     }
 }
 
-fn f32_column(name: &str, values: impl Iterator<Item = Option<f64>>) -> Column {
+/// A nullable f32 column of `values` (rounded from f64).
+pub(crate) fn f32_column(name: &str, values: impl Iterator<Item = Option<f64>>) -> Column {
     let ca: Float32Chunked =
         Float32Chunked::from_iter_options(name.into(), values.map(|v| v.map(|x| x as f32)));
     Column::from(ca.into_series())

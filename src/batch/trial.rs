@@ -624,13 +624,9 @@ pub const MOTION_COLUMNS: [&str; 11] = [
     "a_up_mps2",
 ];
 
-fn write_motion_csv(path: &Path, t_s: &[f64], m: &Motion, valid: &[bool]) -> Result<()> {
-    let err = |e: csv::Error| Error::input(path, format!("cannot write: {e}"));
-    let mut w = csv::Writer::from_path(path).map_err(err)?;
-    w.write_record(MOTION_COLUMNS.iter().chain(&["valid"]))
-        .map_err(err)?;
-    let cols: [&[f64]; 11] = [
-        t_s,
+/// The motion's series in [`MOTION_COLUMNS`] order after `t_s`.
+pub(crate) fn motion_series(m: &Motion) -> [&[f64]; 10] {
+    [
         &m.heave.position_m,
         &m.heave.velocity_mps,
         &m.heave.accel_mps2,
@@ -641,9 +637,18 @@ fn write_motion_csv(path: &Path, t_s: &[f64], m: &Motion, valid: &[bool]) -> Res
         &m.pitch_rate_radps,
         &m.pitch_accel_radps2,
         &m.a_up_mps2,
-    ];
+    ]
+}
+
+fn write_motion_csv(path: &Path, t_s: &[f64], m: &Motion, valid: &[bool]) -> Result<()> {
+    let err = |e: csv::Error| Error::input(path, format!("cannot write: {e}"));
+    let mut w = csv::Writer::from_path(path).map_err(err)?;
+    w.write_record(MOTION_COLUMNS.iter().chain(&["valid"]))
+        .map_err(err)?;
+    let cols = motion_series(m);
     for i in 0..t_s.len() {
-        crate::table::write_f64_fields(&mut w, cols.iter().map(|c| c[i]), false).map_err(err)?;
+        let row = std::iter::once(t_s[i]).chain(cols.iter().map(|c| c[i]));
+        crate::table::write_f64_fields(&mut w, row, false).map_err(err)?;
         let ok = valid.get(i).copied().unwrap_or(false);
         w.write_field(if ok { "1" } else { "0" }).map_err(err)?;
         w.write_record(None::<&[u8]>).map_err(err)?;

@@ -60,6 +60,33 @@ pub fn read_surge_sway_csv(
     Ok(Some(out))
 }
 
+/// The cue columns after the simulator's pose: boat and simulator specific force and
+/// angular rate at the head, in the order of [`cue_row`].
+pub const CUE_COLUMNS: [&str; 12] = [
+    "boat_fx_mps2",
+    "boat_fy_mps2",
+    "boat_fz_mps2",
+    "sim_fx_mps2",
+    "sim_fy_mps2",
+    "sim_fz_mps2",
+    "boat_wx_radps",
+    "boat_wy_radps",
+    "boat_wz_radps",
+    "sim_wx_radps",
+    "sim_wy_radps",
+    "sim_wz_radps",
+];
+
+/// Sample `i` of `outcome`'s cues, in [`CUE_COLUMNS`] order.
+pub fn cue_row(outcome: &Outcome, i: usize) -> impl Iterator<Item = f64> {
+    let (b, s) = (&outcome.boat_cues, &outcome.sim_cues);
+    b.specific_force_mps2[i]
+        .into_iter()
+        .chain(s.specific_force_mps2[i])
+        .chain(b.angular_rate_radps[i])
+        .chain(s.angular_rate_radps[i])
+}
+
 /// Writes the cue CSV: `t_s`, the simulator's `heave_m, roll_rad, pitch_rad`, then boat
 /// and simulator specific force (`boat_fx_mps2 … sim_fz_mps2`) and angular rate
 /// (`boat_wx_radps … sim_wz_radps`) at the head.
@@ -77,31 +104,14 @@ pub fn write_cues_csv(
     };
     let mut w = csv::Writer::from_path(path).map_err(|e| io(e.into()))?;
     let mut header = vec!["t_s", "heave_m", "roll_rad", "pitch_rad"];
-    header.extend([
-        "boat_fx_mps2",
-        "boat_fy_mps2",
-        "boat_fz_mps2",
-        "sim_fx_mps2",
-        "sim_fy_mps2",
-        "sim_fz_mps2",
-        "boat_wx_radps",
-        "boat_wy_radps",
-        "boat_wz_radps",
-        "sim_wx_radps",
-        "sim_wy_radps",
-        "sim_wz_radps",
-        "valid",
-    ]);
+    header.extend(CUE_COLUMNS);
+    header.push("valid");
     w.write_record(&header).map_err(|e| io(e.into()))?;
-    let (b, s) = (&outcome.boat_cues, &outcome.sim_cues);
     let mut fields = Vec::with_capacity(header.len());
     for (i, r) in outcome.sim.rows.iter().enumerate() {
         fields.clear();
         fields.extend([r.t_s, r.heave_m, r.roll_rad, r.pitch_rad]);
-        fields.extend(b.specific_force_mps2[i]);
-        fields.extend(s.specific_force_mps2[i]);
-        fields.extend(b.angular_rate_radps[i]);
-        fields.extend(s.angular_rate_radps[i]);
+        fields.extend(cue_row(outcome, i));
         crate::table::write_f64_fields(&mut w, fields.iter().copied(), false)
             .map_err(|e| io(e.into()))?;
         let ok = valid.is_none_or(|v| v.get(i).copied().unwrap_or(true));
