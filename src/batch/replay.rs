@@ -130,6 +130,8 @@ struct SeriesTopic {
     fields: &'static [(&'static str, &'static str, f64)],
     from_log: bool,
     hz: Option<f64>,
+    /// Written only with a platform (the legs).
+    needs_platform: bool,
 }
 
 const SERIES_TOPICS: [SeriesTopic; 5] = [
@@ -138,30 +140,35 @@ const SERIES_TOPICS: [SeriesTopic; 5] = [
         fields: &IMU,
         from_log: true,
         hz: None,
+        needs_platform: false,
     },
     SeriesTopic {
         topic: 1,
         fields: &GNSS,
         from_log: true,
         hz: Some(SCENE_HZ),
+        needs_platform: false,
     },
     SeriesTopic {
         topic: 2,
         fields: &MOTION,
         from_log: false,
         hz: Some(SERIES_HZ),
+        needs_platform: false,
     },
     SeriesTopic {
         topic: 4,
         fields: &LEGS,
         from_log: false,
         hz: Some(SERIES_HZ),
+        needs_platform: true,
     },
     SeriesTopic {
         topic: 6,
         fields: &CUES,
         from_log: false,
         hz: Some(SERIES_HZ),
+        needs_platform: false,
     },
 ];
 
@@ -171,8 +178,6 @@ struct Group {
     columns: Vec<Vec<f64>>,
     /// How many of `columns` are data (not `valid`).
     data: usize,
-    /// A message at sample k when `k % every == 0` and a data column is finite at k.
-    every: usize,
     /// The message being written.
     values: Vec<f64>,
 }
@@ -181,7 +186,6 @@ impl Group {
     fn from(
         spec: &[(&str, &str, f64)],
         mut get: impl FnMut(&str) -> Option<Vec<f64>>,
-        every: usize,
         extra: Option<Vec<f64>>,
     ) -> Option<(Group, Vec<(String, String)>)> {
         let mut columns = Vec::new();
@@ -211,15 +215,15 @@ impl Group {
             Group {
                 columns,
                 data,
-                every,
                 values: Vec::with_capacity(width),
             },
             fields,
         ))
     }
 
-    fn due(&self, k: usize) -> bool {
-        k.is_multiple_of(self.every) && self.columns[..self.data].iter().any(|c| c[k].is_finite())
+    /// Whether the topic has a sample at k: a data column is finite there.
+    fn has(&self, k: usize) -> bool {
+        self.columns[..self.data].iter().any(|c| c[k].is_finite())
     }
 
     fn row(&mut self, k: usize) -> &[f64] {
@@ -270,57 +274,48 @@ pub fn write_replay(path: &Path, input: &ReplayInput<'_>) -> Result<MessageCount
             ("time_origin", "the record's first sample"),
         ],
     )?;
-    let mut groups: Vec<(usize, Group, crate::report::replay::TopicId)> = Vec::new();
+    // One topic after another, each read, written and dropped before the next, in
+    // chunks of its own (see the report layer's `replay` doc: a topic compresses by a
+    // third better alone than interleaved).
+    let t_ns = |k: usize| nanoseconds(t[k] - t[0]);
+    let mut counts = [0; 7];
     for st in SERIES_TOPICS {
-        let topic = st.topic;
-        if topic == 4 && input.platform.is_none() {
+        if st.needs_platform && input.platform.is_none() {
             continue;
         }
-        let (raw, with_valid) = (st.from_log, !st.from_log);
-        let step = st.hz.map_or(1, every);
-        let spec = st.fields;
         let get = |name: &str| {
-            if raw {
+            if st.from_log {
                 raw_column(name)
             } else {
                 s.column(name)
             }
         };
-        let Some((group, fields)) = Group::from(spec, get, step, with_valid.then(|| valid.clone()))
-        else {
+        let with_valid = (!st.from_log).then(|| valid.clone());
+        let step = st.hz.map_or(1, every);
+        let Some((mut group, fields)) = Group::from(st.fields, get, with_valid) else {
             continue;
         };
         let fields: Vec<(&str, &str)> = fields
             .iter()
             .map(|(a, b)| (a.as_str(), b.as_str()))
             .collect();
-        let (name, schema) = TOPICS[topic];
+        let (name, schema) = TOPICS[st.topic];
         let id = w.series_topic(name, schema, &fields)?;
-        groups.push((topic, group, id));
-    }
-    let mut scene = match input.platform {
-        Some(p) => Some(Scene::new(p, &mut w, s, every(SERIES_HZ), every(SCENE_HZ))?),
-        None => None,
-    };
-    // One topic after another, each in chunks of its own (see the report layer's
-    // `replay` doc: a topic compresses by a third better alone than interleaved).
-    let t_ns = |k: usize| nanoseconds(t[k] - t[0]);
-    let mut counts = [0; 7];
-    for (topic, g, id) in &mut groups {
-        for k in 0..n {
-            if g.due(k) {
-                w.series(*id, t_ns(k), g.row(k))?;
-                counts[*topic] += 1;
+        for k in (0..n).step_by(step) {
+            if group.has(k) {
+                w.series(id, t_ns(k), group.row(k))?;
+                counts[st.topic] += 1;
             }
         }
         w.end_chunk()?;
     }
-    if let Some(sc) = scene.as_mut() {
-        for k in (0..n).step_by(sc.pose_every) {
+    if let Some(p) = input.platform {
+        let sc = Scene::new(p, &mut w, s)?;
+        for k in (0..n).step_by(every(SERIES_HZ)) {
             counts[3] += usize::from(sc.write_pose(&mut w, k, t_ns(k))?);
         }
         w.end_chunk()?;
-        for k in (0..n).step_by(sc.scene_every) {
+        for k in (0..n).step_by(every(SCENE_HZ)) {
             counts[5] += usize::from(sc.write_scene(&mut w, k, t_ns(k))?);
         }
     }
@@ -339,8 +334,10 @@ struct Scene<'a> {
     roll: Vec<f64>,
     pitch: Vec<f64>,
     valid: Vec<bool>,
-    pose_every: usize,
-    scene_every: usize,
+    /// The revolute joints at home (the base triangle), m.
+    base: Vec<[f64; 3]>,
+    /// The platform plate's half side: the spherical joints' largest distance from P at
+    /// home, m.
     plate_m: f64,
 }
 
@@ -349,22 +346,24 @@ impl<'a> Scene<'a> {
         platform: &'a Platform,
         w: &mut ReplayWriter,
         s: &RunSeries,
-        pose_every: usize,
-        scene_every: usize,
     ) -> std::result::Result<Self, crate::report::ReportError> {
         let pose_topic = w.transform_topic(TOPICS[3].0)?;
         let scene_topic = w.scene_topic(TOPICS[5].0)?;
         let get = |n: &str| s.column(n).unwrap_or_default();
-        let plate_m = platform
-            .inverse_kinematics(&platform.home_pose())
-            .map(|ik| {
-                let p = nalgebra::Vector3::new(0.0, 0.0, platform.h0_m);
-                ik.legs
-                    .iter()
-                    .map(|l| (l.spherical_m - p).norm())
-                    .fold(0.0, f64::max)
-            })
-            .unwrap_or(0.3);
+        let home = platform.inverse_kinematics(&platform.home_pose()).ok();
+        let p = nalgebra::Vector3::new(0.0, 0.0, platform.h0_m);
+        let plate_m = home.as_ref().map_or(0.3, |ik| {
+            ik.legs
+                .iter()
+                .map(|l| (l.spherical_m - p).norm())
+                .fold(0.0, f64::max)
+        });
+        let base = home.as_ref().map_or_else(Vec::new, |ik| {
+            ik.legs
+                .iter()
+                .map(|l| [l.revolute_m.x, l.revolute_m.y, l.revolute_m.z])
+                .collect()
+        });
         Ok(Scene {
             platform,
             pose_topic,
@@ -373,8 +372,7 @@ impl<'a> Scene<'a> {
             roll: get("roll_rad"),
             pitch: get("pitch_rad"),
             valid: s.valid(),
-            pose_every,
-            scene_every,
+            base,
             plate_m,
         })
     }
@@ -432,14 +430,6 @@ impl<'a> Scene<'a> {
         const RED: Rgba = Rgba([0.85, 0.15, 0.15, 0.8]);
         let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
         let ik = self.platform.inverse_kinematics(pose).ok();
-        let home = self
-            .platform
-            .inverse_kinematics(&self.platform.home_pose())
-            .ok();
-        let base: Vec<[f64; 3]> = home
-            .as_ref()
-            .map(|h| h.legs.iter().map(|l| v3(&l.revolute_m)).collect())
-            .unwrap_or_default();
         let mut legs = Vec::new();
         if let Some(ik) = &ik {
             let mut points = vec![[0.0, 0.0, 0.0], [0.0, 0.0, pose.h_m]];
@@ -461,7 +451,7 @@ impl<'a> Scene<'a> {
                 frame_id: "base".into(),
                 lines: vec![Lines {
                     kind: LineKind::Loop,
-                    points: base,
+                    points: self.base.clone(),
                     thickness_m: 0.02,
                     color: GREY,
                 }],
