@@ -300,3 +300,36 @@ fn parquet_and_replay_read_back_and_export_matches_the_batch() {
     assert!(err.contains("summary.json"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A 10-s example processed without platform or washout: the replay holds only the topics
+/// the run has samples for (no channel without messages), every one with messages.
+#[test]
+fn a_replay_leaves_out_the_topics_a_run_has_nothing_for() {
+    let out = std::env::temp_dir().join(format!("seakeep-replay-10s-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = seakeep(&[
+        "process",
+        "trials/example-csv-nmea.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-platform",
+        "--no-fail",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(out.join("replay.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let counts = &summary.stats.as_ref().unwrap().channel_message_counts;
+    let mut topics: Vec<(String, u64)> = summary
+        .channels
+        .values()
+        .map(|c| (c.topic.clone(), counts.get(&c.id).copied().unwrap_or(0)))
+        .collect();
+    topics.sort();
+    let names: Vec<&str> = topics.iter().map(|(t, _)| t.as_str()).collect();
+    assert_eq!(names, ["/gnss", "/imu", "/motion"]);
+    // 10 s at 200 Hz: every IMU sample, the motion at 25 Hz.
+    assert_eq!(topics[1].1, 2000);
+    assert_eq!(topics[2].1, 250);
+    assert!(topics[0].1 > 0);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -130,8 +130,6 @@ struct SeriesTopic {
     fields: &'static [(&'static str, &'static str, f64)],
     from_log: bool,
     hz: Option<f64>,
-    /// Written only with a platform (the legs).
-    needs_platform: bool,
 }
 
 const SERIES_TOPICS: [SeriesTopic; 5] = [
@@ -140,35 +138,30 @@ const SERIES_TOPICS: [SeriesTopic; 5] = [
         fields: &IMU,
         from_log: true,
         hz: None,
-        needs_platform: false,
     },
     SeriesTopic {
         topic: 1,
         fields: &GNSS,
         from_log: true,
         hz: Some(SCENE_HZ),
-        needs_platform: false,
     },
     SeriesTopic {
         topic: 2,
         fields: &MOTION,
         from_log: false,
         hz: Some(SERIES_HZ),
-        needs_platform: false,
     },
     SeriesTopic {
         topic: 4,
         fields: &LEGS,
         from_log: false,
         hz: Some(SERIES_HZ),
-        needs_platform: true,
     },
     SeriesTopic {
         topic: 6,
         fields: &CUES,
         from_log: false,
         hz: Some(SERIES_HZ),
-        needs_platform: false,
     },
 ];
 
@@ -199,7 +192,9 @@ impl Group {
                 fields.push((name.to_string(), describe(name)));
             }
         }
-        if columns.is_empty() {
+        // A topic without one finite value (no washout ran, no platform, a log without
+        // GNSS) is left out rather than written as a channel without messages.
+        if !columns.iter().flatten().any(|x| x.is_finite()) {
             return None;
         }
         let data = columns.len();
@@ -280,9 +275,6 @@ pub fn write_replay(path: &Path, input: &ReplayInput<'_>) -> Result<MessageCount
     let t_ns = |k: usize| nanoseconds(t[k] - t[0]);
     let mut counts = [0; 7];
     for st in SERIES_TOPICS {
-        if st.needs_platform && input.platform.is_none() {
-            continue;
-        }
         let get = |name: &str| {
             if st.from_log {
                 raw_column(name)

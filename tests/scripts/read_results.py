@@ -29,7 +29,8 @@ def main(run: Path) -> int:
     df = table.to_pandas()
     print(f"series.parquet: {df.shape[0]} rows x {df.shape[1]} columns, {meta}")
     inside = df[df["valid"]]
-    print(f"  valid samples {len(inside)}; heave peak {1e3 * inside['heave_m'].abs().max():.1f} mm;"
+    peak = f"{1e3 * inside['heave_m'].abs().max():.1f} mm" if len(inside) else "none (no valid sample)"
+    print(f"  valid samples {len(inside)}; heave peak {peak};"
           f" force1 max {df['force1_n'].max():.0f} N (null outside the platform's samples:"
           f" {df['force1_n'].isna().sum()})")
 
@@ -50,9 +51,10 @@ def main(run: Path) -> int:
                 motion.append(json.loads(message.data)["heave_m"])
         for cid, ch in sorted(summary.channels.items()):
             schema = summary.schemas[ch.schema_id]
-            print(f"  {ch.topic:<16} {schema.name:<24} {counts[cid]:>6} messages")
-            if seen.get(ch.topic, 0) != counts[cid]:
-                failures.append(f"{ch.topic}: {seen.get(ch.topic, 0)} messages read, {counts[cid]} in the summary")
+            count = counts.get(cid, 0)
+            print(f"  {ch.topic:<16} {schema.name:<24} {count:>6} messages")
+            if seen.get(ch.topic, 0) != count or count == 0:
+                failures.append(f"{ch.topic}: {seen.get(ch.topic, 0)} messages read, {count} in the summary")
     every = round(float(meta["seakeep.fs_hz"]) / SERIES_HZ)
     heave = df["heave_m"].to_numpy()
     k_last = (len(heave) - 1) // every * every
