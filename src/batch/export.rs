@@ -40,8 +40,13 @@ pub struct Exported {
 /// does not parse (naming it), a platform file that cannot be read, an unwritable file.
 pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<Exported> {
     let summary_path = dir.join("summary.json");
-    crate::ingest::check_regular_file(&summary_path)
-        .map_err(|e| Error::input(&summary_path, e.to_string()))?;
+    if !summary_path.exists() {
+        return Err(Error::input(
+            dir,
+            "no summary.json: not a processed run directory (OUT/runs/ID, or the --out of `seakeep process`)",
+        ));
+    }
+    crate::ingest::check_regular_file(&summary_path)?;
     let text = std::fs::read_to_string(&summary_path).map_err(|e| Error::io(&summary_path, e))?;
     let summary: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| Error::input(&summary_path, format!("not a run summary: {e}")))?;

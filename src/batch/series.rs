@@ -204,7 +204,7 @@ impl RunSeries {
     /// # Errors
     /// The file is missing or not a series table of this schema (naming the column).
     pub fn read_parquet(path: &Path) -> Result<Self> {
-        crate::ingest::check_regular_file(path).map_err(|e| Error::input(path, e.to_string()))?;
+        crate::ingest::check_regular_file(path)?;
         let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         let frame = ParquetReader::new(file)
             .finish()
