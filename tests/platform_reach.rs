@@ -302,3 +302,90 @@ fn an_impossible_platform_is_refused_naming_its_key() {
         );
     assert!(Platform::from_toml_str(&ok, std::path::Path::new("p.toml")).is_ok());
 }
+
+/// Poses over and beyond the requirement box: heave ±0.4 m about home, roll and pitch
+/// ±40° (the default platform's h0 is 0.9 m).
+fn pose_grid() -> Vec<Pose> {
+    let mut out = Vec::new();
+    for i in 0..=8 {
+        for j in 0..=16 {
+            for k in 0..=16 {
+                out.push(pose(
+                    0.5 + 0.1 * i as f64,
+                    -40.0 + 5.0 * j as f64,
+                    (-40.0 + 5.0 * k as f64).to_radians(),
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_condition_bound_is_never_below_the_condition_number() {
+    let p = with_reach(loose());
+    let (mut n, mut worst) = (0, 0.0f64);
+    for at in pose_grid() {
+        let Ok(ik) = p.inverse_kinematics(&at) else {
+            continue;
+        };
+        let (exact, bound) = (ik.condition_number, p.condition_bound(&ik));
+        assert!(bound >= exact, "{at:?}: bound {bound} < exact {exact}");
+        worst = worst.max(bound / exact);
+        n += 1;
+    }
+    // 2601 poses, and the bound within a small factor (2 for an isotropic Jacobian).
+    assert!(n > 2000, "{n}");
+    assert!(worst < 10.0, "{worst}");
+}
+
+/// The feasibility test takes a pose on the cheap bound when it can and on the exact
+/// condition number otherwise; with the threshold at the median of the grid's bounds,
+/// both branches admit poses, some are refused, and every pose gets the exact test's
+/// answer.
+#[test]
+fn the_fit_test_admits_exactly_the_poses_the_exact_condition_number_admits() {
+    let loose_p = with_reach(loose());
+    let poses: Vec<(Pose, f64, f64)> = pose_grid()
+        .into_iter()
+        .filter_map(|at| {
+            let ik = loose_p.inverse_kinematics(&at).ok()?;
+            Some((at, ik.condition_number, loose_p.condition_bound(&ik)))
+        })
+        .collect();
+    let mut bounds: Vec<f64> = poses.iter().map(|(_, _, b)| *b).collect();
+    bounds.sort_by(f64::total_cmp);
+    let max = bounds[bounds.len() / 2];
+    let p = with_reach(Reach {
+        max_condition_number: max,
+        ..loose()
+    });
+    let (mut by_bound, mut by_exact, mut refused) = (0, 0, 0);
+    for (at, kappa, bound) in &poses {
+        let row = seakeep::platform::TrajectoryRow {
+            line: 0,
+            t_s: 0.0,
+            heave_m: at.h_m - p.config().home_height_m,
+            roll_rad: at.roll_rad,
+            pitch_rad: at.pitch_rad,
+            q_dot: Default::default(),
+            q_ddot: Default::default(),
+        };
+        let trajectory = seakeep::platform::Trajectory::from(vec![row]);
+        let fits = seakeep::washout::fit::fits(&p, &trajectory);
+        assert_eq!(
+            fits,
+            *kappa <= max,
+            "{at:?}: condition number {kappa}, limit {max}"
+        );
+        match (fits, *bound <= max) {
+            (true, true) => by_bound += 1,
+            (true, false) => by_exact += 1,
+            (false, _) => refused += 1,
+        }
+    }
+    assert!(
+        by_bound > 1000 && by_exact > 1000 && refused >= 10,
+        "{by_bound} {by_exact} {refused}"
+    );
+}

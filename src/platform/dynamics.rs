@@ -8,7 +8,8 @@ use serde::Serialize;
 
 use super::config::Platform;
 use super::kinematics::{
-    LegIk, LegRates, LegsIk, Pose, alpha_of, leg_acceleration, leg_gradients, omega_of,
+    LegGradients, LegIk, LegRates, LegsIk, Pose, alpha_of, leg_acceleration, leg_gradients,
+    omega_of,
 };
 use super::{PlatformError, Result};
 
@@ -123,8 +124,20 @@ impl Platform {
         q_ddot: &Vector3<f64>,
         wrench: Option<&Wrench>,
     ) -> Result<Dynamics> {
+        self.dynamics_with(ik, &leg_gradients(ik), q_dot, q_ddot, wrench)
+    }
+
+    /// [`Platform::inverse_dynamics_at`] with the leg gradients of `ik` already formed
+    /// (by [`Platform::inverse_kinematics_reach`]).
+    pub(crate) fn dynamics_with(
+        &self,
+        ik: &LegsIk,
+        grads: &[LegGradients; 3],
+        q_dot: &Vector3<f64>,
+        q_ddot: &Vector3<f64>,
+        wrench: Option<&Wrench>,
+    ) -> Result<Dynamics> {
         check_finite(q_dot, q_ddot, wrench)?;
-        let grads = leg_gradients(ik);
         let roll_axis = ik.roll_axis();
         let omega = omega_of(&roll_axis, q_dot);
         let alpha = alpha_of(&roll_axis, q_dot, q_ddot);
@@ -153,7 +166,7 @@ impl Platform {
             theta_rad: 0.0,
             slider_m: 0.0,
         }; 3];
-        for ((out, leg), gr) in legs.iter_mut().zip(&ik.legs).zip(&grads) {
+        for ((out, leg), gr) in legs.iter_mut().zip(&ik.legs).zip(grads) {
             let rates = LegRates {
                 length_mps: gr.length.dot(q_dot),
                 theta_radps: gr.theta.dot(q_dot),
@@ -247,6 +260,14 @@ fn check_finite(
         "wrench.moment_nm.z",
     ];
     let w = wrench.copied().unwrap_or_default();
+    let all_finite = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite());
+    // The common case in one pass; the names only when something is not finite.
+    if [q_dot, q_ddot, &w.force_n, &w.moment_nm]
+        .into_iter()
+        .all(all_finite)
+    {
+        return Ok(());
+    }
     let values = q_dot
         .iter()
         .chain(q_ddot.iter())

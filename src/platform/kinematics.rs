@@ -17,6 +17,11 @@ pub const DEFAULT_FK_TOL_M: f64 = 1e-12;
 /// the workspace it needs 3 to 6.
 pub const DEFAULT_FK_MAX_ITERATIONS: usize = 50;
 
+/// Relative slack on [`Platform::condition_bound`] before it alone admits a pose: far above
+/// the bound's rounding (a few ulps), far below its least excess over the exact number
+/// near the limit (5e-5 at κ = 100), so no pose is admitted that the exact test refuses.
+const BOUND_SLACK: f64 = 1e-9;
+
 /// A platform pose: the generalised coordinates `q = (h, roll, pitch)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Pose {
@@ -240,6 +245,52 @@ impl Platform {
     /// assert!((ik.legs[1].slider_m - 0.3).abs() < 1e-15);
     /// ```
     pub fn inverse_kinematics(&self, pose: &Pose) -> Result<LegsIk> {
+        let mut ik = self.legs_ik(pose)?;
+        ik.condition_number = self.condition_number(&ik);
+        self.check_conditioning(ik)
+    }
+
+    /// [`Platform::inverse_kinematics`] for a caller that needs only whether the pose is
+    /// within reach, not its condition number: the conditioning limit is tested first on
+    /// [`Platform::condition_bound`] (no SVD), and only a pose whose bound exceeds the
+    /// limit gets the exact number. Same `Ok`/`Err` as [`Platform::inverse_kinematics`];
+    /// `condition_number` holds the bound when the bound sufficed.
+    /// The leg gradients, which the bound is made of, come with it for the dynamics.
+    pub(crate) fn inverse_kinematics_reach(
+        &self,
+        pose: &Pose,
+    ) -> Result<(LegsIk, [LegGradients; 3])> {
+        let mut ik = self.legs_ik(pose)?;
+        let grads = leg_gradients(&ik);
+        let bound = self.bound_of(&grads);
+        ik.condition_number = if bound * (1.0 + BOUND_SLACK) <= self.reach.max_condition_number {
+            bound
+        } else {
+            self.condition_number(&ik)
+        };
+        Ok((self.check_conditioning(ik)?, grads))
+    }
+
+    /// The conditioning limit on a solved pose.
+    fn check_conditioning(&self, ik: LegsIk) -> Result<LegsIk> {
+        let max = self.reach.max_condition_number;
+        if ik.condition_number.is_nan() || ik.condition_number > max {
+            return Err(PlatformError::Unreachable {
+                pose: ik.pose,
+                violation: ReachViolation {
+                    limit: ReachLimit::Conditioning,
+                    leg: None,
+                    value: ik.condition_number,
+                    bound: max,
+                },
+            });
+        }
+        Ok(ik)
+    }
+
+    /// The legs of `pose` and every reach limit but the conditioning (whose
+    /// `condition_number` is left infinite).
+    fn legs_ik(&self, pose: &Pose) -> Result<LegsIk> {
         pose.check_finite()?;
         let reach = &self.reach;
         let unreachable = |limit, leg, value, bound| PlatformError::Unreachable {
@@ -321,22 +372,12 @@ impl Platform {
                 spherical_m: d,
             };
         }
-        let mut ik = LegsIk {
+        Ok(LegsIk {
             pose: *pose,
             rotation,
             legs,
             condition_number: f64::INFINITY,
-        };
-        ik.condition_number = self.condition_number(&ik);
-        if ik.condition_number.is_nan() || ik.condition_number > reach.max_condition_number {
-            return Err(unreachable(
-                ReachLimit::Conditioning,
-                None,
-                ik.condition_number,
-                reach.max_condition_number,
-            ));
-        }
-        Ok(ik)
+        })
     }
 
     /// The velocity Jacobians of the paper (§6.2) at a solved pose.
@@ -428,18 +469,45 @@ impl Platform {
         if min <= 0.0 { f64::INFINITY } else { max / min }
     }
 
+    /// An upper bound on [`Platform::condition_number`] from the Frobenius norm and the
+    /// determinant of the homogenised Jacobian `J`, without an SVD.
+    ///
+    /// With singular values `s1 ≥ s2 ≥ s3`, `κ = s1/s3 = s1² s2 / |det J|`, and `s1² s2`
+    /// under `s1² + s2² ≤ ‖J‖²_F` is largest at `s1² = 2‖J‖²_F/3`, so
+    /// `κ ≤ 2‖J‖³_F / (3√3 |det J|)`. The bound is 2κ for an isotropic `J`, tends to κ
+    /// only as `s3 → 0` with `s1 = √2 s2`, and is looser when `s2` is small beside `s1`;
+    /// infinite (or NaN) where `det J` is 0 (or not finite).
+    ///
+    /// ```
+    /// use seakeep::platform::Platform;
+    /// let p = Platform::default_paper();
+    /// let ik = p.inverse_kinematics(&p.pose_from_heave(0.05, 0.2, -0.1)).unwrap();
+    /// let (exact, bound) = (p.condition_number(&ik), p.condition_bound(&ik));
+    /// assert!(exact <= bound && bound <= 3.0 * exact, "{exact} {bound}");
+    /// ```
+    pub fn condition_bound(&self, ik: &LegsIk) -> f64 {
+        self.bound_of(&leg_gradients(ik))
+    }
+
+    fn bound_of(&self, grads: &[LegGradients; 3]) -> f64 {
+        let jac = self.homogenised(grads);
+        let frobenius = jac.norm();
+        2.0 * frobenius.powi(3) / (3.0 * 3f64.sqrt() * jac.determinant().abs())
+    }
+
     pub(crate) fn homogenised_jacobian(&self, ik: &LegsIk) -> Matrix3<f64> {
+        self.homogenised(&leg_gradients(ik))
+    }
+
+    /// `[∂l/∂h, ∂l/∂roll / L, ∂l/∂pitch / L]` from the leg gradients.
+    fn homogenised(&self, grads: &[LegGradients; 3]) -> Matrix3<f64> {
         let length_scale_m = (self.a_m[0] + self.a_m[1] + self.a_m[2]) / 3.0;
-        let mut jac = self.jacobians_length(ik);
+        let mut jac = Matrix3::from_rows(&grads.map(|gr| gr.length.transpose()));
         for row in 0..3 {
             jac[(row, 1)] /= length_scale_m;
             jac[(row, 2)] /= length_scale_m;
         }
         jac
-    }
-
-    fn jacobians_length(&self, ik: &LegsIk) -> Matrix3<f64> {
-        Matrix3::from_rows(&leg_gradients(ik).map(|gr| gr.length.transpose()))
     }
 
     /// One Newton step of forward kinematics from `pose`: returns the next pose and the
@@ -455,7 +523,7 @@ impl Platform {
     ) -> Result<(Pose, f64)> {
         let ik = self.inverse_kinematics(pose)?;
         let residual = Vector3::from_fn(|i, _| ik.legs[i].length_m - lengths_m[i]);
-        let jac = self.jacobians_length(&ik);
+        let jac = Matrix3::from_rows(&leg_gradients(&ik).map(|gr| gr.length.transpose()));
         let step = jac
             .lu()
             .solve(&residual)

@@ -36,9 +36,11 @@ use std::path::{Path, PathBuf};
 
 use super::ReportError;
 
-/// zstd level of the chunks: level 3 (zstd's default) compresses these JSON messages
-/// about 8×; higher levels cost several times the time for a few per cent.
-pub const ZSTD_LEVEL: u32 = 3;
+/// zstd level of the chunks: level 1 compresses these JSON messages about 8×, as level 3
+/// (zstd's default) does within 2 % (a demo run's replay 4.80 MB against 4.72 MB), in
+/// about half the time (level 3's compressor was a tenth of a washout run's CPU time);
+/// higher levels cost several times the time for a few per cent.
+pub const ZSTD_LEVEL: u32 = 1;
 /// Uncompressed bytes per chunk. zstd sees one chunk at a time, and the topics'
 /// messages interleave in it: 256 KiB chunks made a demo run's replay 8.5 MB, 4 MiB
 /// chunks (about 35 s of a 200 Hz run) 5.6 MB, near the 5.3 MB of each topic compressed

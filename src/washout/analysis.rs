@@ -10,7 +10,7 @@ use super::cueing::{SimMotion, Washout, WashoutParams};
 use super::cues::{Cues, boat_cues, sim_cues};
 use super::fidelity::{Fidelity, fidelity};
 use super::fit::{
-    GridPoint, LimitSummary, Margins, fits, largest_scale, limit_summaries, margins, search,
+    FitTest, GridPoint, LimitSummary, Margins, largest_scale, limit_summaries, margins, search,
     tightened,
 };
 use super::spec::WashoutSpec;
@@ -240,9 +240,10 @@ fn confirm_at_full_rate(
     let at = |scale| WashoutParams { scale, ..params };
     // The last feasible run is kept, so the chosen motion is not computed again.
     let mut kept: Option<(f64, SimMotion)> = None;
+    let mut test = FitTest::default();
     let scale = largest_scale(&spec.fit, params.scale, |s| {
         let sim = Washout::with_params(spec, &at(s), fs_hz, g)?.run(boat)?;
-        let ok = fits(tight, &sim.trajectory);
+        let ok = test.fits(tight, &sim.trajectory);
         if ok {
             kept = Some((s, sim));
         }

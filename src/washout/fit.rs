@@ -12,7 +12,10 @@
 //! feasible points the one with the best fidelity score wins; the largest feasible scale
 //! is taken as the best at its cut-offs, since the cue error of a channel grows as the
 //! scale falls below 1. Cost: `grid × (1 + log2(1/scale_tol))` washout-and-platform runs,
-//! each stopping at its first exceeded limit.
+//! each stopping at its first exceeded limit, and a motion that fails at the sample where
+//! the last one failed refused there, before any other ([`FitTest`]). A sample's test
+//! takes the conditioning limit on a bound without an SVD where the bound suffices
+//! ([`Platform::condition_bound`]). Neither changes an answer.
 
 use serde::{Deserialize, Serialize};
 
@@ -21,7 +24,7 @@ use super::cues::{boat_cues, sim_cues};
 use super::fidelity::{Fidelity, fidelity};
 use super::spec::WashoutSpec;
 use super::{BoatMotion, WashoutError};
-use crate::platform::{LimitKind, Limits, Needs, Platform, Trajectory};
+use crate::platform::{LimitKind, Limits, Needs, Platform, Trajectory, TrajectoryRow, Violation};
 
 /// How a limit was exceeded over a run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -156,18 +159,50 @@ pub fn tightened(platform: &Platform, margin: f64) -> Result<Platform, WashoutEr
 /// Whether every sample of `trajectory` keeps every limit of `platform` (stops at the
 /// first that does not; a singular or non-assembling pose does not fit).
 pub fn fits(platform: &Platform, trajectory: &Trajectory) -> bool {
-    let mut buffer = Vec::new();
-    trajectory.rows.iter().all(|row| {
-        let Ok(ik) = platform.inverse_kinematics(&row.pose(platform)) else {
+    FitTest::default().fits(platform, trajectory)
+}
+
+/// [`fits`] for a sequence of related motions (a search's): the sample at which the last
+/// motion failed is tried first, since the search's motions, scaled or filtered a little
+/// differently, tend to fail at the same instant, and a failing motion is then refused
+/// after one sample instead of a scan up to its first failure. Every sample must keep
+/// every limit whatever the order, so the answer is [`fits`]'s.
+#[derive(Debug, Default)]
+pub(super) struct FitTest {
+    /// The sample that failed last.
+    witness: Option<usize>,
+    buffer: Vec<Violation>,
+}
+
+impl FitTest {
+    pub(super) fn fits(&mut self, platform: &Platform, trajectory: &Trajectory) -> bool {
+        let rows = &trajectory.rows;
+        if let Some(w) = self.witness.filter(|&w| w < rows.len())
+            && !self.keeps(platform, &rows[w])
+        {
+            return false;
+        }
+        match rows.iter().position(|row| !self.keeps(platform, row)) {
+            Some(i) => {
+                self.witness = Some(i);
+                false
+            }
+            None => true,
+        }
+    }
+
+    /// Whether one sample keeps every limit.
+    fn keeps(&mut self, platform: &Platform, row: &TrajectoryRow) -> bool {
+        let Ok((ik, grads)) = platform.inverse_kinematics_reach(&row.pose(platform)) else {
             return false;
         };
-        let Ok(d) = platform.inverse_dynamics_at(&ik, &row.q_dot, &row.q_ddot, None) else {
+        let Ok(d) = platform.dynamics_with(&ik, &grads, &row.q_dot, &row.q_ddot, None) else {
             return false;
         };
-        buffer.clear();
-        platform.dynamics_violations(&d.legs, &mut buffer);
-        buffer.is_empty()
-    })
+        self.buffer.clear();
+        platform.dynamics_violations(&d.legs, &mut self.buffer);
+        self.buffer.is_empty()
+    }
 }
 
 /// Per limit: how many samples exceed it, and the worst excess.
@@ -281,10 +316,11 @@ pub fn search(
     let g = tight.config().gravity_mps2;
     let boat_cue = boat_cues(boat, g);
     let mut evaluations = 0;
+    let mut test = FitTest::default();
     let mut feasible = |params: &WashoutParams| -> Result<bool, WashoutError> {
         evaluations += 1;
         let sim = Washout::with_params(spec, params, fs_hz, g)?.run(boat)?;
-        Ok(fits(tight, &sim.trajectory))
+        Ok(test.fits(tight, &sim.trajectory))
     };
     let mut grid = Vec::new();
     let mut best: Option<(WashoutParams, Fidelity)> = None;
