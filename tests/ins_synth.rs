@@ -140,3 +140,78 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Mean pitch error against the truth inside the statistics window, degrees.
+fn pitch_offset_deg(out: &batch::RunOutput, truth_csv: &std::path::Path) -> f64 {
+    let mut rd = csv::Reader::from_path(truth_csv).unwrap();
+    let col = rd
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "pitch_rad")
+        .unwrap();
+    let truth: Vec<f64> = rd
+        .records()
+        .map(|r| r.unwrap()[col].parse().unwrap())
+        .collect();
+    let est = &out.motion.attitude.pitch_rad;
+    let w = out.window.clone();
+    w.clone()
+        .map(|i| est[i] - truth[i])
+        .sum::<f64>()
+        .to_degrees()
+        / w.len() as f64
+}
+
+/// A boat pitching as it heaves (sea state 4, 15 kn, head sea) logged by an MRU-class IMU
+/// with RTK height and velocity. The filter's rectangle-rule velocity step makes an error
+/// that rises and falls with the heave acceleration, which the smoother takes for a pitch
+/// offset traded against the forward accelerometer bias (0.36° at 200 Hz on 300 s, half
+/// that at 400 Hz); the trapezoid step the toolkit feeds it
+/// ([`seakeep::motion::Strapdown`]) removes most of it.
+#[test]
+fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_boat() {
+    use seakeep::synth::campaign::{GpsFormat, ImuFormat, ImuGrade, plan, sea_state_hs_tp};
+    use seakeep::synth::sea::{DEFAULT_GAMMA, SpectrumKind};
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-strapdown-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut spec = plan(1, 150.0, 200.0, 7).remove(0);
+    let (hs, tp) = sea_state_hs_tp(4);
+    spec.sea_state = 4;
+    spec.spectrum.kind = SpectrumKind::Jonswap {
+        gamma: DEFAULT_GAMMA,
+    };
+    (spec.spectrum.hs_m, spec.spectrum.tp_s) = (hs, tp);
+    spec.speed_kn = 15.0;
+    spec.heading = seakeep::synth::encounter::Heading::Head;
+    spec.faults = Vec::new();
+    spec.spreading_n = Some(2.0);
+    (spec.imu_format, spec.gps_format) = (ImuFormat::CsvSi, GpsFormat::Csv);
+    (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mru);
+    spec.id = "strapdown".into();
+    seakeep::synth::generate_runs(&[spec], &dir, "strapdown", 7).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let run = &campaign.runs[0].spec;
+    let truth = dir.join("strapdown/truth.csv");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let offset = |strapdown| {
+        let mut opts = ProcessOptions::new(root.join("filters"));
+        opts.platform = None;
+        opts.attitude = Some(AttitudeMethod::Ins(InsOptions {
+            strapdown,
+            ..InsOptions::default()
+        }));
+        let out = batch::process(run, &opts).unwrap();
+        assert_eq!(
+            out.motion.info.aiding.as_deref(),
+            Some("gnss height+velocity")
+        );
+        pitch_offset_deg(&out, &truth)
+    };
+    let rectangle = offset(seakeep::motion::Strapdown::Rectangle);
+    let trapezoid = offset(seakeep::motion::Strapdown::Trapezoid);
+    eprintln!("mean pitch error: rectangle {rectangle:.3} deg, trapezoid {trapezoid:.3} deg");
+    assert!(rectangle > 0.2, "{rectangle}");
+    assert!(trapezoid.abs() < 0.08, "{trapezoid}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -32,7 +32,8 @@ use crate::dsp::integrate::{FftIntegrator, Phase};
 
 pub use aided::{
     DEFAULT_GNSS_ALT_STD_M, DEFAULT_GNSS_VEL_STD_MPS, GnssAiding, INS_HEAVE_LOW_HZ, InsEstimates,
-    InsOptions, MAX_ALT_STD_WITH_VELOCITY_M, MIN_SPEED_FOR_COURSE_MPS, default_alt_std_m,
+    InsOptions, MAX_ALT_STD_WITH_VELOCITY_M, MIN_SPEED_FOR_COURSE_MPS, Strapdown,
+    default_alt_std_m,
 };
 use aided::{ins_aided, ins_attitude};
 pub use attitude::{Attitude, Complementary};
