@@ -8,18 +8,22 @@ use seakeep::motion::{AttitudeMethod, InsOptions};
 use seakeep::synth::sensors::GnssKind;
 
 /// `(heave RMS error, truth RMS)` inside the run's statistics window, m.
-fn heave_error(out: &batch::RunOutput, truth_csv: &std::path::Path) -> (f64, f64) {
+/// One column of the generator's `truth.csv`.
+fn truth_column(truth_csv: &std::path::Path, name: &str) -> Vec<f64> {
     let mut rd = csv::Reader::from_path(truth_csv).unwrap();
     let col = rd
         .headers()
         .unwrap()
         .iter()
-        .position(|h| h == "heave_m")
+        .position(|h| h == name)
         .unwrap();
-    let truth: Vec<f64> = rd
-        .records()
+    rd.records()
         .map(|r| r.unwrap()[col].parse().unwrap())
-        .collect();
+        .collect()
+}
+
+fn heave_error(out: &batch::RunOutput, truth_csv: &std::path::Path) -> (f64, f64) {
+    let truth = truth_column(truth_csv, "heave_m");
     let w = out.window.clone();
     let est = &out.motion.heave.position_m;
     let d: Vec<f64> = w.clone().map(|i| est[i] - truth[i]).collect();
@@ -143,17 +147,7 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
 
 /// Mean pitch error against the truth inside the statistics window, degrees.
 fn pitch_offset_deg(out: &batch::RunOutput, truth_csv: &std::path::Path) -> f64 {
-    let mut rd = csv::Reader::from_path(truth_csv).unwrap();
-    let col = rd
-        .headers()
-        .unwrap()
-        .iter()
-        .position(|h| h == "pitch_rad")
-        .unwrap();
-    let truth: Vec<f64> = rd
-        .records()
-        .map(|r| r.unwrap()[col].parse().unwrap())
-        .collect();
+    let truth = truth_column(truth_csv, "pitch_rad");
     let est = &out.motion.attitude.pitch_rad;
     let w = out.window.clone();
     w.clone()

@@ -135,7 +135,7 @@ impl Default for InsOptions {
 /// while it heaves, the rectangle rule's error, `dt/2` times the force's rate of change,
 /// rises and falls with the heave acceleration, as an error of pitch would, and the
 /// smoother, which sees the accelerometer bias and the tilt only together on a straight
-/// run, trades one for the other: a constant pitch offset that halves with `dt`
+/// run, trades one for the other: a constant pitch offset proportional to `dt`
 /// (measured on a synthetic sea-state-4 run with an MRU-class IMU and RTK height and
 /// velocity, all sensors at the reference point: 0.71°, 0.36° and 0.19° at 100, 200 and
 /// 400 Hz, with an equal forward-bias estimate over g; smsfusion 1.9.1 itself gives

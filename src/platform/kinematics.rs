@@ -255,6 +255,7 @@ impl Platform {
     /// [`Platform::condition_bound`] (no SVD), and only a pose whose bound exceeds the
     /// limit gets the exact number. Same `Ok`/`Err` as [`Platform::inverse_kinematics`];
     /// `condition_number` holds the bound when the bound sufficed.
+    ///
     /// The leg gradients, which the bound is made of, come with it for the dynamics.
     pub(crate) fn inverse_kinematics_reach(
         &self,
