@@ -302,7 +302,8 @@ fn parquet_and_replay_read_back_and_export_matches_the_batch() {
 }
 
 /// A 10-s example processed without platform or washout: the replay holds only the topics
-/// the run has samples for (no channel without messages), every one with messages.
+/// the run has samples for (no channel without messages), every one with messages, and
+/// the summary gives no platform verdict.
 #[test]
 fn a_replay_leaves_out_the_topics_a_run_has_nothing_for() {
     let out = std::env::temp_dir().join(format!("seakeep-replay-10s-{}", std::process::id()));
@@ -331,5 +332,10 @@ fn a_replay_leaves_out_the_topics_a_run_has_nothing_for() {
     assert_eq!(topics[1].1, 2000);
     assert_eq!(topics[2].1, 250);
     assert!(topics[0].1 > 0);
+    // Without a platform stage the summary says nothing about the fit (it said `true`).
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["platform"]["fits"], serde_json::Value::Null);
+    assert_eq!(summary["platform"]["samples"], 0);
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -52,7 +52,11 @@ fn every_washed_out_run_keeps_the_limits_and_raw_fits_need_none() {
                         "{id}: fits raw, needs none"
                     );
                     // The raw motion keeps the limits with the margin, so it keeps them.
-                    assert!(out.summary.platform.fits, "{id}: platform stage disagrees");
+                    assert_eq!(
+                        out.summary.platform.fits,
+                        Some(true),
+                        "{id}: platform stage disagrees"
+                    );
                 }
                 Verdict::FitsWithWashout => {
                     assert!(!a.raw.fits, "{id}");

@@ -149,7 +149,7 @@ pub fn campaign_document(
             cond("speed_kn"),
             cond("heading")
         );
-        let fits = s.map(|s| s["platform"]["fits"] == true);
+        let fits = s.and_then(|s| s["platform"]["fits"].as_bool());
         let findings = s
             .and_then(|s| s["quality"]["findings"].as_array())
             .map_or(0, |f| f.len());

@@ -129,6 +129,7 @@ pub struct PlatformSummary {
     pub unreachable_s: f64,
     /// Fraction of the run's samples inside the reach (1 when the stage did not run).
     pub reachable_fraction: f64,
-    /// No violation and nothing unreachable.
-    pub fits: bool,
+    /// No violation and nothing unreachable; `None` (JSON `null`) when the platform stage
+    /// did not run, which says nothing about the fit.
+    pub fits: Option<bool>,
 }

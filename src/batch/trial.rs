@@ -463,7 +463,7 @@ fn platform_stage(
         legs: (!kept.is_empty()).then_some(needs.legs),
         invalid_samples,
         condition_max: needs.condition_max,
-        fits: violations.is_empty() && unreachable.is_empty(),
+        fits: Some(violations.is_empty() && unreachable.is_empty()),
         violations,
         unreachable,
         unreachable_samples,
@@ -517,7 +517,7 @@ impl PlatformSummary {
             unreachable_s: 0.0,
             invalid_samples: 0,
             reachable_fraction: 1.0,
-            fits: true,
+            fits: None,
         }
     }
 }

@@ -176,7 +176,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         q.errors(),
         q.warnings()
     );
-    if !s.platform.fits {
+    if s.platform.fits == Some(false) {
         println!(
             "  platform: {} limit spans exceeded, {} unreachable spans",
             s.platform.violations.len(),
