@@ -3,7 +3,7 @@
 //! merged.
 
 use crate::common::seakeep;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 fn csv_rows(path: &Path) -> usize {
     std::fs::read_to_string(path).unwrap().lines().count() - 1
@@ -148,29 +148,10 @@ fn a_small_campaign_is_batched_skipped_and_sharded() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A fresh scratch folder named after `name` with `runs` synthetic runs of `duration`
-/// seconds in its `camp/`; returns (scratch, manifest).
-fn small_campaign(name: &str, runs: &str, duration: &str) -> (PathBuf, PathBuf) {
-    let dir = std::env::temp_dir().join(format!("seakeep-batch-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let camp = dir.join("camp");
-    let o = seakeep(&[
-        "synth",
-        "--out",
-        camp.to_str().unwrap(),
-        "--runs",
-        runs,
-        "--duration",
-        duration,
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    (dir, camp.join("campaign.toml"))
-}
-
 #[test]
 fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
     // One missing and one invalid trial file stopped the whole campaign with exit 2.
-    let (dir, manifest) = small_campaign("broken", "2", "30");
+    let (dir, manifest) = crate::common::small_campaign("broken", "2", "30");
     let (camp, out) = (dir.join("camp"), dir.join("out"));
     let mut text = std::fs::read_to_string(&manifest).unwrap();
     text.push_str(
@@ -219,7 +200,7 @@ fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
 /// processed with its findings.
 #[test]
 fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() {
-    let (dir, manifest) = small_campaign("faults", "31", "20");
+    let (dir, manifest) = crate::common::small_campaign("faults", "31", "20");
     let camp = dir.join("camp");
     let clean_out = dir.join("clean");
     let o = seakeep(&[

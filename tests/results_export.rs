@@ -44,20 +44,8 @@ fn csv_column(path: &Path, name: &str) -> Vec<f64> {
 /// as the demo does and again with `--series csv --no-replay`.
 #[test]
 fn parquet_and_replay_read_back_and_export_matches_the_batch() {
-    let dir = std::env::temp_dir().join(format!("seakeep-results-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let camp = dir.join("camp");
-    let o = seakeep(&[
-        "synth",
-        "--out",
-        camp.to_str().unwrap(),
-        "--runs",
-        "1",
-        "--duration",
-        "60",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let manifest = camp.join("campaign.toml");
+    let (dir, manifest) = crate::common::small_campaign("results", "1", "60");
+    let camp = manifest.parent().unwrap();
     let (a, b) = (dir.join("a"), dir.join("b"));
     for (out, extra) in [(&a, &[][..]), (&b, &["--series", "csv", "--no-replay"][..])] {
         let mut args = vec![

@@ -50,3 +50,26 @@ pub fn all_files(dir: &std::path::Path) -> std::collections::BTreeMap<std::path:
     }
     out
 }
+
+/// A fresh scratch folder named after `name` with `runs` synthetic runs of `duration`
+/// seconds written by `seakeep synth` into its `camp/`; returns (scratch, manifest).
+pub fn small_campaign(
+    name: &str,
+    runs: &str,
+    duration: &str,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("seakeep-batch-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let camp = dir.join("camp");
+    let o = seakeep(&[
+        "synth",
+        "--out",
+        camp.to_str().unwrap(),
+        "--runs",
+        runs,
+        "--duration",
+        duration,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    (dir, camp.join("campaign.toml"))
+}
