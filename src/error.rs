@@ -68,35 +68,9 @@ impl Error {
     }
 }
 
-/// Text taken from an input for a one-line message: control characters escaped (a quoted
-/// CSV field or a stray carriage return can hold line ends), at most `max` characters
-/// (then `…`).
-pub fn quote(text: &str, max: usize) -> String {
-    let mut out = String::new();
-    for c in text.chars().take(max) {
-        if c.is_control() {
-            out.extend(c.escape_debug());
-        } else {
-            out.push(c);
-        }
-    }
-    if text.chars().nth(max).is_some() {
-        out.push('…');
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
-    use super::quote;
     use crate::toml_error::one_line as toml_message;
-
-    #[test]
-    fn quoted_text_is_one_line_and_bounded() {
-        assert_eq!(quote("a\nb\r\u{b}c", 40), "a\\nb\\r\\u{b}c");
-        assert_eq!(quote("ééé", 2), "éé…");
-        assert_eq!(quote("`x` 1.5", 40), "`x` 1.5");
-    }
 
     #[test]
     fn a_toml_error_is_one_line_naming_line_and_column() {

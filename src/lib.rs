@@ -16,6 +16,7 @@ pub mod platform;
 pub mod report;
 pub mod synth;
 pub mod table;
+pub mod text;
 pub mod toml_error;
 pub mod washout;
 

@@ -60,7 +60,7 @@ fn polars_error(path: &Path, e: impl std::fmt::Display) -> IngestError {
         path: path.to_path_buf(),
         message: format!(
             "not readable as CSV: {}",
-            crate::error::quote(&e.to_string(), 200)
+            crate::text::quote(&e.to_string(), 200)
         ),
         hint: "check delimiter and header in the trial file".into(),
     }
@@ -112,7 +112,7 @@ fn read_frame(
                 path: path.to_path_buf(),
                 message: format!(
                     "the general CSV reader (polars) failed on this file: {}",
-                    crate::error::quote(what, 200)
+                    crate::text::quote(what, 200)
                 ),
                 hint: "check the file for binary content or a damaged line".into(),
             })
@@ -264,7 +264,7 @@ fn column_list(names: &[String], delimiter: u8) -> String {
     }
     // Names as the file spells them, control characters escaped (a stray CR stays
     // visible and the message one line).
-    let cut = |n: &String| crate::error::quote(n, MAX_CHARS);
+    let cut = |n: &String| crate::text::quote(n, MAX_CHARS);
     let mut list: Vec<String> = names.iter().take(MAX_NAMES).map(cut).collect();
     if names.len() > MAX_NAMES {
         list.push(format!("and {} more", names.len() - MAX_NAMES));
@@ -501,7 +501,7 @@ fn report_unparsable(
     for (k, &(s, len)) in runs.iter().enumerate() {
         let what = match text.get(k).and_then(Option::as_deref) {
             Some("") => "an empty cell".to_string(),
-            Some(t) => format!("`{}`", crate::error::quote(t, 40)),
+            Some(t) => format!("`{}`", crate::text::quote(t, 40)),
             None => "a value that is not a number".to_string(),
         };
         out.add(

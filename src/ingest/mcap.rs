@@ -212,7 +212,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
             None => {
                 let k = kind_of(&ch.message_encoding, &schema).ok_or_else(|| IngestError::Read {
                     path: path.to_path_buf(),
-                    message: format!("topic {topic} holds {} in {} encoding, which ingest does not read", crate::error::quote(&schema, 120), crate::error::quote(&ch.message_encoding, 40)),
+                    message: format!("topic {topic} holds {} in {} encoding, which ingest does not read", crate::text::quote(&schema, 120), crate::text::quote(&ch.message_encoding, 40)),
                     hint: "ROS 2 sensor_msgs/msg/Imu or NavSatFix, geometry_msgs/msg/TwistStamped or TwistWithCovarianceStamped in CDR, or JSON messages with [source.channels] fields".into(),
                 })?;
                 if k == Kind::Json && spec.channels.is_empty() {
@@ -419,7 +419,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
                 } else {
                     // Names as the file holds them, control characters escaped (a damaged
                     // schema name keeps the message on one line).
-                    crate::error::quote(&list.join(", "), 400)
+                    crate::text::quote(&list.join(", "), 400)
                 }
             ),
         });

@@ -167,8 +167,8 @@ pub(crate) fn read(
                     format!(
                         "line {}: {}: `{}`; dropped",
                         n + 1,
-                        crate::error::quote(&e, 120),
-                        crate::error::quote(line.trim(), 120)
+                        crate::text::quote(&e, 120),
+                        crate::text::quote(line.trim(), 120)
                     ),
                 );
                 continue;
@@ -188,7 +188,7 @@ pub(crate) fn read(
                     rows: 1,
                     t_start_s: None,
                     duration_s: None,
-                    message: format!("line {}: checksum *{stated:02X} but the sentence gives *{computed:02X}: `{}`; dropped", n + 1, crate::error::quote(sentence, 120)),
+                    message: format!("line {}: checksum *{stated:02X} but the sentence gives *{computed:02X}: `{}`; dropped", n + 1, crate::text::quote(sentence, 120)),
                 },
                 current.as_ref().map(|_| fixes.len()),
             ));
@@ -210,7 +210,7 @@ pub(crate) fn read(
                         "line {}: {}: `{}`; dropped",
                         n + 1,
                         describe(&e),
-                        crate::error::quote(sentence, 120)
+                        crate::text::quote(sentence, 120)
                     ),
                 );
                 continue;

@@ -207,7 +207,7 @@ pub fn read_trajectory_csv(path: &Path, half_window: usize) -> Result<Trajectory
                     path: path.to_path_buf(),
                     line,
                     column: column.to_string(),
-                    value: crate::error::quote(text, 40),
+                    value: crate::text::quote(text, 40),
                 }),
             }
         };

@@ -51,7 +51,7 @@ pub fn read_surge_sway_csv(
                 Ok(x) if x.is_finite() => Ok(x),
                 _ => Err(err(format!(
                     "line {line}, column `{column}`: `{}` is not a finite number",
-                    crate::error::quote(text, 40)
+                    crate::text::quote(text, 40)
                 ))),
             }
         };

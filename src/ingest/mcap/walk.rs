@@ -128,14 +128,14 @@ impl Skipped {
         });
         // The cause can echo the file's bytes (a compression name), and a topic is the
         // file's: control characters escaped, so that the finding stays one line.
-        let shown = crate::error::quote(topic, 200);
+        let shown = crate::text::quote(topic, 200);
         let held = self.messages_of(topic).map_or_else(
             || format!("an unknown number of messages of topic {shown}"),
             |n| format!("{n} messages of topic {shown}"),
         );
         format!(
             "{what} is unreadable ({}){span}: skipped with {held}; reading resumed at byte {}",
-            crate::error::quote(&self.cause, 200),
+            crate::text::quote(&self.cause, 200),
             self.resumed_at
         )
     }
