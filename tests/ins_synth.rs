@@ -209,3 +209,104 @@ fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_b
     assert!(trapezoid.abs() < 0.08, "{trapezoid}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// RMS of `est - truth` inside the run's statistics window, degrees.
+fn rms_error_deg(
+    out: &batch::RunOutput,
+    truth_csv: &std::path::Path,
+    est: &[f64],
+    name: &str,
+) -> f64 {
+    let truth = truth_column(truth_csv, name);
+    let w = out.window.clone();
+    let n = w.len() as f64;
+    (w.map(|i| (est[i] - truth[i]).powi(2)).sum::<f64>() / n)
+        .sqrt()
+        .to_degrees()
+}
+
+/// An NMEA log gives a height (GGA) and a speed and course over ground (RMC/VTG) but no
+/// vertical velocity: the INS takes the course as horizontal velocity aiding and the RTK
+/// height for the vertical channel. Without it the horizontal channels had only the VRU's
+/// loose zero-velocity pseudo-measurements, and on the built-in campaign's NMEA runs the
+/// level wandered (hsb-30, sea state 3 beam: 1.42° pitch RMS error with a MEMS IMU; 0.08°
+/// aided by the course). With a standalone receiver the INS gives the attitude only, and
+/// the heave's coverage is the band's, not the GNSS's.
+#[test]
+fn an_nmea_course_aids_the_horizontal_channels_and_a_standalone_height_not_the_heave() {
+    use seakeep::synth::campaign::{GpsFormat, ImuFormat, ImuGrade, plan, sea_state_hs_tp};
+    use seakeep::synth::sea::{DEFAULT_GAMMA, SpectrumKind};
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-nmea-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run_spec = |gnss: GnssKind, id: &str| {
+        let mut spec = plan(1, 150.0, 200.0, 11).remove(0);
+        let (hs, tp) = sea_state_hs_tp(3);
+        spec.sea_state = 3;
+        spec.spectrum.kind = SpectrumKind::Jonswap {
+            gamma: DEFAULT_GAMMA,
+        };
+        (spec.spectrum.hs_m, spec.spectrum.tp_s) = (hs, tp);
+        spec.speed_kn = 30.0;
+        spec.heading = seakeep::synth::encounter::Heading::Beam;
+        spec.faults = Vec::new();
+        (spec.imu_format, spec.gps_format) = (ImuFormat::CsvSi, GpsFormat::Nmea);
+        (spec.gnss, spec.imu) = (gnss, ImuGrade::Mems);
+        spec.id = id.into();
+        spec
+    };
+    let specs = [
+        run_spec(GnssKind::Rtk, "nmea-rtk"),
+        run_spec(GnssKind::Standalone, "nmea-standalone"),
+    ];
+    seakeep::synth::generate_runs(&specs, &dir, "nmea", 11).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut opts = ProcessOptions::new(root.join("filters"));
+    opts.platform = None;
+    opts.attitude = Some(AttitudeMethod::Ins(InsOptions::default()));
+
+    let rtk = batch::process(&campaign.runs[0].spec, &opts).unwrap();
+    assert_eq!(
+        rtk.motion.info.aiding.as_deref(),
+        Some("gnss height+course")
+    );
+    let truth = dir.join("nmea-rtk/truth.csv");
+    let (err, rms) = heave_error(&rtk, &truth);
+    let roll = rms_error_deg(&rtk, &truth, &rtk.motion.attitude.roll_rad, "roll_rad");
+    let pitch = rms_error_deg(&rtk, &truth, &rtk.motion.attitude.pitch_rad, "pitch_rad");
+    eprintln!(
+        "NMEA + RTK: heave {err:.4} m of {rms:.4} m, roll {roll:.3} deg, pitch {pitch:.3} deg"
+    );
+    assert!(err <= 0.02f64.max(0.02 * rms), "{err} of {rms}");
+    // The level error no filter observes on a straight run: the drawn forward bias over g
+    // and misalignment (README, Aided INS): 0.31° of pitch on this run. Aided by the
+    // course the pitch is within the 1.25 times it (1.23; 1.79 and 0.55° with the
+    // VRU's pseudo-measurements), the roll at 0.12° (0.24°).
+    let acc = &serde_json::from_str::<serde_json::Value>(
+        &std::fs::read_to_string(dir.join("nmea-rtk/truth.json")).unwrap(),
+    )
+    .unwrap()["sensors"]["accel"];
+    let g = seakeep::ingest::units::STANDARD_GRAVITY_MPS2;
+    let bound = (acc["gain"][0][2].as_f64().unwrap()
+        + acc["turn_on_bias"][0].as_f64().unwrap() / g)
+        .abs()
+        .to_degrees();
+    assert!(
+        pitch <= 1.25 * bound,
+        "pitch {pitch} against the bound {bound}"
+    );
+    assert!(roll < 0.18, "roll {roll}");
+    let cov = &rtk.summary.validity.heave_coverage;
+    assert_eq!(cov.observed_by.as_deref(), Some("gnss height+course"));
+
+    let sa = batch::process(&campaign.runs[1].spec, &opts).unwrap();
+    assert_eq!(
+        sa.motion.info.aiding.as_deref(),
+        Some("gnss height+course (attitude only)")
+    );
+    // The heave is the band's integration: its coverage is judged on the spectrum.
+    let cov = &sa.summary.validity.heave_coverage;
+    assert_eq!(cov.observed_by, None, "{cov:?}");
+    assert!(cov.edge_ratio.is_some(), "{cov:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

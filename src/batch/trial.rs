@@ -342,15 +342,23 @@ fn gnss_aiding(data: &Ingested) -> Option<motion::GnssAiding<'_>> {
         (Some(e), Some(n), Some(u)) => Some([e, n, u]),
         _ => None,
     };
-    if alt_m.is_none() && vel.is_none() {
+    let course = match (data.channel("sog"), data.channel("cog")) {
+        (Some(s), Some(c)) if vel.is_none() => Some([s, c]),
+        _ => None,
+    };
+    if alt_m.is_none() && vel.is_none() && course.is_none() {
         return None;
     }
-    let meta = data.meta("alt").or_else(|| data.meta("vel_u"))?;
+    let meta = data
+        .meta("alt")
+        .or_else(|| data.meta("vel_u"))
+        .or_else(|| data.meta("sog"))?;
     Some(motion::GnssAiding {
         alt_m,
         alt_std_m: data.channel("alt_std"),
         vel_enu_mps: vel,
         vel_std_mps: data.channel("vel_std"),
+        course_over_ground: course,
         fix: data.channel("gps_fix"),
         antenna_m: meta.position_m,
         rate_hz: meta.original_rate_hz,

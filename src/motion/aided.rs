@@ -20,6 +20,10 @@ pub struct GnssAiding<'a> {
     pub vel_enu_mps: Option<[&'a [f64]; 3]>,
     /// Its 1σ accuracy per component, m/s, when the receiver reports it.
     pub vel_std_mps: Option<&'a [f64]>,
+    /// Speed over ground (m/s) and course over ground (rad, clockwise from true north),
+    /// used when there is no velocity triple (an NMEA log's RMC/VTG): the horizontal
+    /// velocity `(sog sin cog, sog cos cog)` aids the INS, the vertical stays unaided.
+    pub course_over_ground: Option<[&'a [f64]; 2]>,
     /// Fix quality (`gps_fix`: 1 GNSS, 2 differential, 4 RTK fixed, 5 RTK float): sets
     /// the height accuracy when the receiver reports none ([`default_alt_std_m`]).
     pub fix: Option<&'a [f64]>,
@@ -28,6 +32,10 @@ pub struct GnssAiding<'a> {
     /// The receiver's rate, Hz.
     pub rate_hz: f64,
 }
+
+/// The suffix of an aiding label (`gnss height (attitude only)`) when the INS gave the
+/// attitude but not the heave (no height of RTK class aided it): the heave is the band's.
+pub(super) const ATTITUDE_ONLY: &str = "(attitude only)";
 
 /// Height accuracy assumed when the receiver reports neither an accuracy nor a fix
 /// quality, m (a standalone receiver's vertical error, the conservative case).
@@ -240,11 +248,11 @@ pub(super) fn ins_aided(
     let step = ((fs / gnss.rate_hz).round() as usize).clamp(1, n);
     let finite =
         |x: Option<&[f64]>, k: usize| x.and_then(|x| x.get(k).copied()).filter(|v| v.is_finite());
-    let vel = |k: usize| -> Option<ins::Vec3> {
-        let v = gnss.vel_enu_mps?;
-        let out = ins::Vec3::new(v[0][k], v[1][k], v[2][k]);
-        out.iter().all(|c| c.is_finite()).then_some(out)
-    };
+    let vel = |k: usize| antenna_velocity(gnss, k);
+    // A velocity triple aids the vertical channel as well; a course over ground only the
+    // horizontal ones.
+    let vertical_velocity = gnss.vel_enu_mps.is_some();
+    let horizontal_velocity = vertical_velocity || gnss.course_over_ground.is_some();
     let first = (0..n)
         .step_by(step)
         .find(|&k| finite(gnss.alt_m, k).is_some() || vel(k).is_some())?;
@@ -258,7 +266,8 @@ pub(super) fn ins_aided(
         x0.pos[2] = h - lever[2];
     }
     if let Some(v) = vel(first) {
-        x0.vel = v;
+        // A course over ground gives no vertical velocity: start it level.
+        x0.vel = ins::Vec3::new(v[0], v[1], if v[2].is_finite() { v[2] } else { 0.0 });
         // The heading starts on the course over ground (a planing boat's drift angle is a
         // few degrees): with no heading aiding, yaw is only weakly observable, and a yaw
         // far off maps the hull's accelerations onto the wrong axes.
@@ -276,7 +285,7 @@ pub(super) fn ins_aided(
         // Without GNSS velocity the horizontal channels get the VRU's pseudo-measurements
         // (zero position and velocity, loosely): a boat at a steady speed has no
         // horizontal acceleration to integrate, and without them the level drifts.
-        let mut aid = if gnss.vel_enu_mps.is_none() {
+        let mut aid = if !horizontal_velocity {
             horizontal_vru()
         } else {
             ins::Aiding::default()
@@ -285,8 +294,9 @@ pub(super) fn ins_aided(
             let std =
                 finite(gnss.alt_std_m, k).unwrap_or_else(|| default_alt_std_m(finite(gnss.fix, k)));
             // A standalone receiver's height wanders by metres over minutes: modelled as
-            // white it would pull the heave along; with a Doppler velocity it is left out.
-            let height_helps = std <= MAX_ALT_STD_WITH_VELOCITY_M || gnss.vel_enu_mps.is_none();
+            // white it would pull the heave along; with a Doppler vertical velocity it is
+            // left out (without one it is all the vertical channel has).
+            let height_helps = std <= MAX_ALT_STD_WITH_VELOCITY_M || !vertical_velocity;
             if let Some(h) = finite(gnss.alt_m, k).filter(|_| height_helps) {
                 let mut pos = aid.pos.unwrap_or(ins::VecAiding {
                     value: ins::Vec3::repeat(f64::NAN),
@@ -327,10 +337,15 @@ pub(super) fn ins_aided(
         pitch.push(e[1]);
         z.push(s.pos[2]);
     }
+    let velocity = if vertical_velocity {
+        "velocity"
+    } else {
+        "course"
+    };
     let what = match (used_h, used_v) {
-        (true, true) => "gnss height+velocity",
-        (true, false) => "gnss height",
-        (false, true) => "gnss velocity",
+        (true, true) => format!("gnss height+{velocity}"),
+        (true, false) => "gnss height".to_string(),
+        (false, true) => format!("gnss {velocity}"),
         (false, false) => return None,
     };
     Some(Aided {
@@ -340,7 +355,7 @@ pub(super) fn ins_aided(
         },
         estimates: InsEstimates::of(&smoothed, rtk_class_h.then_some(9)).with_nis(nis),
         height_m: rtk_class_h.then_some(z),
-        aiding: what.to_string(),
+        aiding: what,
     })
 }
 
@@ -419,6 +434,21 @@ impl InsEstimates {
             ..self
         }
     }
+}
+
+/// The antenna's velocity at sample `k`, east, north, up (m/s): the receiver's triple, or
+/// from its speed and course over ground with the vertical NaN (not aided). `None` where
+/// the sample is not finite.
+fn antenna_velocity(gnss: &GnssAiding<'_>, k: usize) -> Option<ins::Vec3> {
+    let v = if let Some(v) = gnss.vel_enu_mps {
+        ins::Vec3::new(v[0][k], v[1][k], v[2][k])
+    } else {
+        let [sog, cog] = gnss.course_over_ground?;
+        let (s, c) = (sog[k], cog[k]);
+        ins::Vec3::new(s * c.sin(), s * c.cos(), f64::NAN)
+    };
+    let horizontal = v[0].is_finite() && v[1].is_finite();
+    (horizontal && (v[2].is_finite() || gnss.vel_enu_mps.is_none())).then_some(v)
 }
 
 /// The VRU's pseudo-measurements (smsfusion's variances: 1e6 m², 1e2 m²/s²) on the

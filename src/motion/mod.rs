@@ -30,12 +30,12 @@ use crate::dsp::DspError;
 use crate::dsp::design::{BandType, Family, IirSpec};
 use crate::dsp::integrate::{FftIntegrator, Phase};
 
+use aided::{ATTITUDE_ONLY, ins_aided, ins_attitude};
 pub use aided::{
     DEFAULT_GNSS_ALT_STD_M, DEFAULT_GNSS_VEL_STD_MPS, GnssAiding, INS_HEAVE_LOW_HZ, InsEstimates,
     InsOptions, MAX_ALT_STD_WITH_VELOCITY_M, MIN_SPEED_FOR_COURSE_MPS, Strapdown,
     default_alt_std_m,
 };
-use aided::{ins_aided, ins_attitude};
 pub use attitude::{Attitude, Complementary};
 pub use heave::{AutoBand, ChainFilters, Heave, HeaveMethod};
 
@@ -441,7 +441,7 @@ pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion,
                 if let (HeaveMethod::Fft, Some(band)) = (opts.heave, band_hz) {
                     heave = heave::heave_fft(&a_up, fs, band).map_err(at("heave integration"))?;
                 }
-                aiding = Some(format!("{what} (attitude only)"));
+                aiding = Some(format!("{what} {ATTITUDE_ONLY}"));
             }
         }
     }

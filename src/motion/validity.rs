@@ -353,9 +353,10 @@ pub fn motion_coverage(
         .info
         .aiding
         .as_deref()
-        .filter(|a| a.starts_with("gnss"))
+        .filter(|a| a.starts_with("gnss") && !a.ends_with(super::aided::ATTITUDE_ONLY))
     {
-        // GNSS height or vertical velocity observes heave down to zero frequency.
+        // The INS's height, aided by a GNSS height or vertical velocity, observes heave
+        // down to zero frequency; with `(attitude only)` the heave is the band's.
         return HeaveCoverage {
             band_hz: band,
             from_conditions: None,
