@@ -310,3 +310,70 @@ fn an_nmea_course_aids_the_horizontal_channels_and_a_standalone_height_not_the_h
     assert!(cov.edge_ratio.is_some(), "{cov:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A boat running before a sea near the waves' speed meets them at periods of minutes: a
+/// sea-state-4 following sea at 25 kn (the built-in campaign's hsb-39) has a tenth of its
+/// heave energy below 0.01 Hz. The RTK-aided INS height observes it, and the heave keeps
+/// it (cut at [`seakeep::motion::INS_HEAVE_LOW_HZ`], a 500-s period: all but the mean of
+/// this 300-s record); cut at 0.01 Hz it was 8 cm off.
+#[test]
+fn rtk_heave_keeps_a_following_seas_slow_encounters() {
+    use seakeep::synth::campaign::{GpsFormat, ImuFormat, ImuGrade, plan};
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-following-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    // The built-in campaign's run 39 as `seakeep synth` plans it, without its faults.
+    let mut spec = plan(40, 300.0, 200.0, 7).remove(38);
+    assert!(
+        spec.id.starts_with("hsb-39-ss4-25kn-following"),
+        "{}",
+        spec.id
+    );
+    spec.faults = Vec::new();
+    (spec.imu_format, spec.gps_format) = (ImuFormat::CsvSi, GpsFormat::Csv);
+    (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mems);
+    spec.id = "following".into();
+    seakeep::synth::generate_runs(&[spec], &dir, "following", 39).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut opts = ProcessOptions::new(root.join("filters"));
+    opts.platform = None;
+    opts.attitude = Some(AttitudeMethod::Ins(InsOptions::default()));
+    let out = batch::process(&campaign.runs[0].spec, &opts).unwrap();
+    let truth = dir.join("following/truth.csv");
+    // The truth's share of heave variance below 0.01 Hz, from its DFT in the window.
+    let h = truth_column(&truth, "heave_m");
+    let w = out.window.clone();
+    let x: Vec<f64> = {
+        let mean = w.clone().map(|i| h[i]).sum::<f64>() / w.len() as f64;
+        w.clone().map(|i| h[i] - mean).collect()
+    };
+    let fs = out.summary.fs_hz;
+    let n = x.len();
+    let power = |k: usize| {
+        let (mut re, mut im) = (0.0, 0.0);
+        for (j, v) in x.iter().enumerate() {
+            let a = 2.0 * std::f64::consts::PI * (k * j) as f64 / n as f64;
+            re += v * a.cos();
+            im -= v * a.sin();
+        }
+        re * re + im * im
+    };
+    // Parseval: the one-sided sum over k = 1..n/2 is about half of n Σx².
+    let total = n as f64 * x.iter().map(|v| v * v).sum::<f64>() / 2.0;
+    let slow: f64 = (1..)
+        .take_while(|&k| (k as f64) * fs / (n as f64) < 0.01)
+        .map(power)
+        .sum();
+    let (err, rms) = heave_error(&out, &truth);
+    eprintln!(
+        "following sea: {:.1} % of the heave variance below 0.01 Hz; INS heave error {err:.4} m of {rms:.4} m",
+        100.0 * slow / total
+    );
+    assert!(slow / total > 0.05, "{}", slow / total);
+    assert_eq!(
+        out.motion.info.aiding.as_deref(),
+        Some("gnss height+velocity")
+    );
+    assert!(err <= 0.02f64.max(0.02 * rms), "{err} of {rms}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -65,9 +65,13 @@ pub const MAX_ALT_STD_WITH_VELOCITY_M: f64 = 0.5;
 /// Above this speed over ground the initial heading is taken from the course, m/s.
 pub const MIN_SPEED_FOR_COURSE_MPS: f64 = 1.0;
 /// Heave is the INS height about its slow mean: everything below this is tide, squat and
-/// GNSS datum drift (conventions, section Heave), Hz: a 100 s period, four times the
-/// longest wave period an MRU data sheet covers (25 s).
-pub const INS_HEAVE_LOW_HZ: f64 = 0.01;
+/// GNSS datum drift (conventions, section Heave), Hz: a 500 s period, so that a record of
+/// up to 500 s keeps all but its mean. The waves' own periods are not the limit: a boat
+/// running before a sea near the waves' speed meets them at periods of minutes (the
+/// built-in campaign's hsb-39, following sea at 25 kn, has 10 % of its heave energy
+/// below 0.01 Hz, and a 100-s cut left 8.3 cm of its heave out); an RTK height observes
+/// them, and tide (centimetres in ten minutes) and an RTK datum's drift are slower.
+pub const INS_HEAVE_LOW_HZ: f64 = 0.002;
 
 impl AttitudeMethod {
     /// The INS's options with the trial's `[sensors]` data-sheet terms in place of the
