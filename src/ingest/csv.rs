@@ -11,7 +11,7 @@ use polars::prelude::{
     CsvParseOptions, CsvReadOptions, DataFrame, DataType, Field, PlSmallStr, Schema, SerReader,
 };
 
-use super::quality::{FindingKind, Findings, Severity};
+use super::quality::{FindingKind, Findings};
 use super::trial::{SourceSpec, TimeUnit};
 use super::units::Unit;
 use super::{IngestError, RawChannel, RawSource, Records, RowLabel};
@@ -309,7 +309,12 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     for (channel, ch) in &spec.channels {
         let column = ch.column.clone().unwrap_or_default();
         if !has(&column) {
-            out.add(Severity::Error, FindingKind::Missing, path, Some(channel), None, 0, None, None, format!("mapped column `{column}` is not in the file (columns: {list}); channel {channel} absent"));
+            out.error(FindingKind::Missing, path)
+                .channel(channel)
+                .message(format!(
+                    "mapped column `{column}` is not in the file (columns: {list}); \
+                     channel {channel} absent"
+                ));
             continue;
         }
         if !fields.iter().any(|f: &Field| f.name().as_str() == column) {
@@ -409,20 +414,16 @@ fn drop_unterminated_last(raw: &mut RawSource, out: &mut Findings) {
         return;
     }
     let row = raw.rows.get(n - 1);
-    out.add(
-        Severity::Warning,
-        FindingKind::Truncated,
-        &raw.file,
-        None,
-        Some(row),
-        1,
-        raw.t_s[n - 1].is_finite().then_some(raw.t_s[n - 1]),
-        None,
-        format!(
-            "the file ends without a line break, inside {}: the log was cut while written and that record is dropped (a cut number still parses)",
+    let t = raw.t_s[n - 1];
+    out.warning(FindingKind::Truncated, &raw.file)
+        .row(row)
+        .rows(1)
+        .t_start_s(t.is_finite().then_some(t))
+        .message(format!(
+            "the file ends without a line break, inside {}: the log was cut while written \
+             and that record is dropped (a cut number still parses)",
             raw.locate(row)
-        ),
-    );
+        ));
     raw.t_s.pop();
     raw.rows = Records::Consecutive(n - 1);
     for ch in &mut raw.channels {
@@ -463,17 +464,12 @@ fn report_joined_lines(path: &Path, header: bool, records: usize, out: &mut Find
     let at = odd.map_or(String::new(), |l| {
         format!("; the first line with an odd number of `\"` is line {l}")
     });
-    out.add(
-        Severity::Warning,
-        FindingKind::ParseError,
-        path,
-        None,
-        None,
-        joined as u64,
-        None,
-        None,
-        format!("{lines} non-blank lines after the header were read as {records} records: quoted fields span {joined} line ends{at}"),
-    );
+    out.warning(FindingKind::ParseError, path)
+        .rows(joined as u64)
+        .message(format!(
+            "{lines} non-blank lines after the header were read as {records} records: \
+             quoted fields span {joined} line ends{at}"
+        ));
 }
 
 /// One error finding per run of unparsable cells, quoting the first cell's text.
@@ -504,16 +500,20 @@ fn report_unparsable(
             Some(t) => format!("`{}`", crate::text::quote(t, 40)),
             None => "a value that is not a number".to_string(),
         };
-        out.add(
-            Severity::Error,
-            FindingKind::ParseError,
-            path,
-            Some(channel),
-            Some(s as u64),
-            len as u64,
-            t_s.get(s).copied().filter(|t| t.is_finite()),
-            None,
-            format!("column `{column}` holds {what} at row {s} (line {}){}; set to NaN, the rest of the record kept", s + 1 + usize::from(header), if len > 1 { format!(" and the next {} rows", len - 1) } else { String::new() }),
-        );
+        let line = s + 1 + usize::from(header);
+        let more = if len > 1 {
+            format!(" and the next {} rows", len - 1)
+        } else {
+            String::new()
+        };
+        out.error(FindingKind::ParseError, path)
+            .channel(channel)
+            .row(s as u64)
+            .rows(len as u64)
+            .t_start_s(t_s.get(s).copied().filter(|t| t.is_finite()))
+            .message(format!(
+                "column `{column}` holds {what} at row {s} (line {line}){more}; set to NaN, \
+                 the rest of the record kept"
+            ));
     }
 }

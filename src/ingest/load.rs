@@ -13,8 +13,8 @@ use super::align::{self, TimeBase};
 use super::quality::{self, Findings};
 use super::{
     ChannelMeta, Finding, FindingKind, Format, Frame, IngestError, IngestMeta, Ingested,
-    QualityReport, QualitySettings, RawSource, Severity, SourceSpec, SourceSummary, TrialSpec, csv,
-    mcap, nmea, units,
+    QualityReport, QualitySettings, RawSource, SourceSpec, SourceSummary, TrialSpec, csv, mcap,
+    nmea, units,
 };
 
 /// Times at or above this are taken as Unix epoch seconds (1973-03-03); below as relative.
@@ -235,17 +235,12 @@ fn keep_densest_stretch(p: &mut Prepared, out: &mut Findings) {
         kept.len(),
     );
     let at = if kept.start > 0 { 0 } else { kept.end };
-    out.add(
-        Severity::Error,
-        FindingKind::Gap,
-        &p.raw.file,
-        Some("t"),
-        Some(p.raw.rows.get(at)),
-        dropped as u64,
-        Some(t[at]),
-        None,
-        message,
-    );
+    out.error(FindingKind::Gap, &p.raw.file)
+        .channel("t")
+        .row(p.raw.rows.get(at))
+        .rows(dropped as u64)
+        .t_start_s(Some(t[at]))
+        .message(message);
     let keep: Vec<bool> = (0..n).map(|i| kept.contains(&i)).collect();
     p.raw.retain(&keep);
 }
@@ -268,17 +263,10 @@ fn time_base(
             base.dt_s
         );
         let rows = p.raw.t_s.len() as u64;
-        out.add(
-            Severity::Warning,
-            FindingKind::Resampled,
-            &p.raw.file,
-            Some("t"),
-            None,
-            rows,
-            None,
-            None,
-            message,
-        );
+        out.warning(FindingKind::Resampled, &p.raw.file)
+            .channel("t")
+            .rows(rows)
+            .message(message);
     }
     (base, idx)
 }
@@ -360,17 +348,12 @@ impl FrameBuilder {
                 "covers {first:.3}..{last:.3} s, outside the time base 0..{:.3} s: its channels are all NaN; hint: time_offset_s",
                 self.end_s()
             );
-            out.add(
-                Severity::Error,
-                FindingKind::Coverage,
-                &raw.file,
-                None,
-                Some(0),
-                n as u64,
-                Some(raw.t_s[0]),
-                Some(last - first),
-                message,
-            );
+            out.error(FindingKind::Coverage, &raw.file)
+                .row(0)
+                .rows(n as u64)
+                .t_start_s(Some(raw.t_s[0]))
+                .duration_s(Some(last - first))
+                .message(message);
         }
         let max_interval_s = p
             .dt_s
@@ -394,17 +377,11 @@ impl FrameBuilder {
             self.primary_file.display(),
             kind(self.absolute)
         );
-        out.add(
-            Severity::Error,
-            FindingKind::TimeBase,
-            &raw.file,
-            Some("t"),
-            Some(0),
-            raw.t_s.len() as u64,
-            None,
-            None,
-            message,
-        );
+        out.error(FindingKind::TimeBase, &raw.file)
+            .channel("t")
+            .row(0)
+            .rows(raw.t_s.len() as u64)
+            .message(message);
         false
     }
 
@@ -426,17 +403,10 @@ impl FrameBuilder {
                 "channel also read from {}; this copy ignored",
                 m.file.display()
             );
-            out.add(
-                Severity::Warning,
-                FindingKind::Duplicate,
-                &raw.file,
-                Some(&ch.name),
-                None,
-                raw.t_s.len() as u64,
-                None,
-                None,
-                message,
-            );
+            out.warning(FindingKind::Duplicate, &raw.file)
+                .channel(&ch.name)
+                .rows(raw.t_s.len() as u64)
+                .message(message);
             return;
         }
         let values = std::mem::take(&mut ch.values);

@@ -10,7 +10,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::quality::{FindingKind, Findings, Severity};
+use super::quality::{FindingKind, Findings};
 use super::ros2::{self, Imu, NavSatFix, TwistStamped, TwistWithCovarianceStamped};
 use super::trial::{SourceSpec, Stamp};
 use super::units::Unit;
@@ -77,17 +77,10 @@ fn report_absent_fields(
                 "mapped field `{field}` is missing from {absent} of {messages} messages of topic {topic}; channel {name} NaN there"
             )
         };
-        out.add(
-            Severity::Error,
-            FindingKind::Missing,
-            path,
-            Some(name),
-            None,
-            absent,
-            None,
-            None,
-            message,
-        );
+        out.error(FindingKind::Missing, path)
+            .channel(name)
+            .rows(absent)
+            .message(message);
     }
 }
 
@@ -370,17 +363,13 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         let (st, vals, fix) = match decoded {
             Ok(d) => d,
             Err(e) => {
-                out.add(
-                    Severity::Error,
-                    FindingKind::ParseError,
-                    path,
-                    None,
-                    Some(row),
-                    1,
-                    Some(msg.log_time as f64 * 1e-9),
-                    None,
-                    format!("message {row} of topic {topic} cannot be decoded: {e}; dropped"),
-                );
+                out.error(FindingKind::ParseError, path)
+                    .row(row)
+                    .rows(1)
+                    .t_start_s(Some(msg.log_time as f64 * 1e-9))
+                    .message(format!(
+                        "message {row} of topic {topic} cannot be decoded: {e}; dropped"
+                    ));
                 continue;
             }
         };
@@ -390,7 +379,14 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         let log = msg.log_time as f64 * 1e-9;
         if !use_log && st.is_none() && t_s.is_empty() {
             use_log = true;
-            out.add(Severity::Warning, FindingKind::TimeSource, path, Some("t"), Some(row), 0, Some(log), None, format!("topic {topic}: message {row} has no `{stamp_field}`; log time used for the whole topic"));
+            out.warning(FindingKind::TimeSource, path)
+                .channel("t")
+                .row(row)
+                .t_start_s(Some(log))
+                .message(format!(
+                    "topic {topic}: message {row} has no `{stamp_field}`; \
+                     log time used for the whole topic"
+                ));
         }
         t_s.push(st.unwrap_or(f64::NAN));
         log_s.push(log);
@@ -402,7 +398,10 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
         }
     }
     if truncated && !out_has_truncation(out, path) {
-        out.add(Severity::Error, FindingKind::Truncated, path, None, None, 0, None, None, format!("the file does not end with the MCAP magic: truncated after {total} messages; all complete messages kept"));
+        out.error(FindingKind::Truncated, path).message(format!(
+            "the file does not end with the MCAP magic: truncated after {total} messages; \
+             all complete messages kept"
+        ));
     }
     let Some(collector) = collector else {
         let list: Vec<String> = seen
@@ -488,17 +487,12 @@ fn report_damage(
                 )
             });
             let message = lost.describe(topic);
-            out.add(
-                Severity::Error,
-                FindingKind::ParseError,
-                path,
-                None,
-                Some(index),
-                rows,
-                t,
-                dt,
-                message,
-            );
+            out.error(FindingKind::ParseError, path)
+                .row(index)
+                .rows(rows)
+                .t_start_s(t)
+                .duration_s(dt)
+                .message(message);
             Some(rows)
         }
         walk::Damage::Rest(e) => {
@@ -507,7 +501,13 @@ fn report_damage(
             } else {
                 (FindingKind::ParseError, "the file is corrupt")
             };
-            out.add(Severity::Error, kind, path, None, Some(index), 0, last_log_s, None, format!("{what} after {total} messages ({index} of topic {topic}): {e}; the messages before are kept, the rest of the file is lost"));
+            out.error(kind, path)
+                .row(index)
+                .t_start_s(last_log_s)
+                .message(format!(
+                    "{what} after {total} messages ({index} of topic {topic}): {e}; \
+                     the messages before are kept, the rest of the file is lost"
+                ));
             None
         }
     }
@@ -533,19 +533,14 @@ fn report_no_fix(
         }
     }
     for (s, len) in runs {
-        out.add(
-            Severity::Warning,
-            FindingKind::NoFix,
-            path,
-            Some("lat"),
-            Some(rows[s]),
-            len as u64,
-            t_s.get(s).copied(),
-            None,
-            format!(
+        out.warning(FindingKind::NoFix, path)
+            .channel("lat")
+            .row(rows[s])
+            .rows(len as u64)
+            .t_start_s(t_s.get(s).copied())
+            .message(format!(
                 "{len} messages of {topic} without a GNSS fix from message {}; position NaN",
                 rows[s]
-            ),
-        );
+            ));
     }
 }

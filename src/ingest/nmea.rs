@@ -155,22 +155,15 @@ pub(crate) fn read(
         let (sentence, body, stated) = match split_sentence(line) {
             Ok(s) => s,
             Err(e) => {
-                out.add(
-                    Severity::Error,
-                    FindingKind::ParseError,
-                    path,
-                    None,
-                    Some(n),
-                    1,
-                    None,
-                    None,
-                    format!(
+                out.error(FindingKind::ParseError, path)
+                    .row(n)
+                    .rows(1)
+                    .message(format!(
                         "line {}: {}: `{}`; dropped",
                         n + 1,
                         crate::text::quote(&e, 120),
                         crate::text::quote(line.trim(), 120)
-                    ),
-                );
+                    ));
                 continue;
             }
         };
@@ -188,7 +181,12 @@ pub(crate) fn read(
                     rows: 1,
                     t_start_s: None,
                     duration_s: None,
-                    message: format!("line {}: checksum *{stated:02X} but the sentence gives *{computed:02X}: `{}`; dropped", n + 1, crate::text::quote(sentence, 120)),
+                    message: format!(
+                        "line {}: checksum *{stated:02X} but the sentence gives \
+                         *{computed:02X}: `{}`; dropped",
+                        n + 1,
+                        crate::text::quote(sentence, 120)
+                    ),
                 },
                 current.as_ref().map(|_| fixes.len()),
             ));
@@ -197,22 +195,15 @@ pub(crate) fn read(
         let parsed = match nmea::parse_str(sentence) {
             Ok(p) => p,
             Err(e) => {
-                out.add(
-                    Severity::Error,
-                    FindingKind::ParseError,
-                    path,
-                    None,
-                    Some(n),
-                    1,
-                    None,
-                    None,
-                    format!(
+                out.error(FindingKind::ParseError, path)
+                    .row(n)
+                    .rows(1)
+                    .message(format!(
                         "line {}: {}: `{}`; dropped",
                         n + 1,
                         describe(&e),
                         crate::text::quote(sentence, 120)
-                    ),
-                );
+                    ));
                 continue;
             }
         };
@@ -279,21 +270,15 @@ pub(crate) fn read(
     }
     fixes.extend(current.take());
     for (s, last, count) in line_runs(&no_fix_lines) {
-        out.add(
-            Severity::Warning,
-            FindingKind::NoFix,
-            path,
-            Some("lat"),
-            Some(s),
-            count,
-            None,
-            None,
-            format!(
+        out.warning(FindingKind::NoFix, path)
+            .channel("lat")
+            .row(s)
+            .rows(count)
+            .message(format!(
                 "{count} sentences without a valid fix on lines {}..={}; their position is NaN",
                 s + 1,
                 last + 1
-            ),
-        );
+            ));
     }
 
     let trial_date = trial_date
@@ -329,7 +314,12 @@ pub(crate) fn read(
         "NMEA UTC time".to_string()
     } else {
         if !fixes.is_empty() {
-            out.add(Severity::Warning, FindingKind::TimeSource, path, Some("t"), None, 0, None, None, "no date in the log (no RMC) and no trial date: times are seconds of the UTC day; set the trial's `date`".into());
+            out.warning(FindingKind::TimeSource, path)
+                .channel("t")
+                .message(
+                    "no date in the log (no RMC) and no trial date: \
+                     times are seconds of the UTC day; set the trial's `date`",
+                );
         }
         "NMEA UTC time of day".to_string()
     };
@@ -384,7 +374,14 @@ pub(crate) fn read(
     });
     let ellipsoidal = n_alt > 0 && n_sep == n_alt;
     if n_sep > 0 && n_sep < n_alt {
-        out.add(Severity::Warning, FindingKind::Datum, path, Some("alt"), None, n_alt - n_sep, None, None, format!("{} of {n_alt} GGA sentences give no geoid separation: `alt` is the altitude above mean sea level for all, not the ellipsoidal height", n_alt - n_sep));
+        let missing = n_alt - n_sep;
+        out.warning(FindingKind::Datum, path)
+            .channel("alt")
+            .rows(missing)
+            .message(format!(
+                "{missing} of {n_alt} GGA sentences give no geoid separation: `alt` is the \
+                 altitude above mean sea level for all, not the ellipsoidal height"
+            ));
     }
     if ellipsoidal {
         push(
@@ -419,7 +416,9 @@ pub(crate) fn read(
                 text.lines().count()
             )
         };
-        out.add(Severity::Error, FindingKind::Missing, path, None, None, 0, None, None, format!("{what}: no GPS channel (lat, lon, sog, cog, yaw, alt, gps_fix) comes from this source"));
+        out.error(FindingKind::Missing, path).message(format!(
+            "{what}: no GPS channel (lat, lon, sog, cog, yaw, alt, gps_fix) comes from this source"
+        ));
     }
     Ok(RawSource {
         file: path.to_path_buf(),

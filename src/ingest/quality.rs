@@ -74,20 +74,16 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
         if let Some(k) = last_kept.filter(|_| t.is_finite() && t < last && t > before_last) {
             keep[k] = false;
             let row = src.rows.get(k);
-            out.add(
-                Severity::Error,
-                FindingKind::NonMonotonic,
-                &src.file,
-                Some("t"),
-                Some(row),
-                1,
-                before_last.is_finite().then_some(before_last),
-                None,
-                format!(
-                    "time leaps to {last} s at {} and falls back to {t} s at the next record: that one record dropped as a time outlier",
+            out.error(FindingKind::NonMonotonic, &src.file)
+                .channel("t")
+                .row(row)
+                .rows(1)
+                .t_start_s(before_last.is_finite().then_some(before_last))
+                .message(format!(
+                    "time leaps to {last} s at {} and falls back to {t} s at the next record: \
+                     that one record dropped as a time outlier",
                     src.locate(row)
-                ),
-            );
+                ));
             // The outlier's predecessor stays the reference; this record is taken below.
             last = before_last;
             last_kept = None;
@@ -148,17 +144,12 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
                 ),
             ),
         };
-        out.add(
-            severity,
-            kind,
-            &src.file,
-            Some("t"),
-            Some(row),
-            count,
-            (last.is_finite()).then_some(last),
-            None,
-            message,
-        );
+        out.finding(severity, kind, &src.file)
+            .channel("t")
+            .row(row)
+            .rows(count)
+            .t_start_s((last.is_finite()).then_some(last))
+            .message(message);
     }
     if keep.iter().any(|k| !k) {
         src.retain(&keep);
@@ -193,17 +184,13 @@ fn report_gaps(src: &RawSource, settings: &QualitySettings, out: &mut Findings) 
                     src.locate(row)
                 );
                 let (t0, d) = (Some(t[w]), Some(gap));
-                out.add(
-                    Severity::Warning,
-                    kind,
-                    &src.file,
-                    Some("t"),
-                    Some(row),
-                    missing,
-                    t0,
-                    d,
-                    message,
-                );
+                out.warning(kind, &src.file)
+                    .channel("t")
+                    .row(row)
+                    .rows(missing)
+                    .t_start_s(t0)
+                    .duration_s(d)
+                    .message(message);
             }
         }
     }
@@ -268,24 +255,35 @@ pub(crate) fn check_channel(
     };
     for (s, len) in nan_runs {
         let (t0, d) = span(s, len);
-        out.add(
-            Severity::Warning,
-            FindingKind::NanRun,
-            file,
-            Some(name),
-            Some(src.rows.get(s)),
-            len as u64,
-            t0,
-            d,
-            format!("{len} NaN values from {}", src.locate(src.rows.get(s))),
-        );
+        out.warning(FindingKind::NanRun, file)
+            .channel(name)
+            .row(src.rows.get(s))
+            .rows(len as u64)
+            .t_start_s(t0)
+            .duration_s(d)
+            .message(format!(
+                "{len} NaN values from {}",
+                src.locate(src.rows.get(s))
+            ));
     }
 
     // An infinity (`inf`, `1e400` in a file) is out of every range, an unbounded one too.
     let implausible = |v: &f64| v.is_infinite() || (v.is_finite() && (*v < lo || *v > hi));
     for (s, len) in runs(values.iter().map(implausible)) {
         let (t0, d) = span(s, len);
-        out.add(Severity::Error, FindingKind::OutOfRange, file, Some(name), Some(src.rows.get(s)), len as u64, t0, d, format!("{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) from {}; set to NaN", values[s], src.locate(src.rows.get(s))));
+        let row = src.rows.get(s);
+        out.error(FindingKind::OutOfRange, file)
+            .channel(name)
+            .row(row)
+            .rows(len as u64)
+            .t_start_s(t0)
+            .duration_s(d)
+            .message(format!(
+                "{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) \
+                 from {}; set to NaN",
+                values[s],
+                src.locate(row)
+            ));
         values[s..s + len].fill(f64::NAN);
     }
 
@@ -444,7 +442,18 @@ fn check_extremes(
                 if len >= settings.clip_min_run {
                     clipped.push((s, len));
                     let (t0, d) = span(s, len);
-                    out.add(Severity::Warning, FindingKind::Clipped, file, Some(name), Some(src.rows.get(s)), len as u64, t0, d, format!("{len} identical samples at the series' extreme {extreme} from {}: sensor saturated", src.locate(src.rows.get(s))));
+                    let row = src.rows.get(s);
+                    out.warning(FindingKind::Clipped, file)
+                        .channel(name)
+                        .row(row)
+                        .rows(len as u64)
+                        .t_start_s(t0)
+                        .duration_s(d)
+                        .message(format!(
+                            "{len} identical samples at the series' extreme {extreme} \
+                             from {}: sensor saturated",
+                            src.locate(row)
+                        ));
                 }
             }
         }
@@ -459,21 +468,18 @@ fn check_extremes(
         };
         let found = spikes(values, settings.spike_window, settings.spike_z);
         for (i, z) in found.into_iter().filter(|(i, _)| !near_clip(*i)) {
-            out.add(
-                Severity::Warning,
-                FindingKind::Spike,
-                file,
-                Some(name),
-                Some(src.rows.get(i)),
-                1,
-                Some(t[i]),
-                None,
-                format!(
-                    "value {} stands {z:.1} robust sigmas off the lines through its neighbours at {}; kept",
+            let row = src.rows.get(i);
+            out.warning(FindingKind::Spike, file)
+                .channel(name)
+                .row(row)
+                .rows(1)
+                .t_start_s(Some(t[i]))
+                .message(format!(
+                    "value {} stands {z:.1} robust sigmas off the lines through its \
+                     neighbours at {}; kept",
                     values[i],
-                    src.locate(src.rows.get(i))
-                ),
-            );
+                    src.locate(row)
+                ));
         }
     }
 }
@@ -642,7 +648,20 @@ pub(crate) fn check_stuck_gps(src: &RawSource, settings: &QualitySettings, out: 
         let dur = t[i - 1] - t[start];
         if dur >= settings.stuck_min_s {
             let row = src.rows.get(start);
-            out.add(Severity::Warning, FindingKind::Stuck, &src.file, Some("lat"), Some(row), (i - start) as u64, Some(t[start]), Some(dur), format!("position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: GPS stuck", lat[start], lon[start], src.locate(row), settings.stuck_sog_mps));
+            out.warning(FindingKind::Stuck, &src.file)
+                .channel("lat")
+                .row(row)
+                .rows((i - start) as u64)
+                .t_start_s(Some(t[start]))
+                .duration_s(Some(dur))
+                .message(format!(
+                    "position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: \
+                     GPS stuck",
+                    lat[start],
+                    lon[start],
+                    src.locate(row),
+                    settings.stuck_sog_mps
+                ));
         }
     }
 }

@@ -123,31 +123,38 @@ impl Findings {
         }
     }
 
-    /// Adds a finding built from its parts.
-    #[allow(clippy::too_many_arguments)]
-    pub fn add(
+    /// Starts an error finding of `kind` in `file`; [`NewFinding::message`] adds it.
+    pub fn error(&mut self, kind: FindingKind, file: &Path) -> NewFinding<'_> {
+        self.finding(Severity::Error, kind, file)
+    }
+
+    /// Starts a warning finding of `kind` in `file`; [`NewFinding::message`] adds it.
+    pub fn warning(&mut self, kind: FindingKind, file: &Path) -> NewFinding<'_> {
+        self.finding(Severity::Warning, kind, file)
+    }
+
+    /// Starts a finding of `severity` and `kind` in `file`, without channel, row, time or
+    /// records until the builder's methods set them; [`NewFinding::message`] adds it.
+    pub fn finding(
         &mut self,
         severity: Severity,
         kind: FindingKind,
         file: &Path,
-        channel: Option<&str>,
-        row: Option<u64>,
-        rows: u64,
-        t_start_s: Option<f64>,
-        duration_s: Option<f64>,
-        message: String,
-    ) {
-        self.push(Finding {
-            severity,
-            kind,
-            file: file.to_path_buf(),
-            channel: channel.map(str::to_string),
-            row,
-            rows,
-            t_start_s,
-            duration_s,
-            message,
-        });
+    ) -> NewFinding<'_> {
+        NewFinding {
+            out: self,
+            finding: Finding {
+                severity,
+                kind,
+                file: file.to_path_buf(),
+                channel: None,
+                row: None,
+                rows: 0,
+                t_start_s: None,
+                duration_s: None,
+                message: String::new(),
+            },
+        }
     }
 
     /// Adds another collector's findings after this one's (caps counted over both).
@@ -184,6 +191,52 @@ impl Findings {
             });
         }
         self.list
+    }
+}
+
+/// A finding being built (from [`Findings::error`], [`Findings::warning`] or
+/// [`Findings::finding`]): set what is known, then [`NewFinding::message`] adds it.
+#[must_use = "a finding is added by `message`"]
+pub struct NewFinding<'a> {
+    out: &'a mut Findings,
+    finding: Finding,
+}
+
+impl NewFinding<'_> {
+    /// The canonical channel it concerns (`t` for time).
+    pub fn channel(mut self, channel: &str) -> Self {
+        self.finding.channel = Some(channel.to_string());
+        self
+    }
+
+    /// Its first record, 0-based (see [`Finding::row`]).
+    pub fn row(mut self, row: u64) -> Self {
+        self.finding.row = Some(row);
+        self
+    }
+
+    /// How many records it affects (default 0).
+    pub fn rows(mut self, rows: u64) -> Self {
+        self.finding.rows = rows;
+        self
+    }
+
+    /// Its start, s, when known.
+    pub fn t_start_s(mut self, t_start_s: Option<f64>) -> Self {
+        self.finding.t_start_s = t_start_s;
+        self
+    }
+
+    /// Its duration, s, when known.
+    pub fn duration_s(mut self, duration_s: Option<f64>) -> Self {
+        self.finding.duration_s = duration_s;
+        self
+    }
+
+    /// What happened and what was done: adds the finding (or counts it, past the cap).
+    pub fn message(mut self, message: impl Into<String>) {
+        self.finding.message = message.into();
+        self.out.push(self.finding);
     }
 }
 
