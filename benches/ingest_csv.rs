@@ -24,11 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         findings = t.quality.findings.len();
     }
     let mut read_best = f64::NAN;
-    if let Some(source) = spec
-        .sources
-        .first()
-        .filter(|s| s.format == seakeep::ingest::Format::Csv)
-    {
+    if let Some(seakeep::ingest::SourceSpec::Csv(source)) = spec.sources.first() {
         let header = source.header.unwrap_or(true);
         let names =
             seakeep::ingest::csv::column_names(&source.path, source.delimiter_byte(), header)?;

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use seakeep::ingest::trial::{Band, Integration, WaveHeading};
-use seakeep::ingest::{Campaign, IngestError, TrialSpec, load};
+use seakeep::ingest::{Campaign, IngestError, SourceSpec, TrialSpec, load};
 
 fn fixture(name: &str) -> String {
     format!(
@@ -96,7 +96,50 @@ fn per_format_keys_are_checked() {
     let body = format!("id = \"a\"\n{}topic = \"/imu\"\n", rest_source());
     let (msg, _) = err_text(&body, "csv-topic");
     assert!(
-        msg.contains("source[0].topic") && msg.contains("csv"),
+        msg.contains("source[0]: csv source: unknown field `topic`, expected one of"),
+        "{msg}"
+    );
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    let mcap = |extra: &str| {
+        format!(
+            "id = \"a\"\n[[source]]\npath = \"{}\"\nformat = \"mcap\"\ntopic = \"/imu\"\n{extra}",
+            fixture("imu_zstd.mcap")
+        )
+    };
+    // A key of another format on the second source: named with the source's index.
+    let csv_with_topic = rest_source().replace("[[source]]", "[[source]]\ntopic = \"/x\"");
+    let body = format!("{}\n{csv_with_topic}", mcap("time = \"log\""));
+    let (msg, _) = err_text(&body, "csv-topic-second");
+    assert!(
+        msg.contains("source[1]: csv source: unknown field `topic`"),
+        "{msg}"
+    );
+    let (msg, _) = err_text(&mcap("delimiter = \";\""), "mcap-delimiter");
+    assert!(
+        msg.contains("source[0]: mcap source: unknown field `delimiter`"),
+        "{msg}"
+    );
+    let (msg, _) = err_text(&mcap("rate_hz = \"fast\""), "mcap-rate");
+    assert!(msg.contains("unknown field `rate_hz`"), "{msg}");
+    let body = rest_source().replace("unit = \"s\" }", "unit = \"s\", stamp = \"log\" }");
+    let (msg, _) = err_text(&format!("id = \"a\"\n{body}"), "csv-stamp");
+    assert!(
+        msg.contains("source[0]: csv source: unknown field `stamp`") && msg.contains("time"),
+        "{msg}"
+    );
+    let body = format!("id = \"a\"\n{}position_m = \"here\"\n", rest_source());
+    let (msg, _) = err_text(&body, "csv-position-type");
+    assert!(
+        msg.contains("source[0]") && msg.contains("position_m"),
+        "{msg}"
+    );
+    let body = rest_source().replace("format = \"csv\"", "format = \"xls\"");
+    let (msg, _) = err_text(&format!("id = \"a\"\n{body}"), "bad-format");
+    assert!(msg.contains("source[0]") && msg.contains("`xls`"), "{msg}");
+    let body = rest_source().replace("format = \"csv\"\n", "");
+    let (msg, _) = err_text(&format!("id = \"a\"\n{body}"), "no-format");
+    assert!(
+        msg.contains("source[0]") && msg.contains("`format`"),
         "{msg}"
     );
     let body = format!("id = \"a\"\n{}rate_hz = 100.0\n", rest_source());
@@ -223,14 +266,14 @@ channels.accel_z = { column = "az", unit = "g" }
     assert_eq!(r1.conditions.hs_m, Some(1.25), "tables merge key by key");
     assert_eq!(r1.processing.integration, Integration::Chain);
     assert_eq!(r1.quality.spike_z, 6.0);
-    assert_eq!(r1.sources[0].path, dir.join("run-01").join("imu.csv"));
+    assert_eq!(r1.sources[0].path(), dir.join("run-01").join("imu.csv"));
     assert_eq!(
         c.runs[0].expect.as_ref().unwrap().truth,
         Some(dir.join("run-01/truth.csv"))
     );
     let r2 = &c.runs[1].spec;
     assert_eq!(r2.conditions.sea_state, Some(3));
-    assert_eq!(r2.sources[0].path, dir.join("shared.csv"));
+    assert_eq!(r2.sources[0].path(), dir.join("shared.csv"));
     for run in &c.runs {
         let t = load(&run.spec).unwrap();
         assert_eq!(t.channel("accel_z").unwrap()[0], 9.80665);
@@ -275,9 +318,12 @@ fn mcap_time_shorthand_equals_the_table_form() {
         TrialSpec::from_path(write(&dir, "table.toml", &source("{ stamp = \"log\" }"))).unwrap();
     assert_eq!(short.sources, table.sources);
     let header = TrialSpec::from_path(write(&dir, "header.toml", &source("\"header\""))).unwrap();
+    let SourceSpec::Mcap(mcap) = &header.sources[0] else {
+        panic!("an MCAP source: {:?}", header.sources[0]);
+    };
     assert_eq!(
-        header.sources[0].time.as_ref().unwrap().stamp,
-        Some(seakeep::ingest::trial::Stamp::Header)
+        mcap.time.as_ref().unwrap().stamp,
+        Some(seakeep::ingest::source::Stamp::Header)
     );
     // Log time is 3 ms after the header stamps in this fixture.
     let (a, b) = (load(&short).unwrap(), load(&header).unwrap());

@@ -463,7 +463,7 @@ pub fn trial_toml(data: &[u8]) {
     let path = put("fuzzed-trial.toml", text(data).as_bytes());
     match TrialSpec::from_path(&path) {
         Ok(spec) => {
-            if !spec.sources.is_empty() && spec.sources.iter().all(|s| s.path == csv) {
+            if !spec.sources.is_empty() && spec.sources.iter().all(|s| s.path() == csv) {
                 load_checked("trial_toml", &spec);
             }
         }

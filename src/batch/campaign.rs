@@ -158,11 +158,11 @@ pub fn input_hash(run: &Run, opts: &ProcessOptions) -> Result<String> {
     h.update(format!("{opts:?}").as_bytes());
     for src in &run.spec.sources {
         // A device (`/dev/zero`) would be hashed forever: refused as ingest refuses it.
-        crate::ingest::check_regular_file(&src.path)?;
-        let mut f = std::fs::File::open(&src.path).map_err(|e| Error::io(&src.path, e))?;
+        crate::ingest::check_regular_file(src.path())?;
+        let mut f = std::fs::File::open(src.path()).map_err(|e| Error::io(src.path(), e))?;
         let mut buf = vec![0u8; 1 << 16];
         loop {
-            let n = f.read(&mut buf).map_err(|e| Error::io(&src.path, e))?;
+            let n = f.read(&mut buf).map_err(|e| Error::io(src.path(), e))?;
             if n == 0 {
                 break;
             }

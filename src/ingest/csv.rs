@@ -12,7 +12,7 @@ use polars::prelude::{
 };
 
 use super::quality::{FindingKind, Findings};
-use super::trial::{SourceSpec, TimeUnit};
+use super::source::{CsvSource, TimeUnit};
 use super::units::Unit;
 use super::{IngestError, RawChannel, RawSource, Records, RowLabel};
 
@@ -74,11 +74,7 @@ fn quiet_polars() {
     ONCE.call_once(|| polars::error::set_warning_function(|_, _| {}));
 }
 
-fn read_frame(
-    path: &Path,
-    spec: &SourceSpec,
-    fields: Vec<Field>,
-) -> Result<DataFrame, IngestError> {
+fn read_frame(path: &Path, spec: &CsvSource, fields: Vec<Field>) -> Result<DataFrame, IngestError> {
     quiet_polars();
     let names: Vec<PlSmallStr> = fields.iter().map(|f| f.name().clone()).collect();
     let schema = Schema::from_iter(fields);
@@ -157,7 +153,7 @@ enum Table {
 impl Table {
     fn read(
         path: &Path,
-        spec: &SourceSpec,
+        spec: &CsvSource,
         header_names: &[String],
         fields: Vec<Field>,
     ) -> Result<Self, IngestError> {
@@ -217,7 +213,7 @@ impl Table {
 /// Strings of a column at `rows` (for messages about unparsable values); `None` where the
 /// general reader has no such row (it can count records otherwise than the fast path: a
 /// `"` inside a field, text to the fast path, may open a quote to polars).
-fn texts(path: &Path, spec: &SourceSpec, column: &str, rows: &[usize]) -> Vec<Option<String>> {
+fn texts(path: &Path, spec: &CsvSource, column: &str, rows: &[usize]) -> Vec<Option<String>> {
     let df = read_frame(
         path,
         spec,
@@ -278,7 +274,7 @@ fn column_list(names: &[String], delimiter: u8) -> String {
 ///
 /// # Errors
 /// [`IngestError`] when the file cannot be read as CSV or lacks its time column.
-pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, IngestError> {
+pub(crate) fn read(spec: &CsvSource, out: &mut Findings) -> Result<RawSource, IngestError> {
     let path = spec.path.as_path();
     let header = spec.header.unwrap_or(true);
     let names = column_names(path, spec.delimiter_byte(), header)?;
@@ -286,10 +282,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     let list = column_list(&names, spec.delimiter_byte());
 
     let mut fields = Vec::new();
-    let time = spec
-        .time
-        .as_ref()
-        .and_then(|t| Some((t.column.clone()?, t.unit?)));
+    let time = spec.time.as_ref().map(|t| (t.column.clone(), t.unit));
     if let Some((column, unit)) = &time {
         if !has(column) {
             return Err(IngestError::Read {
@@ -307,7 +300,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     }
     let mut mapped = Vec::new();
     for (channel, ch) in &spec.channels {
-        let column = ch.column.clone().unwrap_or_default();
+        let column = ch.column.clone();
         if !has(&column) {
             out.error(FindingKind::Missing, path)
                 .channel(channel)
@@ -476,7 +469,7 @@ fn report_joined_lines(path: &Path, header: bool, records: usize, out: &mut Find
 #[allow(clippy::too_many_arguments)]
 fn report_unparsable(
     path: &Path,
-    spec: &SourceSpec,
+    spec: &CsvSource,
     channel: &str,
     column: &str,
     nulls: &[usize],

@@ -12,9 +12,8 @@ use rayon::prelude::*;
 use super::align::{self, TimeBase};
 use super::quality::{self, Findings};
 use super::{
-    ChannelMeta, Finding, FindingKind, Format, Frame, IngestError, IngestMeta, Ingested,
-    QualityReport, QualitySettings, RawSource, SourceSpec, SourceSummary, TrialSpec, csv, mcap,
-    nmea, units,
+    ChannelMeta, Finding, FindingKind, Frame, IngestError, IngestMeta, Ingested, QualityReport,
+    QualitySettings, RawSource, SourceSpec, SourceSummary, TrialSpec, csv, mcap, nmea, units,
 };
 
 /// Times at or above this are taken as Unix epoch seconds (1973-03-03); below as relative.
@@ -80,14 +79,14 @@ fn prepare<'a>(
     out: &mut Findings,
 ) -> Result<Prepared<'a>, IngestError> {
     let settings = &trial.quality;
-    super::check_regular_file(&source.path)?;
-    let mut raw = match source.format {
-        Format::Csv => csv::read(source, out)?,
-        Format::Mcap => mcap::read(source, out)?,
-        Format::Nmea => nmea::read(source, trial.date.as_deref(), out)?,
+    super::check_regular_file(source.path())?;
+    let mut raw = match source {
+        SourceSpec::Csv(s) => csv::read(s, out)?,
+        SourceSpec::Mcap(s) => mcap::read(s, out)?,
+        SourceSpec::Nmea(s) => nmea::read(s, trial.date.as_deref(), out)?,
     };
     let conversions = to_canonical(&mut raw, source);
-    if let Some(off) = source.time_offset_s {
+    if let Some(off) = source.time_offset_s() {
         raw.t_s.iter_mut().for_each(|t| *t += off);
     }
     anchor_relative_clock(&mut raw, trial.date.as_deref().and_then(date_time_epoch_s));
@@ -136,7 +135,7 @@ fn to_canonical(raw: &mut RawSource, spec: &SourceSpec) -> Vec<(f64, f64)> {
             let sign = if ch.flu {
                 1.0
             } else {
-                spec.frame.sign_to_flu(&ch.name)
+                spec.frame().sign_to_flu(&ch.name)
             };
             let k = scale * sign;
             if k != 1.0 {
@@ -435,9 +434,9 @@ impl FrameBuilder {
             source: ch.source.clone(),
             unit: ch.unit.name().into(),
             scale,
-            frame: if ch.flu { Frame::Flu } else { p.spec.frame },
+            frame: if ch.flu { Frame::Flu } else { p.spec.frame() },
             frame_sign,
-            position_m: p.spec.position_m,
+            position_m: p.spec.position_m(),
             original_rate_hz: rate_hz,
             time_source: raw.time_source.clone(),
             interpolated: placement.is_none(),

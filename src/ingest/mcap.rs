@@ -12,7 +12,7 @@ use std::path::Path;
 
 use super::quality::{FindingKind, Findings};
 use super::ros2::{self, Imu, NavSatFix, TwistStamped, TwistWithCovarianceStamped};
-use super::trial::{SourceSpec, Stamp};
+use super::source::{McapSource, Stamp};
 use super::units::Unit;
 use super::{Format, IngestError, RawChannel, RawSource, Records, RowLabel};
 
@@ -154,9 +154,9 @@ fn imu_channels(with_attitude: bool) -> Vec<(String, String, Unit)> {
 /// # Errors
 /// [`IngestError`] when the file is not an MCAP, or the topic is absent or of a type this
 /// layer does not read (the hint lists the topics).
-pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, IngestError> {
+pub(crate) fn read(spec: &McapSource, out: &mut Findings) -> Result<RawSource, IngestError> {
     let path = spec.path.as_path();
-    let topic = spec.topic.clone().unwrap_or_default();
+    let topic = spec.topic.clone();
     let bytes = read_bytes(path)?;
     let truncated = !bytes.ends_with(mcap::MAGIC);
     let time = spec.time.clone().unwrap_or_default();
@@ -250,7 +250,7 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
                             .map(|(n, c)| {
                                 (
                                     n.clone(),
-                                    c.field.clone().unwrap_or_default(),
+                                    c.field.clone(),
                                     Unit::parse(&c.unit).unwrap_or(Unit::One),
                                 )
                             })

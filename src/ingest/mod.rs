@@ -38,6 +38,7 @@ pub mod quality;
 mod raw;
 mod report;
 pub mod ros2;
+pub mod source;
 pub mod trial;
 pub mod units;
 
@@ -52,7 +53,8 @@ pub use load::{EPOCH_THRESHOLD_S, load};
 pub use output::write_frame;
 pub use quality::{Finding, FindingKind, QualityReport, Severity, SourceSummary};
 pub(crate) use raw::{RawChannel, RawSource, Records, RowLabel};
-pub use trial::{Format, QualitySettings, SourceSpec, TrialSpec};
+pub use source::{Format, SourceSpec};
+pub use trial::{QualitySettings, TrialSpec};
 pub use units::{Frame, Unit};
 
 /// Errors of the ingest layer. Problems inside a log that leave the rest usable are not

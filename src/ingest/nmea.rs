@@ -131,7 +131,7 @@ fn describe(e: &nmea::Error) -> String {
 }
 
 pub(crate) fn read(
-    spec: &super::SourceSpec,
+    spec: &super::source::NmeaSource,
     trial_date: Option<&str>,
     out: &mut Findings,
 ) -> Result<RawSource, IngestError> {
