@@ -28,6 +28,9 @@ pub enum Error {
     /// A figure, PDF or HTML report error.
     #[error(transparent)]
     Report(#[from] crate::report::ReportError),
+    /// A numeric table file (a signal, motion or cue CSV).
+    #[error(transparent)]
+    Table(#[from] crate::table::TableError),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use seakeep::dsp::design::{BandType, cheby1};
 use seakeep::dsp::sos::{sosfilt, sosfiltfilt};
-use seakeep::table::Table;
+use seakeep::table::NumericTable;
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("seakeep-cli-filter-{}", std::process::id()));
@@ -146,7 +146,7 @@ fn apply_filters_every_column_but_t() {
         .map(|t| (2.0 * std::f64::consts::PI * 9.0 * t).cos())
         .collect();
     let input = tmp("in.csv");
-    Table::new(
+    NumericTable::new(
         vec!["t".into(), "a".into(), "b".into()],
         vec![t.clone(), a.clone(), b.clone()],
     )
@@ -178,7 +178,7 @@ fn apply_filters_every_column_but_t() {
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let got = Table::read_csv(&output).unwrap();
+        let got = NumericTable::read_csv(&output).unwrap();
         assert_eq!(got.names(), ["t", "a", "b"]);
         assert_eq!(got.column("t").unwrap(), t.as_slice());
         // CSV keeps shortest round-trip digits, so the values are exact.
@@ -205,7 +205,7 @@ fn response_table_has_digital_and_analog_columns() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let t = Table::from_reader(out.stdout.as_slice(), "stdout").unwrap();
+    let t = NumericTable::from_reader(out.stdout.as_slice(), "stdout").unwrap();
     assert_eq!(t.n_rows(), 50);
     let f = t.column("f_hz").unwrap();
     let d = t.column("digital_mag_db").unwrap();

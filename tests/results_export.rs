@@ -26,7 +26,7 @@ fn column(df: &polars::prelude::DataFrame, name: &str) -> Vec<Option<f64>> {
 }
 
 fn csv_column(path: &Path, name: &str) -> Vec<f64> {
-    let t = seakeep::table::Table::read_csv(path);
+    let t = seakeep::table::NumericTable::read_csv(path);
     match t {
         Ok(t) => t.column(name).unwrap().to_vec(),
         // platform.csv has a text column (violation): read the named one by hand.

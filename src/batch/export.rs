@@ -147,8 +147,8 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
             "no series.parquet and no motion.csv: not a processed run directory",
         ));
     }
-    let motion = crate::table::Table::read_csv(&motion_path)?;
-    let get = |t: &crate::table::Table, p: &Path, name: &str| -> Result<Vec<f64>> {
+    let motion = crate::table::NumericTable::read_csv(&motion_path)?;
+    let get = |t: &crate::table::NumericTable, p: &Path, name: &str| -> Result<Vec<f64>> {
         t.column(name)
             .map(<[f64]>::to_vec)
             .ok_or_else(|| Error::input(p, format!("no column '{name}'")))
@@ -234,7 +234,7 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
     let cue_path = dir.join("cues.csv");
     let mut cues = vec![vec![None; n]; cue_columns().len()];
     if cue_path.exists() {
-        let table = crate::table::Table::read_csv(&cue_path)?;
+        let table = crate::table::NumericTable::read_csv(&cue_path)?;
         let tc = get(&table, &cue_path, "t_s")?;
         // cues.csv names the simulator's pose heave_m, roll_rad, pitch_rad.
         let csv_name = |c: &'static str| match c {

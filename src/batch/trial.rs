@@ -641,17 +641,24 @@ pub(crate) fn motion_series(m: &Motion) -> [&[f64]; 10] {
 }
 
 fn write_motion_csv(path: &Path, t_s: &[f64], m: &Motion, valid: &[bool]) -> Result<()> {
-    let err = |e: csv::Error| Error::input(path, format!("cannot write: {e}"));
-    let mut w = csv::Writer::from_path(path).map_err(err)?;
-    w.write_record(MOTION_COLUMNS.iter().chain(&["valid"]))
+    use crate::table::{NumericWriter, TableError};
+    let err = |e: TableError| match e {
+        TableError::Io { source, .. } => Error::input(path, format!("cannot write: {source}")),
+        other => other.into(),
+    };
+    let mut w = NumericWriter::create(path).map_err(err)?;
+    w.header(MOTION_COLUMNS.iter().chain(&["valid"]))
         .map_err(err)?;
     let cols = motion_series(m);
     for i in 0..t_s.len() {
         let row = std::iter::once(t_s[i]).chain(cols.iter().map(|c| c[i]));
-        crate::table::write_f64_fields(&mut w, row, false).map_err(err)?;
+        w.numbers(row).map_err(err)?;
         let ok = valid.get(i).copied().unwrap_or(false);
-        w.write_field(if ok { "1" } else { "0" }).map_err(err)?;
-        w.write_record(None::<&[u8]>).map_err(err)?;
+        w.text(if ok { "1" } else { "0" }).map_err(err)?;
+        w.end_row().map_err(err)?;
     }
-    w.flush().map_err(|e| Error::io(path, e))
+    w.finish().map_err(|e| match e {
+        TableError::Io { source, .. } => Error::io(path, source),
+        other => other.into(),
+    })
 }

@@ -1,6 +1,6 @@
 //! `seakeep filter design|apply|response`: maps flags or a filter file onto a design.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand, ValueEnum};
@@ -8,7 +8,7 @@ use seakeep::dsp::design::{BandType, IirSpec, Zpk};
 use seakeep::dsp::integrate::{Phase, apply};
 use seakeep::dsp::response::{Point, analog_response, log_grid, sos_response};
 use seakeep::dsp::spec::{FilterSpec, family_from};
-use seakeep::table::Table;
+use seakeep::table::NumericTable;
 use serde_json::json;
 
 #[derive(Debug, Subcommand)]
@@ -121,112 +121,129 @@ pub fn run(cmd: FilterCmd) -> anyhow::Result<()> {
             design,
             analog,
             json,
-        } => {
-            let spec = design.spec()?;
-            let fs = design.fs()?;
-            let zpk = spec.digital_zpk(fs)?;
-            let sos = spec.digital_sos(fs)?;
-            let analog_zpk = if analog {
-                Some(spec.analog_zpk()?)
-            } else {
-                None
-            };
-            if json {
-                let mut out = json!({
-                    "family": spec.family.name(), "order": spec.order, "btype": spec.btype.name(),
-                    "cutoff_hz": spec.cutoff_hz, "fs_hz": fs, "family_params": spec.family,
-                    "sos": sos, "zpk": zpk_json(&zpk),
-                });
-                if let Some(a) = &analog_zpk {
-                    out["analog_zpk_radps"] = zpk_json(a);
-                }
-                println!("{}", serde_json::to_string_pretty(&out)?);
-            } else {
-                println!(
-                    "{} order {} {} {:?} Hz at fs = {fs} Hz",
-                    spec.family.name(),
-                    spec.order,
-                    spec.btype,
-                    spec.cutoff_hz
-                );
-                println!("sections [b0, b1, b2, a0, a1, a2]:");
-                for s in sos.sections() {
-                    println!("  {}", s.map(|c| format!("{c:+.12e}")).join("  "));
-                }
-                print_zpk("digital (z-plane)", &zpk);
-                if let Some(a) = &analog_zpk {
-                    print_zpk("analog (s-plane, rad/s)", a);
-                }
-            }
-        }
+        } => run_design(&design, analog, json),
         FilterCmd::Apply {
             design,
             mode,
             input,
             output,
-        } => {
-            let sos = design.spec()?.digital_sos(design.fs()?)?;
-            let phase = match mode {
-                Mode::Causal => Phase::Causal,
-                Mode::ZeroPhase => Phase::ZeroPhase,
-            };
-            let mut table = Table::read_csv(&input)?;
-            let names = table.names().to_vec();
-            for (name, col) in names.iter().zip(table.columns_mut()) {
-                if name != "t" {
-                    *col = apply(std::slice::from_ref(&sos), col, phase)
-                        .with_context(|| format!("{}: column '{name}'", input.display()))?;
-                }
-            }
-            table.write_csv(&output)?;
-            eprintln!(
-                "wrote {} ({} rows, {} columns)",
-                output.display(),
-                table.n_rows(),
-                names.len()
-            );
-        }
+        } => run_apply(&design, mode, &input, &output),
         FilterCmd::Response {
             design,
             analog,
             points,
             fmin,
             fmax,
-        } => {
-            let spec = design.spec()?;
-            let fs = if analog {
-                design.fs
-            } else {
-                Some(design.fs()?)
-            };
-            let lo = spec.cutoff_hz.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi = spec.cutoff_hz.iter().cloned().fold(0.0, f64::max);
-            let fmin = fmin.unwrap_or(lo / 100.0);
-            let fmax = fmax.unwrap_or(fs.map_or(hi * 100.0, |fs| 0.499 * fs));
-            if !(fmin > 0.0 && fmin < fmax) || points < 2 {
-                bail!(
-                    "the grid needs 0 < --fmin < --fmax and at least 2 --points (got {fmin}, {fmax}, {points})"
-                );
-            }
-            let grid = log_grid(fmin, fmax, points);
-            let digital = fs
-                .map(|fs| Ok::<_, anyhow::Error>(sos_response(&spec.digital_sos(fs)?, &grid, fs)))
-                .transpose()?;
-            let analog = analog
-                .then(|| spec.analog_zpk().map(|z| analog_response(&z, &grid)))
-                .transpose()?;
-            let mut names = vec!["f_hz".to_string()];
-            let mut cols = vec![grid];
-            for (label, resp) in [("digital", &digital), ("analog", &analog)] {
-                if let Some(r) = resp {
-                    push_response(label, r, &mut names, &mut cols);
-                }
-            }
-            Table::new(names, cols)
-                .map_err(anyhow::Error::msg)?
-                .write_to(std::io::stdout().lock())?;
+        } => run_response(&design, analog, points, fmin, fmax),
+    }
+}
+
+/// `filter design`: the sections and zeros/poles/gain, as text or JSON.
+fn run_design(design: &DesignArgs, analog: bool, json: bool) -> anyhow::Result<()> {
+    let spec = design.spec()?;
+    let fs = design.fs()?;
+    let zpk = spec.digital_zpk(fs)?;
+    let sos = spec.digital_sos(fs)?;
+    let analog_zpk = if analog {
+        Some(spec.analog_zpk()?)
+    } else {
+        None
+    };
+    if json {
+        let mut out = json!({
+            "family": spec.family.name(), "order": spec.order, "btype": spec.btype.name(),
+            "cutoff_hz": spec.cutoff_hz, "fs_hz": fs, "family_params": spec.family,
+            "sos": sos, "zpk": zpk_json(&zpk),
+        });
+        if let Some(a) = &analog_zpk {
+            out["analog_zpk_radps"] = zpk_json(a);
+        }
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!(
+            "{} order {} {} {:?} Hz at fs = {fs} Hz",
+            spec.family.name(),
+            spec.order,
+            spec.btype,
+            spec.cutoff_hz
+        );
+        println!("sections [b0, b1, b2, a0, a1, a2]:");
+        for s in sos.sections() {
+            println!("  {}", s.map(|c| format!("{c:+.12e}")).join("  "));
+        }
+        print_zpk("digital (z-plane)", &zpk);
+        if let Some(a) = &analog_zpk {
+            print_zpk("analog (s-plane, rad/s)", a);
         }
     }
+    Ok(())
+}
+
+/// `filter apply`: every column but `t` of a CSV filtered.
+fn run_apply(design: &DesignArgs, mode: Mode, input: &Path, output: &Path) -> anyhow::Result<()> {
+    let sos = design.spec()?.digital_sos(design.fs()?)?;
+    let phase = match mode {
+        Mode::Causal => Phase::Causal,
+        Mode::ZeroPhase => Phase::ZeroPhase,
+    };
+    let mut table = NumericTable::read_csv(input)?;
+    let names = table.names().to_vec();
+    for (name, col) in names.iter().zip(table.columns_mut()) {
+        if name != "t" {
+            *col = apply(std::slice::from_ref(&sos), col, phase)
+                .with_context(|| format!("{}: column '{name}'", input.display()))?;
+        }
+    }
+    table.write_csv(output)?;
+    eprintln!(
+        "wrote {} ({} rows, {} columns)",
+        output.display(),
+        table.n_rows(),
+        names.len()
+    );
+    Ok(())
+}
+
+/// `filter response`: the frequency response on a log grid, as CSV on stdout.
+fn run_response(
+    design: &DesignArgs,
+    analog: bool,
+    points: usize,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+) -> anyhow::Result<()> {
+    let spec = design.spec()?;
+    let fs = if analog {
+        design.fs
+    } else {
+        Some(design.fs()?)
+    };
+    let lo = spec.cutoff_hz.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = spec.cutoff_hz.iter().cloned().fold(0.0, f64::max);
+    let fmin = fmin.unwrap_or(lo / 100.0);
+    let fmax = fmax.unwrap_or(fs.map_or(hi * 100.0, |fs| 0.499 * fs));
+    if !(fmin > 0.0 && fmin < fmax) || points < 2 {
+        bail!(
+            "the grid needs 0 < --fmin < --fmax and at least 2 --points (got {fmin}, {fmax}, {points})"
+        );
+    }
+    let grid = log_grid(fmin, fmax, points);
+    let digital = fs
+        .map(|fs| Ok::<_, anyhow::Error>(sos_response(&spec.digital_sos(fs)?, &grid, fs)))
+        .transpose()?;
+    let analog = analog
+        .then(|| spec.analog_zpk().map(|z| analog_response(&z, &grid)))
+        .transpose()?;
+    let mut names = vec!["f_hz".to_string()];
+    let mut cols = vec![grid];
+    for (label, resp) in [("digital", &digital), ("analog", &analog)] {
+        if let Some(r) = resp {
+            push_response(label, r, &mut names, &mut cols);
+        }
+    }
+    NumericTable::new(names, cols)
+        .map_err(anyhow::Error::msg)?
+        .write_to(std::io::stdout().lock())?;
     Ok(())
 }
 

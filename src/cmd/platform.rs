@@ -105,76 +105,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             roll_deg,
             pitch_deg,
             json,
-        } => {
-            let p = load(&config)?;
-            let pose = p.pose_from_heave(heave_m, roll_deg.to_radians(), pitch_deg.to_radians());
-            let ik = p.inverse_kinematics(&pose)?;
-            let mut violations = Vec::new();
-            p.pose_violations(&ik, &mut violations);
-            let cond = p.condition_number(&ik);
-            if json {
-                let out = json!({"pose": pose, "heave_m": heave_m, "legs": ik.legs, "condition_number": cond, "violations": violations});
-                println!("{}", serde_json::to_string_pretty(&out)?);
-            } else {
-                for (i, l) in ik.legs.iter().enumerate() {
-                    println!(
-                        "leg {}: length {:.6} m, theta {:.4} deg, slider {:.6} m",
-                        i + 1,
-                        l.length_m,
-                        l.theta_rad.to_degrees(),
-                        l.slider_m
-                    );
-                }
-                println!("condition number {cond:.4}");
-                violations.iter().for_each(|v| println!("exceeded: {v}"));
-            }
-            Ok(exit(violations.len()))
-        }
+        } => run_ik(config, heave_m, roll_deg, pitch_deg, json),
         Args::Fk {
             config,
             lengths_m,
             json,
-        } => {
-            let p = load(&config)?;
-            let lengths = [lengths_m[0], lengths_m[1], lengths_m[2]];
-            let pose = p.forward_kinematics(&lengths, &p.home_pose())?;
-            let heave_m = pose.h_m - p.home_height_m();
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&json!({"pose": pose, "heave_m": heave_m}))?
-                );
-            } else {
-                println!(
-                    "heave {heave_m:.6} m, roll {:.6} deg, pitch {:.6} deg",
-                    pose.roll_rad.to_degrees(),
-                    pose.pitch_rad.to_degrees()
-                );
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        } => run_fk(config, lengths_m, json),
         Args::Dynamics {
             config,
             trajectory,
             output,
             smooth_half_window,
             json,
-        } => {
-            let p = load(&config)?;
-            let (traj, samples) = run_trajectory(&p, &trajectory, smooth_half_window)?;
-            pf::write_samples_csv(&output, &samples, None)?;
-            let needs = p.needs(&samples);
-            let meta = json!({"platform": config, "trajectory": trajectory, "derivatives": traj.derivatives, "needs": needs});
-            let meta_path = output.with_extension("meta.json");
-            std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)?)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", meta_path.display()))?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&meta)?)
-            } else {
-                println!("{needs}")
-            }
-            Ok(exit(needs.violations.len()))
-        }
+        } => run_dynamics(config, trajectory, output, smooth_half_window, json),
         Args::Workspace {
             config,
             trajectory,
@@ -183,25 +126,120 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             heave_step_m,
             smooth_half_window,
             json,
-        } => {
-            let p = load(&config)?;
-            let envelope = p.envelope_over(heave_min_m, heave_max_m, heave_step_m)?;
-            let needs = match &trajectory {
-                Some(path) => Some(p.needs(&run_trajectory(&p, path, smooth_half_window)?.1)),
-                None => None,
-            };
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(
-                        &json!({"envelope": envelope.rows, "needs": needs})
-                    )?
-                );
-            } else {
-                println!("{envelope}");
-                needs.iter().for_each(|n| println!("\n{n}"));
-            }
-            Ok(exit(needs.map_or(0, |n| n.violations.len())))
-        }
+        } => run_workspace(
+            config,
+            trajectory,
+            heave_min_m,
+            heave_max_m,
+            heave_step_m,
+            smooth_half_window,
+            json,
+        ),
     }
+}
+
+/// `platform ik`: inverse kinematics at one pose.
+fn run_ik(
+    config: Option<PathBuf>,
+    heave_m: f64,
+    roll_deg: f64,
+    pitch_deg: f64,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let p = load(&config)?;
+    let pose = p.pose_from_heave(heave_m, roll_deg.to_radians(), pitch_deg.to_radians());
+    let ik = p.inverse_kinematics(&pose)?;
+    let mut violations = Vec::new();
+    p.pose_violations(&ik, &mut violations);
+    let cond = p.condition_number(&ik);
+    if json {
+        let out = json!({"pose": pose, "heave_m": heave_m, "legs": ik.legs, "condition_number": cond, "violations": violations});
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        for (i, l) in ik.legs.iter().enumerate() {
+            println!(
+                "leg {}: length {:.6} m, theta {:.4} deg, slider {:.6} m",
+                i + 1,
+                l.length_m,
+                l.theta_rad.to_degrees(),
+                l.slider_m
+            );
+        }
+        println!("condition number {cond:.4}");
+        violations.iter().for_each(|v| println!("exceeded: {v}"));
+    }
+    Ok(exit(violations.len()))
+}
+
+/// `platform fk`: forward kinematics of three lengths.
+fn run_fk(config: Option<PathBuf>, lengths_m: Vec<f64>, json: bool) -> anyhow::Result<ExitCode> {
+    let p = load(&config)?;
+    let lengths = [lengths_m[0], lengths_m[1], lengths_m[2]];
+    let pose = p.forward_kinematics(&lengths, &p.home_pose())?;
+    let heave_m = pose.h_m - p.home_height_m();
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({"pose": pose, "heave_m": heave_m}))?
+        );
+    } else {
+        println!(
+            "heave {heave_m:.6} m, roll {:.6} deg, pitch {:.6} deg",
+            pose.roll_rad.to_degrees(),
+            pose.pitch_rad.to_degrees()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `platform dynamics`: inverse dynamics along a trajectory, written as CSV and JSON.
+fn run_dynamics(
+    config: Option<PathBuf>,
+    trajectory: PathBuf,
+    output: PathBuf,
+    smooth_half_window: usize,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let p = load(&config)?;
+    let (traj, samples) = run_trajectory(&p, &trajectory, smooth_half_window)?;
+    pf::write_samples_csv(&output, &samples, None)?;
+    let needs = p.needs(&samples);
+    let meta = json!({"platform": config, "trajectory": trajectory, "derivatives": traj.derivatives, "needs": needs});
+    let meta_path = output.with_extension("meta.json");
+    std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)?)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", meta_path.display()))?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&meta)?)
+    } else {
+        println!("{needs}")
+    }
+    Ok(exit(needs.violations.len()))
+}
+
+/// `platform workspace`: the reachable envelope and a trajectory's needs.
+fn run_workspace(
+    config: Option<PathBuf>,
+    trajectory: Option<PathBuf>,
+    heave_min_m: f64,
+    heave_max_m: f64,
+    heave_step_m: f64,
+    smooth_half_window: usize,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let p = load(&config)?;
+    let envelope = p.envelope_over(heave_min_m, heave_max_m, heave_step_m)?;
+    let needs = match &trajectory {
+        Some(path) => Some(p.needs(&run_trajectory(&p, path, smooth_half_window)?.1)),
+        None => None,
+    };
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({"envelope": envelope.rows, "needs": needs}))?
+        );
+    } else {
+        println!("{envelope}");
+        needs.iter().for_each(|n| println!("\n{n}"));
+    }
+    Ok(exit(needs.map_or(0, |n| n.violations.len())))
 }

@@ -135,6 +135,57 @@ struct RunEntry {
     expect: Option<RunExpect>,
 }
 
+impl ManifestFile {
+    fn read(path: &Path) -> Result<ManifestFile, IngestError> {
+        let table = read_table(path)?;
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| IngestError::Toml {
+                path: path.to_path_buf(),
+                message: crate::toml_error::one_line(&e, None),
+            })
+    }
+}
+
+/// A run's raw trial table, or why it cannot be read, and the file it comes from.
+type TrialTable = (Result<toml::Table, IngestError>, PathBuf);
+
+impl RunEntry {
+    /// The run's raw trial table (an unreadable trial file is the run's error, not the
+    /// campaign's) and the file that names its paths, which are resolved against it.
+    ///
+    /// # Errors
+    /// [`IngestError::Spec`] for a run with neither or both of `trial` and `inline`.
+    fn trial_table(
+        &mut self,
+        i: usize,
+        manifest: &Path,
+        dir: &Path,
+    ) -> Result<TrialTable, IngestError> {
+        match (self.trial.take(), self.inline.take()) {
+            (Some(trial), None) => {
+                let file = dir.join(trial);
+                let t = read_table(&file).map(|mut t| {
+                    resolve_source_paths(&mut t, &base_dir(&file));
+                    t
+                });
+                Ok((t, file))
+            }
+            (None, Some(mut t)) => {
+                resolve_source_paths(&mut t, dir);
+                Ok((Ok(t), manifest.to_path_buf()))
+            }
+            _ => Err(spec_error(
+                manifest,
+                &format!("run[{i}]"),
+                "(run)",
+                "needs exactly one of `trial` and `inline`",
+                "trial = \"run-01/trial.toml\" or [run.inline]",
+            )),
+        }
+    }
+}
+
 impl Campaign {
     /// Reads a manifest and every trial it lists: `[defaults]` is merged under each run
     /// (the run's own value wins, tables merge key by key), paths are resolved against the
@@ -151,14 +202,7 @@ impl Campaign {
     pub fn from_path(path: impl AsRef<Path>) -> Result<Campaign, IngestError> {
         let path = path.as_ref();
         let dir = base_dir(path);
-        let table = read_table(path)?;
-        let manifest: ManifestFile =
-            toml::Value::Table(table)
-                .try_into()
-                .map_err(|e: toml::de::Error| IngestError::Toml {
-                    path: path.to_path_buf(),
-                    message: crate::toml_error::one_line(&e, None),
-                })?;
+        let manifest = ManifestFile::read(path)?;
         let mut defaults = manifest.defaults;
         resolve_source_paths(&mut defaults, &dir);
         let mut header = manifest.campaign;
@@ -166,34 +210,12 @@ impl Campaign {
         let mut runs = Vec::with_capacity(manifest.run.len());
         let mut unreadable = Vec::new();
         let mut seen = std::collections::BTreeSet::new();
-        for (i, entry) in manifest.run.into_iter().enumerate() {
-            let expect = entry.expect.map(|mut e| {
+        for (i, mut entry) in manifest.run.into_iter().enumerate() {
+            let expect = entry.expect.take().map(|mut e| {
                 e.truth = e.truth.map(|t| dir.join(t));
                 e
             });
-            let (table, file) = match (entry.trial, entry.inline) {
-                (Some(trial), None) => {
-                    let file = dir.join(trial);
-                    let t = read_table(&file).map(|mut t| {
-                        resolve_source_paths(&mut t, &base_dir(&file));
-                        t
-                    });
-                    (t, file)
-                }
-                (None, Some(mut t)) => {
-                    resolve_source_paths(&mut t, &dir);
-                    (Ok(t), path.to_path_buf())
-                }
-                _ => {
-                    return Err(spec_error(
-                        path,
-                        &format!("run[{i}]"),
-                        "(run)",
-                        "needs exactly one of `trial` and `inline`",
-                        "trial = \"run-01/trial.toml\" or [run.inline]",
-                    ));
-                }
-            };
+            let (table, file) = entry.trial_table(i, path, &dir)?;
             let own_id = table
                 .as_ref()
                 .ok()

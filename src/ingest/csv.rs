@@ -278,12 +278,76 @@ pub(crate) fn read(spec: &CsvSource, out: &mut Findings) -> Result<RawSource, In
     let path = spec.path.as_path();
     let header = spec.header.unwrap_or(true);
     let names = column_names(path, spec.delimiter_byte(), header)?;
-    let has = |c: &str| names.iter().any(|n| n == c);
-    let list = column_list(&names, spec.delimiter_byte());
-
-    let mut fields = Vec::new();
     let time = spec.time.as_ref().map(|t| (t.column.clone(), t.unit));
-    if let Some((column, unit)) = &time {
+    let (fields, mapped) = columns_to_read(spec, &names, time.as_ref(), out)?;
+    let mut table = Table::read(path, spec, &names, fields)?;
+    let n = table.height();
+    if matches!(table, Table::Polars(_)) {
+        report_joined_lines(path, header, n, out);
+    }
+    let (t_s, time_source) = match &time {
+        Some((column, unit)) => {
+            // A time column also mapped as a channel is read twice: copy it there.
+            let shared = mapped.iter().any(|(_, c, _)| c == column);
+            read_times(&mut table, column, *unit, !shared, path)?
+        }
+        None => {
+            let rate = spec.rate_hz.unwrap_or(1.0);
+            (
+                (0..n).map(|i| i as f64 / rate).collect(),
+                format!("declared rate_hz = {rate}"),
+            )
+        }
+    };
+    let mut channels = Vec::with_capacity(mapped.len());
+    for (channel, column, unit) in mapped {
+        let (values, nulls) = table.floats(&column, true, path)?;
+        if !nulls.is_empty() {
+            report_unparsable(path, spec, &channel, &column, &nulls, header, &t_s, out);
+        }
+        channels.push(RawChannel {
+            name: channel,
+            source: column,
+            unit,
+            flu: false,
+            values,
+            parse_failed: nulls,
+        });
+    }
+    let mut raw = RawSource {
+        file: path.to_path_buf(),
+        format: super::Format::Csv,
+        t_s,
+        rows: Records::Consecutive(n),
+        channels,
+        time_source,
+        row_label: RowLabel::Csv(u64::from(header)),
+        declared_rate_hz: spec.rate_hz,
+    };
+    drop_unterminated_last(&mut raw, out);
+    Ok(raw)
+}
+
+/// A mapped channel: its name, its column and the column's unit.
+type Mapped = (String, String, Unit);
+
+/// The columns to read (the time column first, as text for ISO times) and the mapped
+/// channels as (channel, column, unit); a mapped column the file lacks is an error
+/// finding and no channel.
+///
+/// # Errors
+/// [`IngestError::Read`] when the time column is not in the file.
+fn columns_to_read(
+    spec: &CsvSource,
+    names: &[String],
+    time: Option<&(String, TimeUnit)>,
+    out: &mut Findings,
+) -> Result<(Vec<Field>, Vec<Mapped>), IngestError> {
+    let path = spec.path.as_path();
+    let has = |c: &str| names.iter().any(|n| n == c);
+    let list = column_list(names, spec.delimiter_byte());
+    let mut fields = Vec::new();
+    if let Some((column, unit)) = time {
         if !has(column) {
             return Err(IngestError::Read {
                 path: path.to_path_buf(),
@@ -316,77 +380,42 @@ pub(crate) fn read(spec: &CsvSource, out: &mut Findings) -> Result<RawSource, In
         let unit = Unit::parse(&ch.unit).unwrap_or(Unit::One);
         mapped.push((channel.clone(), column, unit));
     }
-    let mut table = Table::read(path, spec, &names, fields)?;
-    let n = table.height();
-    if matches!(table, Table::Polars(_)) {
-        report_joined_lines(path, header, n, out);
-    }
+    Ok((fields, mapped))
+}
 
-    let (t_s, time_source) = match &time {
-        Some((column, TimeUnit::Iso8601)) => {
-            let Table::Polars(df) = &table else {
-                unreachable!("ISO times are read by polars")
-            };
-            let ca = df
-                .column(column)
-                .and_then(|c| c.str())
-                .map_err(|e| polars_error(path, e))?;
-            let t = ca
-                .iter()
-                .map(|s| s.and_then(parse_iso_s).unwrap_or(f64::NAN))
-                .collect();
-            (t, format!("column `{column}` [iso8601]"))
-        }
-        Some((column, unit)) => {
-            // A time column also mapped as a channel is read twice: copy it here.
-            let shared = mapped.iter().any(|(_, c, _)| c == column);
-            let (mut t, _) = table.floats(column, !shared, path)?;
-            let k = unit.seconds().unwrap_or(1.0);
-            if k != 1.0 {
-                t.iter_mut().for_each(|x| *x *= k);
-            }
-            let u = serde_json::to_value(unit)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            (t, format!("column `{column}` [{u}]"))
-        }
-        None => {
-            let rate = spec.rate_hz.unwrap_or(1.0);
-            (
-                (0..n).map(|i| i as f64 / rate).collect(),
-                format!("declared rate_hz = {rate}"),
-            )
-        }
-    };
-
-    let mut channels = Vec::with_capacity(mapped.len());
-    for (channel, column, unit) in mapped {
-        let (values, nulls) = table.floats(&column, true, path)?;
-        if !nulls.is_empty() {
-            report_unparsable(path, spec, &channel, &column, &nulls, header, &t_s, out);
-        }
-        channels.push(RawChannel {
-            name: channel,
-            source: column,
-            unit,
-            flu: false,
-            values,
-            parse_failed: nulls,
-        });
+/// The time column in seconds and the time source's description; with `take` the fast
+/// path's column is moved out.
+fn read_times(
+    table: &mut Table,
+    column: &str,
+    unit: TimeUnit,
+    take: bool,
+    path: &Path,
+) -> Result<(Vec<f64>, String), IngestError> {
+    if unit == TimeUnit::Iso8601 {
+        let Table::Polars(df) = &*table else {
+            unreachable!("ISO times are read by polars")
+        };
+        let ca = df
+            .column(column)
+            .and_then(|c| c.str())
+            .map_err(|e| polars_error(path, e))?;
+        let t = ca
+            .iter()
+            .map(|s| s.and_then(parse_iso_s).unwrap_or(f64::NAN))
+            .collect();
+        return Ok((t, format!("column `{column}` [iso8601]")));
     }
-    let mut raw = RawSource {
-        file: path.to_path_buf(),
-        format: super::Format::Csv,
-        t_s,
-        rows: Records::Consecutive(n),
-        channels,
-        time_source,
-        row_label: RowLabel::Csv(u64::from(header)),
-        declared_rate_hz: spec.rate_hz,
-    };
-    drop_unterminated_last(&mut raw, out);
-    Ok(raw)
+    let (mut t, _) = table.floats(column, take, path)?;
+    let k = unit.seconds().unwrap_or(1.0);
+    if k != 1.0 {
+        t.iter_mut().for_each(|x| *x *= k);
+    }
+    let u = serde_json::to_value(unit)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    Ok((t, format!("column `{column}` [{u}]")))
 }
 
 /// Drops the last record when the file does not end with a line break: a log cut while

@@ -105,55 +105,66 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
             continue;
         };
         let start = i;
-        while i < n {
-            let t = src.t_s[i];
-            let same = match kind {
-                FindingKind::ParseError => !t.is_finite(),
-                FindingKind::DuplicateTime => t == last,
-                _ => t <= last,
-            };
-            if !same {
-                break;
-            }
+        while i < n && is_bad_time(kind, src.t_s[i], last) {
             keep[i] = false;
             i += 1;
         }
-        let count = (i - start) as u64;
-        let row = src.rows.get(start);
-        let (severity, message) = match kind {
-            FindingKind::ParseError => (
-                Severity::Error,
-                format!(
-                    "time is missing or not a finite number at {}; {count} records dropped",
-                    src.locate(row)
-                ),
-            ),
-            FindingKind::DuplicateTime => (
-                Severity::Warning,
-                format!(
-                    "time {last} s repeats at {}; {count} duplicated records dropped (first kept)",
-                    src.locate(row)
-                ),
-            ),
-            _ => (
-                Severity::Error,
-                format!(
-                    "time goes backwards from {last} s to {} s at {}; {count} records dropped until time passes {last} s again",
-                    src.t_s[start],
-                    src.locate(row)
-                ),
-            ),
-        };
-        out.finding(severity, kind, &src.file)
-            .channel("t")
-            .row(row)
-            .rows(count)
-            .t_start_s((last.is_finite()).then_some(last))
-            .message(message);
+        report_bad_times(src, kind, start..i, last, out);
     }
     if keep.iter().any(|k| !k) {
         src.retain(&keep);
     }
+}
+
+/// Whether time `t` continues a run of bad times of `kind` after the last kept `last`.
+fn is_bad_time(kind: FindingKind, t: f64, last: f64) -> bool {
+    match kind {
+        FindingKind::ParseError => !t.is_finite(),
+        FindingKind::DuplicateTime => t == last,
+        _ => t <= last,
+    }
+}
+
+/// The finding for a run of dropped records of `kind` after the last kept time `last`.
+fn report_bad_times(
+    src: &RawSource,
+    kind: FindingKind,
+    run: std::ops::Range<usize>,
+    last: f64,
+    out: &mut Findings,
+) {
+    let (start, count) = (run.start, run.len() as u64);
+    let row = src.rows.get(start);
+    let (severity, message) = match kind {
+        FindingKind::ParseError => (
+            Severity::Error,
+            format!(
+                "time is missing or not a finite number at {}; {count} records dropped",
+                src.locate(row)
+            ),
+        ),
+        FindingKind::DuplicateTime => (
+            Severity::Warning,
+            format!(
+                "time {last} s repeats at {}; {count} duplicated records dropped (first kept)",
+                src.locate(row)
+            ),
+        ),
+        _ => (
+            Severity::Error,
+            format!(
+                "time goes backwards from {last} s to {} s at {}; {count} records dropped until time passes {last} s again",
+                src.t_s[start],
+                src.locate(row)
+            ),
+        ),
+    };
+    out.finding(severity, kind, &src.file)
+        .channel("t")
+        .row(row)
+        .rows(count)
+        .t_start_s((last.is_finite()).then_some(last))
+        .message(message);
 }
 
 /// Reports gaps and dropouts of increasing times; returns the median interval, s.

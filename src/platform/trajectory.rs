@@ -15,6 +15,7 @@ use super::dynamics::{Dynamics, Wrench};
 use super::kinematics::Pose;
 use super::workspace::Violation;
 use super::{PlatformError, Result};
+use crate::table::{NumericReader, NumericWriter, TableError};
 
 /// Default half-width of the smoothing differentiator's window, samples: a quartic
 /// fitted to 11 samples. At 50-100 Hz (trial logs after resampling) that spans 0.1-0.2 s, short
@@ -152,74 +153,112 @@ pub struct Needs {
 /// (also when only some derivative columns are given), [`PlatformError::BadValue`] (row,
 /// column, text), [`PlatformError::NonMonotonicTime`], [`PlatformError::TooShort`].
 pub fn read_trajectory_csv(path: &Path, half_window: usize) -> Result<Trajectory> {
-    let read_err = |message: String| PlatformError::TrajectoryRead {
+    let mut reader = NumericReader::open(path).map_err(|e| table_error(path, e))?;
+    let columns = TrajectoryColumns::find(&reader, path)?;
+    let rows = read_rows(&mut reader, &columns, path)?;
+    if rows.is_empty() {
+        return Err(PlatformError::TooShort {
+            path: path.to_path_buf(),
+            rows: 0,
+            needed: 1,
+        });
+    }
+    let mut trajectory = Trajectory {
+        path: path.to_path_buf(),
+        rows,
+        derivatives: DerivativeSource::Given,
+    };
+    if columns.rates.is_none() {
+        trajectory.derive(half_window)?;
+    }
+    Ok(trajectory)
+}
+
+/// A table error of a trajectory file as the platform layer words it.
+fn table_error(path: &Path, e: TableError) -> PlatformError {
+    let message = match e {
+        TableError::Io { source, .. } => format!("cannot read trajectory: {source}"),
+        TableError::NotFinite {
+            line, column, text, ..
+        }
+        | TableError::NotANumber {
+            line, column, text, ..
+        } => {
+            return PlatformError::BadValue {
+                path: path.to_path_buf(),
+                line,
+                column,
+                value: crate::text::quote(&text, 40),
+            };
+        }
+        TableError::Header { message, .. } | TableError::Record { message, .. } => message,
+        other => other.to_string(),
+    };
+    PlatformError::TrajectoryRead {
         path: path.to_path_buf(),
         message,
-    };
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| read_err(format!("cannot read trajectory: {e}")))?;
-    let headers = reader
-        .headers()
-        .map_err(|e| read_err(e.to_string()))?
-        .clone();
-    let find = |name: &str| headers.iter().position(|h| h == name);
-    let missing = |column: &str, hint: &str| PlatformError::MissingColumn {
-        path: path.to_path_buf(),
-        column: column.to_string(),
-        hint: hint.to_string(),
-    };
-    let mut pose_idx = [0; 4];
-    for (slot, name) in pose_idx.iter_mut().zip(POSE_COLUMNS) {
-        *slot = find(name).ok_or_else(|| {
-            missing(
-                name,
-                "a trajectory needs t_s, heave_m, roll_rad and pitch_rad",
-            )
-        })?;
     }
-    let rate_idx: Vec<Option<usize>> = RATE_COLUMNS.iter().map(|n| find(n)).collect();
-    let given = rate_idx.iter().all(Option::is_some);
-    if !given
-        && let Some(k) = rate_idx.iter().position(Option::is_none)
-        && rate_idx.iter().any(Option::is_some)
-    {
-        return Err(missing(
-            RATE_COLUMNS[k],
-            "give all six derivative columns or none (then they are derived)",
-        ));
-    }
-    let mut rows = Vec::new();
-    let mut record = csv::StringRecord::new();
-    loop {
-        match reader.read_record(&mut record) {
-            Ok(false) => break,
-            Ok(true) => {}
-            Err(e) => return Err(read_err(e.to_string())),
-        }
-        let line = record.position().map_or(0, |p| p.line());
-        let value = |idx: usize, column: &str| -> Result<f64> {
-            let text = record.get(idx).unwrap_or("");
-            match text.parse::<f64>() {
-                Ok(x) if x.is_finite() => Ok(x),
-                _ => Err(PlatformError::BadValue {
-                    path: path.to_path_buf(),
-                    line,
-                    column: column.to_string(),
-                    value: crate::text::quote(text, 40),
-                }),
-            }
+}
+
+/// Where a trajectory file's columns are: the pose always, the six derivatives all or
+/// none.
+struct TrajectoryColumns {
+    pose: [usize; 4],
+    rates: Option<[usize; 6]>,
+}
+
+impl TrajectoryColumns {
+    fn find<R: std::io::Read>(reader: &NumericReader<R>, path: &Path) -> Result<Self> {
+        let missing = |column: &str, hint: &str| PlatformError::MissingColumn {
+            path: path.to_path_buf(),
+            column: column.to_string(),
+            hint: hint.to_string(),
         };
+        let mut pose = [0; 4];
+        for (slot, name) in pose.iter_mut().zip(POSE_COLUMNS) {
+            *slot = reader.column(name).ok_or_else(|| {
+                missing(
+                    name,
+                    "a trajectory needs t_s, heave_m, roll_rad and pitch_rad",
+                )
+            })?;
+        }
+        let found = RATE_COLUMNS.map(|n| reader.column(n));
+        if let [Some(a), Some(b), Some(c), Some(d), Some(e), Some(f)] = found {
+            return Ok(TrajectoryColumns {
+                pose,
+                rates: Some([a, b, c, d, e, f]),
+            });
+        }
+        if let Some(k) = found.iter().position(Option::is_none)
+            && found.iter().any(Option::is_some)
+        {
+            return Err(missing(
+                RATE_COLUMNS[k],
+                "give all six derivative columns or none (then they are derived)",
+            ));
+        }
+        Ok(TrajectoryColumns { pose, rates: None })
+    }
+}
+
+/// The rows of a trajectory file, in strictly increasing time.
+fn read_rows<R: std::io::Read>(
+    reader: &mut NumericReader<R>,
+    columns: &TrajectoryColumns,
+    path: &Path,
+) -> Result<Vec<TrajectoryRow>> {
+    let mut rows = Vec::new();
+    while let Some(row) = reader.next_row().map_err(|e| table_error(path, e))? {
+        let line = row.line();
+        let value = |idx: usize| row.finite(idx).map_err(|e| table_error(path, e));
         let mut pose = [0.0; 4];
-        for (k, name) in POSE_COLUMNS.iter().enumerate() {
-            pose[k] = value(pose_idx[k], name)?;
+        for (v, &idx) in pose.iter_mut().zip(&columns.pose) {
+            *v = value(idx)?;
         }
         let mut rates = [0.0; 6];
-        if given {
-            for (k, name) in RATE_COLUMNS.iter().enumerate() {
-                rates[k] = value(rate_idx[k].unwrap_or_default(), name)?;
-            }
+        for (v, &idx) in rates.iter_mut().zip(columns.rates.iter().flatten()) {
+            *v = value(idx)?;
         }
         if let Some(prev) = rows.last().map(|r: &TrajectoryRow| r.t_s)
             && pose[0] <= prev
@@ -241,22 +280,7 @@ pub fn read_trajectory_csv(path: &Path, half_window: usize) -> Result<Trajectory
             q_ddot: Vector3::new(rates[3], rates[4], rates[5]),
         });
     }
-    if rows.is_empty() {
-        return Err(PlatformError::TooShort {
-            path: path.to_path_buf(),
-            rows: 0,
-            needed: 1,
-        });
-    }
-    let mut trajectory = Trajectory {
-        path: path.to_path_buf(),
-        rows,
-        derivatives: DerivativeSource::Given,
-    };
-    if !given {
-        trajectory.derive(half_window)?;
-    }
-    Ok(trajectory)
+    Ok(rows)
 }
 
 impl Trajectory {
@@ -434,32 +458,16 @@ impl Platform {
 /// # Errors
 /// [`PlatformError::TrajectoryRead`] naming the output file when it cannot be written.
 pub fn write_samples_csv(path: &Path, samples: &[Sample], valid: Option<&[bool]>) -> Result<()> {
-    let err = |e: csv::Error| PlatformError::TrajectoryRead {
+    let err = |e: TableError| PlatformError::TrajectoryRead {
         path: path.to_path_buf(),
-        message: format!("cannot write output: {e}"),
+        message: match e {
+            TableError::Io { source, .. } => format!("cannot write output: {source}"),
+            other => format!("cannot write output: {other}"),
+        },
     };
-    let mut writer = csv::Writer::from_path(path).map_err(err)?;
-    let mut header: Vec<String> = POSE_COLUMNS.iter().map(|s| s.to_string()).collect();
-    for group in [
-        "length", "velocity", "accel", "force", "power", "theta", "slider",
-    ] {
-        let unit = match group {
-            "length" | "slider" => "m",
-            "velocity" => "mps",
-            "accel" => "mps2",
-            "force" => "n",
-            "power" => "w",
-            _ => "rad",
-        };
-        header.extend((1..=3).map(|i| format!("{group}{i}_{unit}")));
-    }
-    header.extend([
-        "condition_number".to_string(),
-        "violation".to_string(),
-        "valid".to_string(),
-    ]);
-    writer.write_record(&header).map_err(err)?;
-    let mut fields: Vec<f64> = Vec::with_capacity(header.len());
+    let mut writer = NumericWriter::create(path).map_err(err)?;
+    writer.header(sample_columns()).map_err(err)?;
+    let mut fields: Vec<f64> = Vec::with_capacity(4 + 21 + 1);
     for (k, s) in samples.iter().enumerate() {
         fields.clear();
         let r = &s.row;
@@ -479,19 +487,38 @@ pub fn write_samples_csv(path: &Path, samples: &[Sample], valid: Option<&[bool]>
             fields.extend(legs.iter().map(get));
         }
         fields.push(s.condition_number);
-        crate::table::write_f64_fields(&mut writer, fields.iter().copied(), false).map_err(err)?;
+        writer.numbers(fields.iter().copied()).map_err(err)?;
         let violation = s.violation.map_or(String::new(), |v| v.to_string());
-        writer.write_field(violation).map_err(err)?;
+        writer.text(&violation).map_err(err)?;
         let ok = valid.is_none_or(|v| v.get(k).copied().unwrap_or(true));
-        writer
-            .write_field(if ok { "1" } else { "0" })
-            .map_err(err)?;
-        writer.write_record(None::<&[u8]>).map_err(err)?;
+        writer.text(if ok { "1" } else { "0" }).map_err(err)?;
+        writer.end_row().map_err(err)?;
     }
-    writer.flush().map_err(|e| PlatformError::TrajectoryRead {
-        path: path.to_path_buf(),
-        message: format!("cannot write output: {e}"),
-    })
+    writer.finish().map_err(err)
+}
+
+/// The header of [`write_samples_csv`].
+fn sample_columns() -> Vec<String> {
+    let mut header: Vec<String> = POSE_COLUMNS.iter().map(|s| s.to_string()).collect();
+    for group in [
+        "length", "velocity", "accel", "force", "power", "theta", "slider",
+    ] {
+        let unit = match group {
+            "length" | "slider" => "m",
+            "velocity" => "mps",
+            "accel" => "mps2",
+            "force" => "n",
+            "power" => "w",
+            _ => "rad",
+        };
+        header.extend((1..=3).map(|i| format!("{group}{i}_{unit}")));
+    }
+    header.extend([
+        "condition_number".to_string(),
+        "violation".to_string(),
+        "valid".to_string(),
+    ]);
+    header
 }
 
 /// Builds an in-memory trajectory (no file) from rows, for callers that compute poses.

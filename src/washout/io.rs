@@ -7,6 +7,7 @@ use std::path::Path;
 use super::WashoutError;
 use super::analysis::Outcome;
 use crate::platform::Trajectory;
+use crate::table::{NumericReader, NumericWriter, TableError};
 
 const SURGE_SWAY: [&str; 2] = ["surge_mps2", "sway_mps2"];
 
@@ -21,41 +22,41 @@ pub fn read_surge_sway_csv(
     path: &Path,
     trajectory: &Trajectory,
 ) -> Result<Option<Vec<[f64; 2]>>, WashoutError> {
-    let err = |message: String| WashoutError::SpecParse {
+    let err = |e: TableError| WashoutError::SpecParse {
         path: path.to_path_buf(),
-        message,
+        message: match e {
+            TableError::Io { source, .. } => format!("cannot read trajectory: {source}"),
+            TableError::Header { message, .. } | TableError::Record { message, .. } => message,
+            TableError::NotFinite {
+                line, column, text, ..
+            }
+            | TableError::NotANumber {
+                line, column, text, ..
+            } => format!(
+                "line {line}, column `{column}`: `{}` is not a finite number",
+                crate::text::quote(&text, 40)
+            ),
+            other => other.to_string(),
+        },
     };
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| err(format!("cannot read trajectory: {e}")))?;
-    let headers = reader.headers().map_err(|e| err(e.to_string()))?.clone();
-    let idx = SURGE_SWAY.map(|c| headers.iter().position(|h| h == c));
+    let mut reader = NumericReader::open(path).map_err(err)?;
+    let idx = SURGE_SWAY.map(|c| reader.column(c));
     let [Some(ix), Some(iy)] = idx else {
         if let Some(k) = idx.iter().position(Option::is_some) {
-            return Err(err(format!(
-                "column `{}` without `{}`: give both surge_mps2 and sway_mps2, or neither",
-                SURGE_SWAY[k],
-                SURGE_SWAY[1 - k]
-            )));
+            return Err(WashoutError::SpecParse {
+                path: path.to_path_buf(),
+                message: format!(
+                    "column `{}` without `{}`: give both surge_mps2 and sway_mps2, or neither",
+                    SURGE_SWAY[k],
+                    SURGE_SWAY[1 - k]
+                ),
+            });
         }
         return Ok(None);
     };
     let mut out = Vec::with_capacity(trajectory.rows.len());
-    for record in reader.records() {
-        let record = record.map_err(|e| err(e.to_string()))?;
-        let line = record.position().map_or(0, |p| p.line());
-        let value = |i: usize, column: &str| {
-            let text = record.get(i).unwrap_or("");
-            match text.parse::<f64>() {
-                Ok(x) if x.is_finite() => Ok(x),
-                _ => Err(err(format!(
-                    "line {line}, column `{column}`: `{}` is not a finite number",
-                    crate::text::quote(text, 40)
-                ))),
-            }
-        };
-        out.push([value(ix, SURGE_SWAY[0])?, value(iy, SURGE_SWAY[1])?]);
+    while let Some(row) = reader.next_row().map_err(err)? {
+        out.push([row.finite(ix).map_err(err)?, row.finite(iy).map_err(err)?]);
     }
     Ok(Some(out))
 }
@@ -98,26 +99,27 @@ pub fn write_cues_csv(
     outcome: &Outcome,
     valid: Option<&[bool]>,
 ) -> Result<(), WashoutError> {
-    let io = |e: std::io::Error| WashoutError::Io {
-        path: path.to_path_buf(),
-        source: e,
+    let io = |e: TableError| match e {
+        TableError::Io { path, source } => WashoutError::Io { path, source },
+        other => WashoutError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(other.to_string()),
+        },
     };
-    let mut w = csv::Writer::from_path(path).map_err(|e| io(e.into()))?;
+    let mut w = NumericWriter::create(path).map_err(io)?;
     let mut header = vec!["t_s", "heave_m", "roll_rad", "pitch_rad"];
     header.extend(CUE_COLUMNS);
     header.push("valid");
-    w.write_record(&header).map_err(|e| io(e.into()))?;
+    w.header(&header).map_err(io)?;
     let mut fields = Vec::with_capacity(header.len());
     for (i, r) in outcome.sim.rows.iter().enumerate() {
         fields.clear();
         fields.extend([r.t_s, r.heave_m, r.roll_rad, r.pitch_rad]);
         fields.extend(cue_row(outcome, i));
-        crate::table::write_f64_fields(&mut w, fields.iter().copied(), false)
-            .map_err(|e| io(e.into()))?;
+        w.numbers(fields.iter().copied()).map_err(io)?;
         let ok = valid.is_none_or(|v| v.get(i).copied().unwrap_or(true));
-        w.write_field(if ok { "1" } else { "0" })
-            .map_err(|e| io(e.into()))?;
-        w.write_record(None::<&[u8]>).map_err(|e| io(e.into()))?;
+        w.text(if ok { "1" } else { "0" }).map_err(io)?;
+        w.end_row().map_err(io)?;
     }
-    w.flush().map_err(io)
+    w.finish().map_err(io)
 }
