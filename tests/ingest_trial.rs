@@ -130,7 +130,9 @@ fn per_format_keys_are_checked() {
     let body = format!("id = \"a\"\n{}position_m = \"here\"\n", rest_source());
     let (msg, _) = err_text(&body, "csv-position-type");
     assert!(
-        msg.contains("source[0]") && msg.contains("position_m"),
+        msg.contains("source[0]: csv source: invalid type")
+            && msg.contains("in `position_m`")
+            && !msg.contains("in `source`"),
         "{msg}"
     );
     let body = rest_source().replace("format = \"csv\"", "format = \"xls\"");

@@ -399,6 +399,15 @@ pub fn is_valid_id(id: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'))
 }
 
+/// A source's error already names it (`source[1]: mcap source: ...`): the key toml adds
+/// on the way out (`in `source``) says it twice.
+fn source_message(message: String) -> String {
+    match message.strip_suffix(" in `source`") {
+        Some(m) if message.starts_with("source[") => m.to_string(),
+        _ => message,
+    }
+}
+
 pub(crate) fn spec_error(
     path: &Path,
     key: &str,
@@ -437,7 +446,7 @@ impl TrialSpec {
                 .try_into()
                 .map_err(|e: toml::de::Error| IngestError::Toml {
                     path: path.to_path_buf(),
-                    message: crate::toml_error::one_line(&e, None),
+                    message: source_message(crate::toml_error::one_line(&e, None)),
                 })?;
         spec.file = Some(path.to_path_buf());
         spec.validate(path)?;
