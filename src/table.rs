@@ -458,7 +458,8 @@ mod tests {
         let mut w = NumericWriter::new(&mut out, "test.csv");
         w.numbers(values).unwrap();
         w.end_row().unwrap();
-        w.numbers([f64::NAN, f64::INFINITY]).unwrap();
+        w.numbers([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1.0, 2.5])
+            .unwrap();
         w.text("stroke_max").unwrap();
         w.end_row().unwrap();
         w.finish().unwrap();
@@ -468,7 +469,7 @@ mod tests {
         for (a, b) in values.iter().zip(&back) {
             assert_eq!(a.to_bits(), b.to_bits(), "{a} -> {b}");
         }
-        assert_eq!(lines[1], "NaN,inf,stroke_max");
+        assert_eq!(lines[1], "NaN,inf,-inf,1.0,2.5,stroke_max");
     }
 
     #[test]
