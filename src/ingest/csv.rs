@@ -11,8 +11,8 @@ use polars::prelude::{
     CsvParseOptions, CsvReadOptions, DataFrame, DataType, Field, PlSmallStr, Schema, SerReader,
 };
 
-use super::quality::{FindingKind, Findings, Severity};
-use super::trial::{SourceSpec, TimeUnit};
+use super::quality::{FindingKind, Findings};
+use super::source::{CsvSource, TimeUnit};
 use super::units::Unit;
 use super::{IngestError, RawChannel, RawSource, Records, RowLabel};
 
@@ -74,11 +74,7 @@ fn quiet_polars() {
     ONCE.call_once(|| polars::error::set_warning_function(|_, _| {}));
 }
 
-fn read_frame(
-    path: &Path,
-    spec: &SourceSpec,
-    fields: Vec<Field>,
-) -> Result<DataFrame, IngestError> {
+fn read_frame(path: &Path, spec: &CsvSource, fields: Vec<Field>) -> Result<DataFrame, IngestError> {
     quiet_polars();
     let names: Vec<PlSmallStr> = fields.iter().map(|f| f.name().clone()).collect();
     let schema = Schema::from_iter(fields);
@@ -157,7 +153,7 @@ enum Table {
 impl Table {
     fn read(
         path: &Path,
-        spec: &SourceSpec,
+        spec: &CsvSource,
         header_names: &[String],
         fields: Vec<Field>,
     ) -> Result<Self, IngestError> {
@@ -217,7 +213,7 @@ impl Table {
 /// Strings of a column at `rows` (for messages about unparsable values); `None` where the
 /// general reader has no such row (it can count records otherwise than the fast path: a
 /// `"` inside a field, text to the fast path, may open a quote to polars).
-fn texts(path: &Path, spec: &SourceSpec, column: &str, rows: &[usize]) -> Vec<Option<String>> {
+fn texts(path: &Path, spec: &CsvSource, column: &str, rows: &[usize]) -> Vec<Option<String>> {
     let df = read_frame(
         path,
         spec,
@@ -278,80 +274,22 @@ fn column_list(names: &[String], delimiter: u8) -> String {
 ///
 /// # Errors
 /// [`IngestError`] when the file cannot be read as CSV or lacks its time column.
-pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, IngestError> {
+pub(crate) fn read(spec: &CsvSource, out: &mut Findings) -> Result<RawSource, IngestError> {
     let path = spec.path.as_path();
     let header = spec.header.unwrap_or(true);
     let names = column_names(path, spec.delimiter_byte(), header)?;
-    let has = |c: &str| names.iter().any(|n| n == c);
-    let list = column_list(&names, spec.delimiter_byte());
-
-    let mut fields = Vec::new();
-    let time = spec
-        .time
-        .as_ref()
-        .and_then(|t| Some((t.column.clone()?, t.unit?)));
-    if let Some((column, unit)) = &time {
-        if !has(column) {
-            return Err(IngestError::Read {
-                path: path.to_path_buf(),
-                message: format!("time column `{column}` not in the file"),
-                hint: format!("columns are: {list}"),
-            });
-        }
-        let dtype = if *unit == TimeUnit::Iso8601 {
-            DataType::String
-        } else {
-            DataType::Float64
-        };
-        fields.push(Field::new(column.as_str().into(), dtype));
-    }
-    let mut mapped = Vec::new();
-    for (channel, ch) in &spec.channels {
-        let column = ch.column.clone().unwrap_or_default();
-        if !has(&column) {
-            out.add(Severity::Error, FindingKind::Missing, path, Some(channel), None, 0, None, None, format!("mapped column `{column}` is not in the file (columns: {list}); channel {channel} absent"));
-            continue;
-        }
-        if !fields.iter().any(|f: &Field| f.name().as_str() == column) {
-            fields.push(Field::new(column.as_str().into(), DataType::Float64));
-        }
-        let unit = Unit::parse(&ch.unit).unwrap_or(Unit::One);
-        mapped.push((channel.clone(), column, unit));
-    }
+    let time = spec.time.as_ref().map(|t| (t.column.clone(), t.unit));
+    let (fields, mapped) = columns_to_read(spec, &names, time.as_ref(), out)?;
     let mut table = Table::read(path, spec, &names, fields)?;
     let n = table.height();
     if matches!(table, Table::Polars(_)) {
         report_joined_lines(path, header, n, out);
     }
-
     let (t_s, time_source) = match &time {
-        Some((column, TimeUnit::Iso8601)) => {
-            let Table::Polars(df) = &table else {
-                unreachable!("ISO times are read by polars")
-            };
-            let ca = df
-                .column(column)
-                .and_then(|c| c.str())
-                .map_err(|e| polars_error(path, e))?;
-            let t = ca
-                .iter()
-                .map(|s| s.and_then(parse_iso_s).unwrap_or(f64::NAN))
-                .collect();
-            (t, format!("column `{column}` [iso8601]"))
-        }
         Some((column, unit)) => {
-            // A time column also mapped as a channel is read twice: copy it here.
+            // A time column also mapped as a channel is read twice: copy it there.
             let shared = mapped.iter().any(|(_, c, _)| c == column);
-            let (mut t, _) = table.floats(column, !shared, path)?;
-            let k = unit.seconds().unwrap_or(1.0);
-            if k != 1.0 {
-                t.iter_mut().for_each(|x| *x *= k);
-            }
-            let u = serde_json::to_value(unit)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            (t, format!("column `{column}` [{u}]"))
+            read_times(&mut table, column, *unit, !shared, path)?
         }
         None => {
             let rate = spec.rate_hz.unwrap_or(1.0);
@@ -361,7 +299,6 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
             )
         }
     };
-
     let mut channels = Vec::with_capacity(mapped.len());
     for (channel, column, unit) in mapped {
         let (values, nulls) = table.floats(&column, true, path)?;
@@ -391,6 +328,96 @@ pub(crate) fn read(spec: &SourceSpec, out: &mut Findings) -> Result<RawSource, I
     Ok(raw)
 }
 
+/// A mapped channel: its name, its column and the column's unit.
+type Mapped = (String, String, Unit);
+
+/// The columns to read (the time column first, as text for ISO times) and the mapped
+/// channels as (channel, column, unit); a mapped column the file lacks is an error
+/// finding and no channel.
+///
+/// # Errors
+/// [`IngestError::Read`] when the time column is not in the file.
+fn columns_to_read(
+    spec: &CsvSource,
+    names: &[String],
+    time: Option<&(String, TimeUnit)>,
+    out: &mut Findings,
+) -> Result<(Vec<Field>, Vec<Mapped>), IngestError> {
+    let path = spec.path.as_path();
+    let has = |c: &str| names.iter().any(|n| n == c);
+    let list = column_list(names, spec.delimiter_byte());
+    let mut fields = Vec::new();
+    if let Some((column, unit)) = time {
+        if !has(column) {
+            return Err(IngestError::Read {
+                path: path.to_path_buf(),
+                message: format!("time column `{column}` not in the file"),
+                hint: format!("columns are: {list}"),
+            });
+        }
+        let dtype = if *unit == TimeUnit::Iso8601 {
+            DataType::String
+        } else {
+            DataType::Float64
+        };
+        fields.push(Field::new(column.as_str().into(), dtype));
+    }
+    let mut mapped = Vec::new();
+    for (channel, ch) in &spec.channels {
+        let column = ch.column.clone();
+        if !has(&column) {
+            out.error(FindingKind::Missing, path)
+                .channel(channel)
+                .message(format!(
+                    "mapped column `{column}` is not in the file (columns: {list}); \
+                     channel {channel} absent"
+                ));
+            continue;
+        }
+        if !fields.iter().any(|f: &Field| f.name().as_str() == column) {
+            fields.push(Field::new(column.as_str().into(), DataType::Float64));
+        }
+        let unit = Unit::parse(&ch.unit).unwrap_or(Unit::One);
+        mapped.push((channel.clone(), column, unit));
+    }
+    Ok((fields, mapped))
+}
+
+/// The time column in seconds and the time source's description; with `take` the fast
+/// path's column is moved out.
+fn read_times(
+    table: &mut Table,
+    column: &str,
+    unit: TimeUnit,
+    take: bool,
+    path: &Path,
+) -> Result<(Vec<f64>, String), IngestError> {
+    if unit == TimeUnit::Iso8601 {
+        let Table::Polars(df) = &*table else {
+            unreachable!("ISO times are read by polars")
+        };
+        let ca = df
+            .column(column)
+            .and_then(|c| c.str())
+            .map_err(|e| polars_error(path, e))?;
+        let t = ca
+            .iter()
+            .map(|s| s.and_then(parse_iso_s).unwrap_or(f64::NAN))
+            .collect();
+        return Ok((t, format!("column `{column}` [iso8601]")));
+    }
+    let (mut t, _) = table.floats(column, take, path)?;
+    let k = unit.seconds().unwrap_or(1.0);
+    if k != 1.0 {
+        t.iter_mut().for_each(|x| *x *= k);
+    }
+    let u = serde_json::to_value(unit)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    Ok((t, format!("column `{column}` [{u}]")))
+}
+
 /// Drops the last record when the file does not end with a line break: a log cut while
 /// written ends inside a number, and a cut number still parses (`-0.000479` cut to `-0`),
 /// so that record cannot be trusted. A warning says so.
@@ -409,20 +436,16 @@ fn drop_unterminated_last(raw: &mut RawSource, out: &mut Findings) {
         return;
     }
     let row = raw.rows.get(n - 1);
-    out.add(
-        Severity::Warning,
-        FindingKind::Truncated,
-        &raw.file,
-        None,
-        Some(row),
-        1,
-        raw.t_s[n - 1].is_finite().then_some(raw.t_s[n - 1]),
-        None,
-        format!(
-            "the file ends without a line break, inside {}: the log was cut while written and that record is dropped (a cut number still parses)",
+    let t = raw.t_s[n - 1];
+    out.warning(FindingKind::Truncated, &raw.file)
+        .row(row)
+        .rows(1)
+        .t_start_s(t.is_finite().then_some(t))
+        .message(format!(
+            "the file ends without a line break, inside {}: the log was cut while written \
+             and that record is dropped (a cut number still parses)",
             raw.locate(row)
-        ),
-    );
+        ));
     raw.t_s.pop();
     raw.rows = Records::Consecutive(n - 1);
     for ch in &mut raw.channels {
@@ -463,24 +486,19 @@ fn report_joined_lines(path: &Path, header: bool, records: usize, out: &mut Find
     let at = odd.map_or(String::new(), |l| {
         format!("; the first line with an odd number of `\"` is line {l}")
     });
-    out.add(
-        Severity::Warning,
-        FindingKind::ParseError,
-        path,
-        None,
-        None,
-        joined as u64,
-        None,
-        None,
-        format!("{lines} non-blank lines after the header were read as {records} records: quoted fields span {joined} line ends{at}"),
-    );
+    out.warning(FindingKind::ParseError, path)
+        .rows(joined as u64)
+        .message(format!(
+            "{lines} non-blank lines after the header were read as {records} records: \
+             quoted fields span {joined} line ends{at}"
+        ));
 }
 
 /// One error finding per run of unparsable cells, quoting the first cell's text.
 #[allow(clippy::too_many_arguments)]
 fn report_unparsable(
     path: &Path,
-    spec: &SourceSpec,
+    spec: &CsvSource,
     channel: &str,
     column: &str,
     nulls: &[usize],
@@ -504,16 +522,20 @@ fn report_unparsable(
             Some(t) => format!("`{}`", crate::text::quote(t, 40)),
             None => "a value that is not a number".to_string(),
         };
-        out.add(
-            Severity::Error,
-            FindingKind::ParseError,
-            path,
-            Some(channel),
-            Some(s as u64),
-            len as u64,
-            t_s.get(s).copied().filter(|t| t.is_finite()),
-            None,
-            format!("column `{column}` holds {what} at row {s} (line {}){}; set to NaN, the rest of the record kept", s + 1 + usize::from(header), if len > 1 { format!(" and the next {} rows", len - 1) } else { String::new() }),
-        );
+        let line = s + 1 + usize::from(header);
+        let more = if len > 1 {
+            format!(" and the next {} rows", len - 1)
+        } else {
+            String::new()
+        };
+        out.error(FindingKind::ParseError, path)
+            .channel(channel)
+            .row(s as u64)
+            .rows(len as u64)
+            .t_start_s(t_s.get(s).copied().filter(|t| t.is_finite()))
+            .message(format!(
+                "column `{column}` holds {what} at row {s} (line {line}){more}; set to NaN, \
+                 the rest of the record kept"
+            ));
     }
 }

@@ -74,20 +74,16 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
         if let Some(k) = last_kept.filter(|_| t.is_finite() && t < last && t > before_last) {
             keep[k] = false;
             let row = src.rows.get(k);
-            out.add(
-                Severity::Error,
-                FindingKind::NonMonotonic,
-                &src.file,
-                Some("t"),
-                Some(row),
-                1,
-                before_last.is_finite().then_some(before_last),
-                None,
-                format!(
-                    "time leaps to {last} s at {} and falls back to {t} s at the next record: that one record dropped as a time outlier",
+            out.error(FindingKind::NonMonotonic, &src.file)
+                .channel("t")
+                .row(row)
+                .rows(1)
+                .t_start_s(before_last.is_finite().then_some(before_last))
+                .message(format!(
+                    "time leaps to {last} s at {} and falls back to {t} s at the next record: \
+                     that one record dropped as a time outlier",
                     src.locate(row)
-                ),
-            );
+                ));
             // The outlier's predecessor stays the reference; this record is taken below.
             last = before_last;
             last_kept = None;
@@ -109,60 +105,66 @@ fn drop_bad_times(src: &mut RawSource, out: &mut Findings) {
             continue;
         };
         let start = i;
-        while i < n {
-            let t = src.t_s[i];
-            let same = match kind {
-                FindingKind::ParseError => !t.is_finite(),
-                FindingKind::DuplicateTime => t == last,
-                _ => t <= last,
-            };
-            if !same {
-                break;
-            }
+        while i < n && is_bad_time(kind, src.t_s[i], last) {
             keep[i] = false;
             i += 1;
         }
-        let count = (i - start) as u64;
-        let row = src.rows.get(start);
-        let (severity, message) = match kind {
-            FindingKind::ParseError => (
-                Severity::Error,
-                format!(
-                    "time is missing or not a finite number at {}; {count} records dropped",
-                    src.locate(row)
-                ),
-            ),
-            FindingKind::DuplicateTime => (
-                Severity::Warning,
-                format!(
-                    "time {last} s repeats at {}; {count} duplicated records dropped (first kept)",
-                    src.locate(row)
-                ),
-            ),
-            _ => (
-                Severity::Error,
-                format!(
-                    "time goes backwards from {last} s to {} s at {}; {count} records dropped until time passes {last} s again",
-                    src.t_s[start],
-                    src.locate(row)
-                ),
-            ),
-        };
-        out.add(
-            severity,
-            kind,
-            &src.file,
-            Some("t"),
-            Some(row),
-            count,
-            (last.is_finite()).then_some(last),
-            None,
-            message,
-        );
+        report_bad_times(src, kind, start..i, last, out);
     }
     if keep.iter().any(|k| !k) {
         src.retain(&keep);
     }
+}
+
+/// Whether time `t` continues a run of bad times of `kind` after the last kept `last`.
+fn is_bad_time(kind: FindingKind, t: f64, last: f64) -> bool {
+    match kind {
+        FindingKind::ParseError => !t.is_finite(),
+        FindingKind::DuplicateTime => t == last,
+        _ => t <= last,
+    }
+}
+
+/// The finding for a run of dropped records of `kind` after the last kept time `last`.
+fn report_bad_times(
+    src: &RawSource,
+    kind: FindingKind,
+    run: std::ops::Range<usize>,
+    last: f64,
+    out: &mut Findings,
+) {
+    let (start, count) = (run.start, run.len() as u64);
+    let row = src.rows.get(start);
+    let (severity, message) = match kind {
+        FindingKind::ParseError => (
+            Severity::Error,
+            format!(
+                "time is missing or not a finite number at {}; {count} records dropped",
+                src.locate(row)
+            ),
+        ),
+        FindingKind::DuplicateTime => (
+            Severity::Warning,
+            format!(
+                "time {last} s repeats at {}; {count} duplicated records dropped (first kept)",
+                src.locate(row)
+            ),
+        ),
+        _ => (
+            Severity::Error,
+            format!(
+                "time goes backwards from {last} s to {} s at {}; {count} records dropped until time passes {last} s again",
+                src.t_s[start],
+                src.locate(row)
+            ),
+        ),
+    };
+    out.finding(severity, kind, &src.file)
+        .channel("t")
+        .row(row)
+        .rows(count)
+        .t_start_s((last.is_finite()).then_some(last))
+        .message(message);
 }
 
 /// Reports gaps and dropouts of increasing times; returns the median interval, s.
@@ -193,17 +195,13 @@ fn report_gaps(src: &RawSource, settings: &QualitySettings, out: &mut Findings) 
                     src.locate(row)
                 );
                 let (t0, d) = (Some(t[w]), Some(gap));
-                out.add(
-                    Severity::Warning,
-                    kind,
-                    &src.file,
-                    Some("t"),
-                    Some(row),
-                    missing,
-                    t0,
-                    d,
-                    message,
-                );
+                out.warning(kind, &src.file)
+                    .channel("t")
+                    .row(row)
+                    .rows(missing)
+                    .t_start_s(t0)
+                    .duration_s(d)
+                    .message(message);
             }
         }
     }
@@ -268,24 +266,35 @@ pub(crate) fn check_channel(
     };
     for (s, len) in nan_runs {
         let (t0, d) = span(s, len);
-        out.add(
-            Severity::Warning,
-            FindingKind::NanRun,
-            file,
-            Some(name),
-            Some(src.rows.get(s)),
-            len as u64,
-            t0,
-            d,
-            format!("{len} NaN values from {}", src.locate(src.rows.get(s))),
-        );
+        out.warning(FindingKind::NanRun, file)
+            .channel(name)
+            .row(src.rows.get(s))
+            .rows(len as u64)
+            .t_start_s(t0)
+            .duration_s(d)
+            .message(format!(
+                "{len} NaN values from {}",
+                src.locate(src.rows.get(s))
+            ));
     }
 
     // An infinity (`inf`, `1e400` in a file) is out of every range, an unbounded one too.
     let implausible = |v: &f64| v.is_infinite() || (v.is_finite() && (*v < lo || *v > hi));
     for (s, len) in runs(values.iter().map(implausible)) {
         let (t0, d) = span(s, len);
-        out.add(Severity::Error, FindingKind::OutOfRange, file, Some(name), Some(src.rows.get(s)), len as u64, t0, d, format!("{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) from {}; set to NaN", values[s], src.locate(src.rows.get(s))));
+        let row = src.rows.get(s);
+        out.error(FindingKind::OutOfRange, file)
+            .channel(name)
+            .row(row)
+            .rows(len as u64)
+            .t_start_s(t0)
+            .duration_s(d)
+            .message(format!(
+                "{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) \
+                 from {}; set to NaN",
+                values[s],
+                src.locate(row)
+            ));
         values[s..s + len].fill(f64::NAN);
     }
 
@@ -444,7 +453,18 @@ fn check_extremes(
                 if len >= settings.clip_min_run {
                     clipped.push((s, len));
                     let (t0, d) = span(s, len);
-                    out.add(Severity::Warning, FindingKind::Clipped, file, Some(name), Some(src.rows.get(s)), len as u64, t0, d, format!("{len} identical samples at the series' extreme {extreme} from {}: sensor saturated", src.locate(src.rows.get(s))));
+                    let row = src.rows.get(s);
+                    out.warning(FindingKind::Clipped, file)
+                        .channel(name)
+                        .row(row)
+                        .rows(len as u64)
+                        .t_start_s(t0)
+                        .duration_s(d)
+                        .message(format!(
+                            "{len} identical samples at the series' extreme {extreme} \
+                             from {}: sensor saturated",
+                            src.locate(row)
+                        ));
                 }
             }
         }
@@ -459,21 +479,18 @@ fn check_extremes(
         };
         let found = spikes(values, settings.spike_window, settings.spike_z);
         for (i, z) in found.into_iter().filter(|(i, _)| !near_clip(*i)) {
-            out.add(
-                Severity::Warning,
-                FindingKind::Spike,
-                file,
-                Some(name),
-                Some(src.rows.get(i)),
-                1,
-                Some(t[i]),
-                None,
-                format!(
-                    "value {} stands {z:.1} robust sigmas off the lines through its neighbours at {}; kept",
+            let row = src.rows.get(i);
+            out.warning(FindingKind::Spike, file)
+                .channel(name)
+                .row(row)
+                .rows(1)
+                .t_start_s(Some(t[i]))
+                .message(format!(
+                    "value {} stands {z:.1} robust sigmas off the lines through its \
+                     neighbours at {}; kept",
                     values[i],
-                    src.locate(src.rows.get(i))
-                ),
-            );
+                    src.locate(row)
+                ));
         }
     }
 }
@@ -642,7 +659,20 @@ pub(crate) fn check_stuck_gps(src: &RawSource, settings: &QualitySettings, out: 
         let dur = t[i - 1] - t[start];
         if dur >= settings.stuck_min_s {
             let row = src.rows.get(start);
-            out.add(Severity::Warning, FindingKind::Stuck, &src.file, Some("lat"), Some(row), (i - start) as u64, Some(t[start]), Some(dur), format!("position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: GPS stuck", lat[start], lon[start], src.locate(row), settings.stuck_sog_mps));
+            out.warning(FindingKind::Stuck, &src.file)
+                .channel("lat")
+                .row(row)
+                .rows((i - start) as u64)
+                .t_start_s(Some(t[start]))
+                .duration_s(Some(dur))
+                .message(format!(
+                    "position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: \
+                     GPS stuck",
+                    lat[start],
+                    lon[start],
+                    src.locate(row),
+                    settings.stuck_sog_mps
+                ));
         }
     }
 }

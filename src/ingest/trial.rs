@@ -1,14 +1,13 @@
 //! Trial descriptions (`trials/FORMAT.md`): the TOML schema, its validation, and the
-//! helpers campaign manifests share. Campaigns are `campaign`'s; reading the logs a trial
-//! names is `load`'s.
+//! helpers campaign manifests share. The `[[source]]` tables are `source`'s; campaigns are
+//! `campaign`'s; reading the logs a trial names is `load`'s.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::IngestError;
-use super::units::{Frame, Quantity, Unit};
+use super::source::SourceSpec;
 
 /// One trial: where its logs are, how to map them onto the canonical channels, and the
 /// processing choices later stages read.
@@ -30,7 +29,10 @@ pub struct TrialSpec {
     #[serde(default)]
     pub reference: Reference,
     /// The log files (`[[source]]`), at least one.
-    #[serde(rename = "source")]
+    #[serde(
+        rename = "source",
+        deserialize_with = "super::source::sources_by_index"
+    )]
     pub sources: Vec<SourceSpec>,
     /// Choices for the dsp and motion stages.
     #[serde(default)]
@@ -153,170 +155,6 @@ pub struct Reference {
     /// Name of the point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-}
-
-/// Log format of a source.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Format {
-    /// Delimited text.
-    Csv,
-    /// MCAP container (ROS 2 CDR or JSON messages).
-    Mcap,
-    /// NMEA 0183 text log.
-    Nmea,
-}
-
-impl Format {
-    /// `"csv"`, `"mcap"` or `"nmea"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Csv => "csv",
-            Format::Mcap => "mcap",
-            Format::Nmea => "nmea",
-        }
-    }
-}
-
-/// One log file of a trial.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SourceSpec {
-    /// The file; relative paths are resolved against the file that names them.
-    pub path: PathBuf,
-    /// Its format.
-    pub format: Format,
-    /// Axes of its vectors and angles (default FLU).
-    #[serde(default)]
-    pub frame: Frame,
-    /// Sensor position from the reference point, FLU body axes, m.
-    #[serde(default)]
-    pub position_m: [f64; 3],
-    /// CSV: one-character delimiter (default `,`; `\t` for tabs).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub delimiter: Option<String>,
-    /// CSV: whether the first line is a header (default true).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub header: Option<bool>,
-    /// CSV without a time column: uniform sample rate, Hz.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rate_hz: Option<f64>,
-    /// Where the time of each record comes from (MCAP also accepts the shorthand
-    /// `time = "header"` or `time = "log"` for `[source.time] stamp = ...`).
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "time_spec_or_stamp"
-    )]
-    pub time: Option<TimeSpec>,
-    /// Seconds added to this source's times, to bring it onto the time base of the others.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time_offset_s: Option<f64>,
-    /// MCAP: the topic to read.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub topic: Option<String>,
-    /// Canonical channel → column (CSV) or field (MCAP JSON) and unit.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub channels: BTreeMap<String, ChannelSpec>,
-}
-
-/// Where a source's time comes from.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TimeSpec {
-    /// CSV: the time column.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub column: Option<String>,
-    /// CSV, or an MCAP JSON numeric time field: unit of the time values.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub unit: Option<TimeUnit>,
-    /// MCAP: header stamps (default) or the log time of each message.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stamp: Option<Stamp>,
-    /// MCAP JSON: dotted path of the stamp (default `header.stamp`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub field: Option<String>,
-}
-
-/// A `[source.time]` table, or the MCAP shorthand `time = "header"` / `time = "log"`.
-fn time_spec_or_stamp<'de, D: serde::Deserializer<'de>>(
-    d: D,
-) -> Result<Option<TimeSpec>, D::Error> {
-    struct Visitor;
-    impl<'de> serde::de::Visitor<'de> for Visitor {
-        type Value = TimeSpec;
-        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-            f.write_str("a table { column, unit, stamp, field } or \"header\" or \"log\"")
-        }
-        fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<TimeSpec, E> {
-            let stamp = match s {
-                "header" => Stamp::Header,
-                "log" => Stamp::Log,
-                _ => return Err(E::invalid_value(serde::de::Unexpected::Str(s), &self)),
-            };
-            Ok(TimeSpec {
-                stamp: Some(stamp),
-                ..TimeSpec::default()
-            })
-        }
-        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<TimeSpec, A::Error> {
-            TimeSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))
-        }
-    }
-    d.deserialize_any(Visitor).map(Some)
-}
-
-/// Unit of a time column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TimeUnit {
-    /// Seconds.
-    S,
-    /// Milliseconds.
-    Ms,
-    /// Microseconds.
-    Us,
-    /// Nanoseconds.
-    Ns,
-    /// ISO 8601 / RFC 3339 timestamps (`2026-06-01T10:00:00.005Z`; no zone means UTC).
-    Iso8601,
-}
-
-impl TimeUnit {
-    /// Seconds per unit (`None` for ISO timestamps).
-    pub fn seconds(self) -> Option<f64> {
-        match self {
-            TimeUnit::S => Some(1.0),
-            TimeUnit::Ms => Some(1e-3),
-            TimeUnit::Us => Some(1e-6),
-            TimeUnit::Ns => Some(1e-9),
-            TimeUnit::Iso8601 => None,
-        }
-    }
-}
-
-/// MCAP time source.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Stamp {
-    /// `header.stamp` of each message (falls back to log time, with a warning, when absent).
-    Header,
-    /// The MCAP log time of each message.
-    Log,
-}
-
-/// Where a canonical channel is in a source, and its unit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ChannelSpec {
-    /// CSV column name (`column_N`, 1-based, without a header).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub column: Option<String>,
-    /// MCAP JSON: dotted path of the field (`linear_acceleration.x`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub field: Option<String>,
-    /// Unit of the values (see `trials/FORMAT.md`).
-    pub unit: String,
 }
 
 /// Choices that later stages read; ingest only stores and validates them.
@@ -561,6 +399,15 @@ pub fn is_valid_id(id: &str) -> bool {
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'))
 }
 
+/// A source's error already names it (`source[1]: mcap source: ...`): the key toml adds
+/// on the way out (`in `source``) says it twice.
+fn source_message(message: String) -> String {
+    match message.strip_suffix(" in `source`") {
+        Some(m) if message.starts_with("source[") => m.to_string(),
+        _ => message,
+    }
+}
+
 pub(crate) fn spec_error(
     path: &Path,
     key: &str,
@@ -599,7 +446,7 @@ impl TrialSpec {
                 .try_into()
                 .map_err(|e: toml::de::Error| IngestError::Toml {
                     path: path.to_path_buf(),
-                    message: crate::toml_error::one_line(&e, None),
+                    message: source_message(crate::toml_error::one_line(&e, None)),
                 })?;
         spec.file = Some(path.to_path_buf());
         spec.validate(path)?;
@@ -742,237 +589,6 @@ impl QualitySettings {
                 "must be >= 2",
                 "3 is the default",
             ));
-        }
-        Ok(())
-    }
-}
-
-impl SourceSpec {
-    /// The delimiter byte of a CSV source (default `,`).
-    pub fn delimiter_byte(&self) -> u8 {
-        match self.delimiter.as_deref() {
-            None => b',',
-            Some("\\t") => b'\t',
-            Some(d) => d.as_bytes().first().copied().unwrap_or(b','),
-        }
-    }
-
-    fn validate(&self, path: &Path, i: usize) -> Result<(), IngestError> {
-        let key = |k: &str| format!("source[{i}].{k}");
-        let not_for = |k: &str, present: bool| -> Result<(), IngestError> {
-            if present {
-                let fmt = self.format.name();
-                return Err(spec_error(
-                    path,
-                    &key(k),
-                    "(set)",
-                    &format!("not a key of a {fmt} source"),
-                    "see trials/FORMAT.md for the keys of each format",
-                ));
-            }
-            Ok(())
-        };
-        if self.position_m.iter().any(|v| !v.is_finite()) {
-            return Err(spec_error(
-                path,
-                &key("position_m"),
-                format!("{:?}", self.position_m),
-                "not finite",
-                "metres from the reference point, FLU",
-            ));
-        }
-        if let Some(off) = self.time_offset_s
-            && !off.is_finite()
-        {
-            return Err(spec_error(
-                path,
-                &key("time_offset_s"),
-                off,
-                "not finite",
-                "seconds",
-            ));
-        }
-        let time = self.time.clone().unwrap_or_default();
-        match self.format {
-            Format::Csv => {
-                not_for("topic", self.topic.is_some())?;
-                not_for("time.stamp", time.stamp.is_some())?;
-                not_for("time.field", time.field.is_some())?;
-                if let Some(d) = &self.delimiter
-                    && d != "\\t"
-                    && d.len() != 1
-                {
-                    return Err(spec_error(
-                        path,
-                        &key("delimiter"),
-                        d,
-                        "not one ASCII character",
-                        "write \",\", \";\", \"\\t\" or \" \"",
-                    ));
-                }
-                match (&self.time, self.rate_hz) {
-                    (Some(_), Some(_)) => {
-                        return Err(spec_error(
-                            path,
-                            &key("rate_hz"),
-                            "(set)",
-                            "both a time column and rate_hz",
-                            "keep one: [source.time] or rate_hz",
-                        ));
-                    }
-                    (None, None) => {
-                        return Err(spec_error(
-                            path,
-                            &key("time"),
-                            "(missing)",
-                            "no time column and no rate_hz",
-                            "add [source.time] column/unit, or rate_hz",
-                        ));
-                    }
-                    (None, Some(r)) if !(r.is_finite() && r > 0.0) => {
-                        return Err(spec_error(
-                            path,
-                            &key("rate_hz"),
-                            r,
-                            "must be positive",
-                            "samples per second",
-                        ));
-                    }
-                    _ => {}
-                }
-                if self.time.is_some() {
-                    if time.column.is_none() {
-                        return Err(spec_error(
-                            path,
-                            &key("time.column"),
-                            "(missing)",
-                            "no time column named",
-                            "name the column holding time",
-                        ));
-                    }
-                    if time.unit.is_none() {
-                        return Err(spec_error(
-                            path,
-                            &key("time.unit"),
-                            "(missing)",
-                            "no time unit",
-                            "one of s, ms, us, ns, iso8601",
-                        ));
-                    }
-                }
-                if self.channels.is_empty() {
-                    return Err(spec_error(
-                        path,
-                        &key("channels"),
-                        "{}",
-                        "no channel mapped",
-                        "map canonical channels to columns in [source.channels]",
-                    ));
-                }
-            }
-            Format::Mcap => {
-                not_for("delimiter", self.delimiter.is_some())?;
-                not_for("header", self.header.is_some())?;
-                not_for("rate_hz", self.rate_hz.is_some())?;
-                not_for("time.column", time.column.is_some())?;
-                if self.topic.as_deref().is_none_or(str::is_empty) {
-                    return Err(spec_error(
-                        path,
-                        &key("topic"),
-                        "(missing)",
-                        "no topic",
-                        "name the topic; `seakeep inspect FILE` lists them",
-                    ));
-                }
-            }
-            Format::Nmea => {
-                for (k, present) in [
-                    ("delimiter", self.delimiter.is_some()),
-                    ("header", self.header.is_some()),
-                    ("rate_hz", self.rate_hz.is_some()),
-                    ("time", self.time.is_some()),
-                    ("topic", self.topic.is_some()),
-                    ("channels", !self.channels.is_empty()),
-                ] {
-                    not_for(k, present)?;
-                }
-            }
-        }
-        for (name, ch) in &self.channels {
-            let ck = key(&format!("channels.{name}"));
-            let Some(quantity) = Quantity::of_channel(name) else {
-                return Err(spec_error(
-                    path,
-                    &ck,
-                    name,
-                    "not a canonical channel",
-                    "accel_x..z, gyro_x..z, roll, pitch, yaw, lat, lon, sog, cog, heave, alt, vel_e, vel_n, vel_u, alt_std, vel_std, gps_fix",
-                ));
-            };
-            let Some(unit) = Unit::parse(&ch.unit) else {
-                return Err(spec_error(
-                    path,
-                    &format!("{ck}.unit"),
-                    &ch.unit,
-                    "unknown unit",
-                    quantity.accepted(),
-                ));
-            };
-            if unit.factor_to_canonical(quantity).is_none() {
-                return Err(spec_error(
-                    path,
-                    &format!("{ck}.unit"),
-                    &ch.unit,
-                    "does not measure this channel",
-                    quantity.accepted(),
-                ));
-            }
-            match self.format {
-                Format::Csv if ch.column.is_none() || ch.field.is_some() => {
-                    return Err(spec_error(
-                        path,
-                        &ck,
-                        "(field)",
-                        "a CSV channel needs `column` (and no `field`)",
-                        "write { column = \"ax\", unit = \"g\" }",
-                    ));
-                }
-                Format::Mcap if ch.field.is_none() || ch.column.is_some() => {
-                    return Err(spec_error(
-                        path,
-                        &ck,
-                        "(column)",
-                        "an MCAP channel needs `field` (and no `column`)",
-                        "write { field = \"linear_acceleration.x\", unit = \"m/s^2\" }",
-                    ));
-                }
-                _ => {}
-            }
-        }
-        self.check_one_channel_per_column(path, &key)
-    }
-
-    /// Two channels from one column or field: the reader hands a column over once, and a
-    /// measurement is not two axes.
-    fn check_one_channel_per_column(
-        &self,
-        path: &Path,
-        key: &dyn Fn(&str) -> String,
-    ) -> Result<(), IngestError> {
-        let mut seen: BTreeMap<&str, &str> = BTreeMap::new();
-        for (name, ch) in &self.channels {
-            let Some(col) = ch.column.as_deref().or(ch.field.as_deref()) else {
-                continue;
-            };
-            if let Some(first) = seen.insert(col, name) {
-                return Err(spec_error(
-                    path,
-                    &key(&format!("channels.{name}")),
-                    col,
-                    &format!("already mapped to channel {first}"),
-                    "map each column or field to one channel",
-                ));
-            }
         }
         Ok(())
     }
