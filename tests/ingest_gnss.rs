@@ -32,7 +32,8 @@ fn sentence(body: &str) -> String {
     format!("${body}*{:02X}\r\n", checksum(body))
 }
 
-/// Five 1 Hz RTK fixes: GGA (quality 4, altitude and geoid separation) and RMC.
+/// Five 1 Hz RTK fixes: GGA (quality 4, altitude and geoid separation) and RMC; the boat
+/// moves (the longitude advances: a fix repeated at 10 kn would be a stuck receiver).
 fn nmea_log(with_separation: bool) -> (String, Vec<f64>) {
     let mut s = String::new();
     let mut msl = Vec::new();
@@ -40,10 +41,10 @@ fn nmea_log(with_separation: bool) -> (String, Vec<f64>) {
         let alt = 2.5 + 0.1 * f64::from(k);
         let sep = if with_separation { "-32.0" } else { "" };
         s.push_str(&sentence(&format!(
-            "GPGGA,10000{k}.00,2706.00000,N,05612.00000,E,4,12,0.8,{alt:.1},M,{sep},M,,"
+            "GPGGA,10000{k}.00,2706.00000,N,05612.{k:05},E,4,12,0.8,{alt:.1},M,{sep},M,,"
         )));
         s.push_str(&sentence(&format!(
-            "GPRMC,10000{k}.00,A,2706.00000,N,05612.00000,E,10.000,90.00,010626,,,A"
+            "GPRMC,10000{k}.00,A,2706.00000,N,05612.{k:05},E,10.000,90.00,010626,,,A"
         )));
         msl.push(format!("{alt:.1}").parse::<f64>().unwrap());
     }

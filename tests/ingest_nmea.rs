@@ -136,6 +136,32 @@ fn stuck_position_while_moving_is_reported() {
     assert_eq!((f[0].row, f[0].rows), (Some(40), 20));
     assert!((f[0].duration_s.unwrap() - 3.8).abs() < 1e-6);
     assert!((f[0].t_start_s.unwrap() - 2.0).abs() < 1e-6);
+    // The 19 repeated fixes after the first are NaN in the receiver's channels, so that
+    // no estimator takes a frozen fix for a measurement; the fixes around them are kept.
+    assert!(
+        f[0].message.contains("its 19 repeated fixes set to NaN"),
+        "{}",
+        f[0].message
+    );
+    let (time, lat, sog) = (
+        t.t_s(),
+        t.channel("lat").unwrap(),
+        t.channel("sog").unwrap(),
+    );
+    let t0 = time[0];
+    for (k, &tk) in time.iter().enumerate() {
+        let ts = tk - t0;
+        if (2.25..=5.75).contains(&ts) {
+            assert!(
+                lat[k].is_nan() && sog[k].is_nan(),
+                "{ts}: {} {}",
+                lat[k],
+                sog[k]
+            );
+        } else if ts <= 1.95 || (6.05..=7.0).contains(&ts) {
+            assert!(lat[k].is_finite() && sog[k].is_finite(), "{ts}");
+        }
+    }
     assert!(
         load(&trial("not-stuck", &nmea_source("gps.nmea")))
             .unwrap()

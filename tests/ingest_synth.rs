@@ -108,15 +108,22 @@ fn synthetic_campaign_faults_are_found_exactly() {
         let expect = run.expect.as_ref().unwrap();
         assert_eq!(kinds, expect.faults, "{}", spec.id);
         faults_seen += records.len();
-        // GNSS lands on the IMU's time base inside its coverage.
+        // GNSS lands on the IMU's time base inside its coverage, less a stuck receiver's
+        // repeated fixes (set to NaN).
+        let stuck_s: f64 = records
+            .iter()
+            .filter(|r| r["kind"] == "stuck_gps")
+            .map(|r| r["t_end_s"].as_f64().unwrap() - r["t_start_s"].as_f64().unwrap())
+            .sum();
+        let finite = t
+            .channel("lat")
+            .unwrap()
+            .iter()
+            .filter(|v| v.is_finite())
+            .count();
         assert!(
-            t.channel("lat")
-                .unwrap()
-                .iter()
-                .filter(|v| v.is_finite())
-                .count()
-                > 11_000,
-            "{}",
+            finite as f64 > 11_000.0 - stuck_s * FS_HZ,
+            "{}: {finite} finite latitudes, {stuck_s} s stuck",
             spec.id
         );
     }

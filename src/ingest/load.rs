@@ -92,7 +92,7 @@ fn prepare<'a>(
     anchor_relative_clock(&mut raw, trial.date.as_deref().and_then(date_time_epoch_s));
     let dt_s = quality::check_time(&mut raw, settings, out);
     check_channels(&mut raw, settings, out);
-    quality::check_stuck_gps(&raw, settings, out);
+    quality::check_stuck_gps(&mut raw, settings, out);
     Ok(Prepared {
         spec: source,
         raw,

@@ -630,13 +630,40 @@ fn median_in_place(buf: &mut [f64]) -> f64 {
     *buf.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
+/// The channels a GNSS receiver repeating its last fix repeats: set to NaN after the first
+/// fix of a stuck run ([`check_stuck_gps`]).
+const STUCK_CHANNELS: [&str; 11] = [
+    "lat", "lon", "sog", "cog", "alt", "alt_std", "vel_e", "vel_n", "vel_u", "vel_std", "gps_fix",
+];
+
 /// Reports runs where latitude and longitude stay exactly equal for at least `stuck_min_s`
-/// while speed over ground exceeds `stuck_sog_mps` (a receiver repeating its last fix).
-pub(crate) fn check_stuck_gps(src: &RawSource, settings: &QualitySettings, out: &mut Findings) {
+/// while speed over ground exceeds `stuck_sog_mps` (a receiver repeating its last fix), and
+/// sets the repeated fixes after the first to NaN in the receiver's channels
+/// ([`STUCK_CHANNELS`]): an aided INS would otherwise take a frozen height and velocity for
+/// measurements of a boat that moves.
+pub(crate) fn check_stuck_gps(src: &mut RawSource, settings: &QualitySettings, out: &mut Findings) {
+    for (start, end) in stuck_runs(src, settings, out) {
+        for ch in src
+            .channels
+            .iter_mut()
+            .filter(|c| STUCK_CHANNELS.contains(&c.name.as_str()))
+        {
+            ch.values[start + 1..end].fill(f64::NAN);
+        }
+    }
+}
+
+/// The stuck runs `[start, end)` of [`check_stuck_gps`], each reported.
+fn stuck_runs(
+    src: &RawSource,
+    settings: &QualitySettings,
+    out: &mut Findings,
+) -> Vec<(usize, usize)> {
+    let mut found = Vec::new();
     let (Some(lat), Some(lon), Some(sog)) =
         (src.channel("lat"), src.channel("lon"), src.channel("sog"))
     else {
-        return;
+        return found;
     };
     let t = &src.t_s;
     let n = t.len();
@@ -667,14 +694,17 @@ pub(crate) fn check_stuck_gps(src: &RawSource, settings: &QualitySettings, out: 
                 .duration_s(Some(dur))
                 .message(format!(
                     "position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: \
-                     GPS stuck",
+                     GPS stuck; its {} repeated fixes set to NaN",
                     lat[start],
                     lon[start],
                     src.locate(row),
-                    settings.stuck_sog_mps
+                    settings.stuck_sog_mps,
+                    i - start - 1
                 ));
+            found.push((start, i));
         }
     }
+    found
 }
 
 #[cfg(test)]
