@@ -1,9 +1,11 @@
 //! ROS 2 messages the ingest layer reads from MCAP: `sensor_msgs/msg/Imu`,
 //! `sensor_msgs/msg/NavSatFix` and the velocity topics of GNSS drivers,
 //! `geometry_msgs/msg/TwistStamped` and `geometry_msgs/msg/TwistWithCovarianceStamped`
-//! (linear velocity in the world frame: ENU per REP 103/105), as serde structs in CDR field order (both directions, so
-//! the synthetic-campaign generator writes with the same types), and their `.msg`
-//! definitions for MCAP schemas. Reading MCAP files is `mcap`'s job.
+//! (linear velocity in the world frame: ENU per REP 103/105), as serde structs in CDR
+//! field order (CDR is positional), their schema names and `ros2msg` definitions for MCAP,
+//! and CDR encoding and decoding. The one owner of these messages: `ingest::mcap` reads
+//! with them and the synthetic-campaign generator (`synth`) writes with them. Reading
+//! MCAP files is `ingest::mcap`'s job, writing them `synth`'s.
 //!
 //! ```
 //! use seakeep::ingest::ros2::{Imu, decode_cdr, encode_cdr};
@@ -11,6 +13,9 @@
 //! imu.linear_acceleration.z = 9.80665;
 //! let back: Imu = decode_cdr(&encode_cdr(&imu).unwrap()).unwrap();
 //! assert_eq!(back.linear_acceleration.z, 9.80665);
+//! // 4-byte encapsulation header (CDR little endian), then int32 and uint32
+//! let bytes = encode_cdr(&seakeep::ingest::ros2::Time { sec: 1, nanosec: 2 }).unwrap();
+//! assert_eq!(bytes, [0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0]);
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -331,7 +336,10 @@ float64[36] covariance
     )
 }
 
-/// The `ros2msg` schema text of `sensor_msgs/msg/Imu` with its dependencies.
+/// The `ros2msg` schema text of `sensor_msgs/msg/Imu` with its dependencies: the message
+/// definition followed by those of the types it uses, each after a separator line and
+/// `MSG: pkg/Type` (the layout `ros2 bag record` writes into MCAP, with the defaults of
+/// `geometry_msgs/Quaternion`).
 pub fn imu_msgdef() -> String {
     format!(
         "std_msgs/Header header
@@ -343,10 +351,10 @@ geometry_msgs/Vector3 linear_acceleration
 float64[9] linear_acceleration_covariance
 {HEADER_DEFS}================================================================================
 MSG: geometry_msgs/Quaternion
-float64 x
-float64 y
-float64 z
-float64 w
+float64 x 0
+float64 y 0
+float64 z 0
+float64 w 1
 ================================================================================
 MSG: geometry_msgs/Vector3
 float64 x
@@ -356,19 +364,32 @@ float64 z
     )
 }
 
-/// The `ros2msg` schema text of `sensor_msgs/msg/NavSatFix` with its dependencies.
+/// The `ros2msg` schema text of `sensor_msgs/msg/NavSatFix` with its dependencies and the
+/// constants of the covariance type, fix status and service (see [`imu_msgdef`]).
 pub fn navsatfix_msgdef() -> String {
     format!(
         "std_msgs/Header header
-sensor_msgs/NavSatStatus status
+NavSatStatus status
 float64 latitude
 float64 longitude
 float64 altitude
 float64[9] position_covariance
+uint8 COVARIANCE_TYPE_UNKNOWN = 0
+uint8 COVARIANCE_TYPE_APPROXIMATED = 1
+uint8 COVARIANCE_TYPE_DIAGONAL_KNOWN = 2
+uint8 COVARIANCE_TYPE_KNOWN = 3
 uint8 position_covariance_type
 {HEADER_DEFS}================================================================================
 MSG: sensor_msgs/NavSatStatus
+int8 STATUS_NO_FIX = -1
+int8 STATUS_FIX = 0
+int8 STATUS_SBAS_FIX = 1
+int8 STATUS_GBAS_FIX = 2
 int8 status
+uint16 SERVICE_GPS = 1
+uint16 SERVICE_GLONASS = 2
+uint16 SERVICE_COMPASS = 4
+uint16 SERVICE_GALILEO = 8
 uint16 service
 "
     )

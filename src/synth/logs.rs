@@ -1,5 +1,5 @@
 //! The files of a run: the IMU log as CSV (three logger styles), the GNSS log as CSV or
-//! NMEA 0183 (MCAP logs are [`super::ros2_msgs`]'), and the truth (`truth.csv`, `truth.json`), with a
+//! NMEA 0183 (MCAP logs are [`super::mcap_log`]'), and the truth (`truth.csv`, `truth.json`), with a
 //! fixed-point number formatter so that the same data give the same bytes. Which files a
 //! run has, the trial description and the manifest are [`super::write`]'s.
 //!
@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use super::SynthError;
 use super::campaign::{GpsFormat, ImuFormat};
-pub(super) use super::ros2_msgs::write_mcap;
+pub(super) use super::mcap_log::write_mcap;
 use super::run::RunData;
 use super::sea::G_M_S2;
 use super::sensors::{GEOID_SEPARATION_M, GnssFix, GnssModel, Triad, m_s_to_kn};

@@ -3,7 +3,7 @@
 //! [`kinematics`]),
 //! the sensors ([`sensors`]), the 40-run campaign ([`campaign`]), the simulation of one
 //! run ([`run`]) and writing it in the trial format of `trials/FORMAT.md` ([`write`],
-//! [`logs`], [`ros2_msgs`]). It does not
+//! [`logs`], [`mcap_log`]). It does not
 //! read logs back (that is `ingest`'s job) nor process them (`dsp`, `motion`).
 //! The physics and its references are in `src/synth/PHYSICS.md`.
 //!
@@ -22,7 +22,7 @@ pub mod campaign;
 pub mod encounter;
 pub mod kinematics;
 pub mod logs;
-pub mod ros2_msgs;
+pub mod mcap_log;
 pub mod run;
 pub mod sea;
 pub mod sensors;
