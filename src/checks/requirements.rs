@@ -56,7 +56,7 @@ fn to_si(unit: &str, si: &str) -> Option<f64> {
         ("m/s^2", "m/s^2") | ("rad/s^2", "rad/s^2") => 1.0,
         ("m", "mm") => 1e-3,
         ("rad", "deg") | ("rad/s", "deg/s") | ("rad/s^2", "deg/s^2") => deg,
-        ("m/s^2", "g") => super::stats::G0,
+        ("m/s^2", "g") => crate::ingest::units::STANDARD_GRAVITY_MPS2,
         _ => return None,
     };
     Some(f)

@@ -14,6 +14,7 @@ use crate::dsp::DspError;
 use crate::dsp::design::{BandType, butter};
 use crate::dsp::sos::sosfiltfilt;
 use crate::dsp::spectral::dominant_frequency;
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// Statistics of one signal.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -129,8 +130,6 @@ pub struct ImpactStats {
 pub const IMPACT_LOWPASS_HZ: f64 = 10.0;
 /// Default impact threshold: vertical acceleration (gravity removed) above 0.5 g.
 pub const IMPACT_THRESHOLD_G: f64 = 0.5;
-/// Standard gravity, m/s² (for expressing accelerations in g).
-pub const G0: f64 = 9.80665;
 
 /// Impact statistics of `accel_up_mps2` (vertical acceleration with gravity removed,
 /// positive up) sampled at `fs_hz`: a 4th-order zero-phase Butterworth low-pass at
@@ -151,18 +150,18 @@ pub fn impact_stats(
     } else {
         accel_up_mps2.to_vec()
     };
-    let thr = threshold_g * G0;
+    let thr = threshold_g * STANDARD_GRAVITY_MPS2;
     let mut peaks = Vec::new();
     let mut current: Option<f64> = None;
     for &v in &filtered {
         if v > thr {
             current = Some(current.map_or(v, |c: f64| c.max(v)));
         } else if let Some(c) = current.take() {
-            peaks.push(c / G0);
+            peaks.push(c / STANDARD_GRAVITY_MPS2);
         }
     }
     if let Some(c) = current {
-        peaks.push(c / G0);
+        peaks.push(c / STANDARD_GRAVITY_MPS2);
     }
     let duration_min = filtered.len() as f64 / fs_hz / 60.0;
     let max_g = peaks.iter().cloned().fold(0.0, f64::max);
@@ -211,7 +210,7 @@ mod tests {
         let mut x = vec![0.0; (101.0 * fs) as usize];
         let width = (0.08 * fs) as usize;
         for k in 0..100 {
-            let h = (0.5 + 0.05 * (k + 1) as f64) * G0;
+            let h = (0.5 + 0.05 * (k + 1) as f64) * STANDARD_GRAVITY_MPS2;
             let start = ((k as f64 + 0.5) * fs) as usize;
             for j in 0..width {
                 x[start + j] = h * (PI * j as f64 / width as f64).sin();

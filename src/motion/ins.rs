@@ -171,8 +171,7 @@ use serde::{Deserialize, Serialize};
 /// 3-vector of `f64`.
 pub type Vec3 = Vector3<f64>;
 
-/// Standard gravity (the motion layer's one constant), smsfusion's default.
-pub use super::STANDARD_GRAVITY;
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// Error-state dimension with accelerometer bias estimated.
 pub const N_FULL: usize = 15;
@@ -291,7 +290,7 @@ impl InsParams {
             fs,
             acc: SensorNoise::MOTION2_ACC,
             gyro: SensorNoise::MOTION2_GYRO,
-            gravity: STANDARD_GRAVITY,
+            gravity: STANDARD_GRAVITY_MPS2,
             nav_frame: NavFrame::Ned,
             lever_arm: Vec3::zeros(),
             cold_start: true,
@@ -1686,7 +1685,7 @@ mod tests {
         p.cold_start = false;
         let mut ins = AidedIns::<15>::new(&p, NominalState::default()).unwrap();
         let imu = ImuSample {
-            f: Vec3::new(0.0, 0.0, -STANDARD_GRAVITY),
+            f: Vec3::new(0.0, 0.0, -STANDARD_GRAVITY_MPS2),
             w: Vec3::zeros(),
         };
         let aid = Aiding::default().with_z(0.5, 0.01).with_vz(0.0, 0.01);
@@ -1713,7 +1712,7 @@ mod tests {
         for k in 0..n {
             let t = k as f64 / 100.0;
             let imu = ImuSample {
-                f: Vec3::new(0.1 * t.sin(), -0.2 * t.cos(), -STANDARD_GRAVITY),
+                f: Vec3::new(0.1 * t.sin(), -0.2 * t.cos(), -STANDARD_GRAVITY_MPS2),
                 w: Vec3::new(0.02 * t.cos(), 0.01 * (2.0 * t).sin(), 0.005),
             };
             let mut aid = Aiding::default();

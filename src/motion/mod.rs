@@ -39,8 +39,10 @@ use aided::{ins_aided, ins_attitude};
 pub use attitude::{Attitude, Complementary};
 pub use heave::{AutoBand, ChainFilters, Heave, HeaveMethod};
 
-/// Standard gravity, m/s².
-pub const STANDARD_GRAVITY: f64 = 9.806_65;
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
+// The name `aided` still uses for ingest's one constant (aided.rs is being edited
+// elsewhere; drop this alias when it imports `STANDARD_GRAVITY_MPS2`).
+use crate::ingest::units::STANDARD_GRAVITY_MPS2 as STANDARD_GRAVITY;
 
 /// Errors of motion reconstruction.
 #[derive(Debug, thiserror::Error)]
@@ -164,7 +166,7 @@ impl Default for MotionOptions {
                 &[0.05],
             ),
             rate_band_hi_hz: 10.0,
-            g_mps2: STANDARD_GRAVITY,
+            g_mps2: STANDARD_GRAVITY_MPS2,
         }
     }
 }

@@ -375,7 +375,7 @@ pub fn motion_coverage(
 /// Variance fraction met inside the band (see [`heave_coverage`]).
 fn conditions_coverage(s: &SeaConditions, band_hz: [f64; 2]) -> f64 {
     use std::f64::consts::PI;
-    const G: f64 = super::STANDARD_GRAVITY;
+    const G: f64 = crate::ingest::units::STANDARD_GRAVITY_MPS2;
     let wp = 2.0 * PI / s.tp_s;
     let mu0 = s.wave_heading_deg.to_radians();
     let (nw, nd) = (600, 73);

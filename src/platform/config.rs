@@ -10,6 +10,13 @@ use serde::{Deserialize, Serialize};
 use super::reach::{Reach, ReachLimit};
 use super::{PlatformError, Result};
 
+/// The gravity of the default platform, m/s²: the platform's design value, the 9.81 of
+/// `shared/spec/platform.md`'s table (and of `trials/hsb-platform.toml`), with which its
+/// leg forces are specified. It is not standard gravity
+/// ([`crate::ingest::units::STANDARD_GRAVITY_MPS2`], 9.80665, the unit `g` of the logs):
+/// a platform file states the gravity its forces are computed with.
+pub const DESIGN_GRAVITY_MPS2: f64 = 9.81;
+
 /// The platform file: the keys of `shared/spec/platform.md`'s default table, all
 /// required, plus an optional `[limits]` table. Unknown keys are errors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,7 +103,7 @@ impl Default for PlatformConfig {
             base_angles_deg: [0.0, 120.0, 240.0],
             platform_angles_deg: [0.0, 120.0, 240.0],
             home_height_m: 0.9,
-            gravity_mps2: 9.81,
+            gravity_mps2: DESIGN_GRAVITY_MPS2,
             platform_kg: 1176.0,
             platform_com_m: [0.0; 3],
             platform_inertia_kgm2: [[441.0, 0.0, 0.0], [0.0, 612.5, 0.0], [0.0, 0.0, 612.5]],

@@ -35,7 +35,7 @@ mod spans;
 mod trajectory;
 mod workspace;
 
-pub use config::{Limits, Platform, PlatformConfig};
+pub use config::{DESIGN_GRAVITY_MPS2, Limits, Platform, PlatformConfig};
 pub use dynamics::{Dynamics, LegDynamics, State, Wrench};
 pub use kinematics::{
     DEFAULT_FK_MAX_ITERATIONS, DEFAULT_FK_TOL_M, Jacobians, LegAccelerations, LegIk, LegRates,

@@ -20,12 +20,13 @@ use realfft::RealFftPlanner;
 use super::encounter::{KNOT_M_S, encounter_omega, wave_number};
 // Paths of the first version of this module, where the kinematics lived.
 pub use super::kinematics::{Motion, PointState, rotation_zyx};
-use super::sea::{G_M_S2, Spectrum, WaveComponent};
+use super::sea::{Spectrum, WaveComponent};
 use super::slam::{Slam, draw_slams};
 use super::{SynthError, SynthRng};
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// Specific weight of sea water, N/m³ (ρ = 1025 kg/m³).
-const SEA_WATER_N_M3: f64 = 1025.0 * G_M_S2;
+const SEA_WATER_N_M3: f64 = 1025.0 * STANDARD_GRAVITY_MPS2;
 /// Encounter components at or above this fraction of the sample rate are dropped
 /// so that the record is free of aliasing.
 const MAX_FE_OVER_FS: f64 = 0.45;
@@ -157,7 +158,8 @@ impl BoatParams {
     /// * `hs_m`: significant wave height H⅓, m; `speed_kn`: V, knots.
     pub fn impact_g_one_tenth(&self, hs_m: f64, speed_kn: f64) -> f64 {
         let l_ft = self.length_m / 0.3048;
-        let c_delta = self.displacement_kg * G_M_S2 / (SEA_WATER_N_M3 * self.beam_m.powi(3));
+        let c_delta =
+            self.displacement_kg * STANDARD_GRAVITY_MPS2 / (SEA_WATER_N_M3 * self.beam_m.powi(3));
         0.0104
             * (hs_m / self.beam_m + 0.084)
             * (self.trim_deg / 4.0)

@@ -15,7 +15,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use super::SynthError;
-use super::sea::G_M_S2;
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// One knot in m/s (the trial format's `knots` unit).
 pub const KNOT_M_S: f64 = 0.514444;
@@ -32,12 +32,12 @@ pub const KNOT_M_S: f64 = 0.514444;
 /// Handbook of Marine Craft Hydrodynamics and Motion Control, §5.1.2). Deep water is
 /// adequate when the depth exceeds half a wavelength (20 m for a 5 s wave).
 pub fn encounter_omega(omega_rad_s: f64, speed_m_s: f64, mu_rad: f64) -> f64 {
-    omega_rad_s - omega_rad_s * omega_rad_s / G_M_S2 * speed_m_s * mu_rad.cos()
+    omega_rad_s - omega_rad_s * omega_rad_s / STANDARD_GRAVITY_MPS2 * speed_m_s * mu_rad.cos()
 }
 
 /// Wave number in deep water, rad/m: `k = ω²/g`.
 pub fn wave_number(omega_rad_s: f64) -> f64 {
-    omega_rad_s * omega_rad_s / G_M_S2
+    omega_rad_s * omega_rad_s / STANDARD_GRAVITY_MPS2
 }
 
 /// The relative headings of a seakeeping trial plan (ITTC 7.5-04-01-01.1, sea trials).

@@ -10,8 +10,8 @@
 //! assert!(r[2][0] < 0.0);
 //! ```
 
-use super::sea::G_M_S2;
 use super::slam::Slam;
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// Motion of the CG on a uniform time grid: each degree of freedom as
 /// [position, rate, acceleration].
@@ -103,7 +103,7 @@ impl Motion {
     pub fn specific_force(&self, k: usize, r_cg_point_m: [f64; 3]) -> [f64; 3] {
         let rot = self.rotation(k);
         let a = self.point(k, r_cg_point_m).acc_m_s2;
-        mat_t_vec(&rot, [a[0], a[1], a[2] + G_M_S2])
+        mat_t_vec(&rot, [a[0], a[1], a[2] + STANDARD_GRAVITY_MPS2])
     }
 }
 

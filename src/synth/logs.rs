@@ -21,9 +21,9 @@ use super::SynthError;
 use super::campaign::{GpsFormat, ImuFormat};
 pub(super) use super::mcap_log::write_mcap;
 use super::run::RunData;
-use super::sea::G_M_S2;
 use super::sensors::{GEOID_SEPARATION_M, GnssFix, GnssModel, Triad, m_s_to_kn};
 use super::write::civil_from_days;
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// Column names, units, delimiter and frame of each CSV logger style.
 pub(super) struct CsvStyle {
@@ -89,7 +89,7 @@ pub(super) fn write_imu_csv(
     line.push(b'\n');
     let frd = st.frame == "FRD";
     let (acc_scale, gyro_scale) = if st.accel_unit == "g" {
-        (1.0 / G_M_S2, 1f64.to_degrees())
+        (1.0 / STANDARD_GRAVITY_MPS2, 1f64.to_degrees())
     } else {
         (1.0, 1.0)
     };
@@ -406,7 +406,7 @@ pub(super) fn write_truth_json(
                 .slams
                 .iter()
                 .fold(0.0f64, |m, s| m.max(s.peak_m_s2))
-                / G_M_S2,
+                / STANDARD_GRAVITY_MPS2,
             3,
         ),
         faults: run

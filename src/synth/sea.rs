@@ -18,9 +18,6 @@ use rand_distr::{Distribution, StandardUniform};
 
 use super::{SynthError, SynthRng};
 
-/// Standard gravity, m/s² (also the `g` unit of the trial format).
-pub const G_M_S2: f64 = 9.80665;
-
 /// JONSWAP peak-enhancement factor of the mean JONSWAP spectrum (Hasselmann et al. 1973).
 pub const DEFAULT_GAMMA: f64 = 3.3;
 

@@ -173,7 +173,7 @@ impl TriadModel {
     /// 5 mg turn-on bias, 0.1 mg bias instability (100 s), 5e-4 m/s²/√s random walk,
     /// 0.3 % scale, 0.1° misalignment, a 24-bit data-acquisition ADC over ±`range_g` g.
     pub fn mems_accelerometer(range_g: f64) -> Self {
-        let g = super::sea::G_M_S2;
+        let g = crate::ingest::units::STANDARD_GRAVITY_MPS2;
         TriadModel {
             noise_density: 150e-6 * g,
             bias_sigma: 5e-3 * g,
@@ -213,7 +213,7 @@ impl TriadModel {
     /// roll/pitch accuracy; the data sheet does not list the sensor-level terms, so these
     /// are assumptions of that class (see PHYSICS.md).
     pub fn mru_accelerometer(range_g: f64) -> Self {
-        let g = super::sea::G_M_S2;
+        let g = crate::ingest::units::STANDARD_GRAVITY_MPS2;
         TriadModel {
             noise_density: 20e-6 * g,
             bias_sigma: 0.1e-3 * g,

@@ -18,7 +18,8 @@ use rand_distr::{Distribution, Exp1};
 use super::SynthRng;
 use super::boat::{BoatParams, SeaConditions};
 use super::encounter::{KNOT_M_S, encounter_omega};
-use super::sea::{G_M_S2, uniform01};
+use super::sea::uniform01;
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// Crest height above which a wave launches the boat at `SLAM_U0_M_S`, m; it scales
 /// with 1/U² (a Froude-type argument: the vertical speed a crest imparts grows with U).
@@ -135,7 +136,7 @@ pub fn draw_slams(
         if peak_g >= SLAM_MIN_G {
             slams.push(Slam {
                 t_s: t,
-                peak_m_s2: peak_g * G_M_S2,
+                peak_m_s2: peak_g * STANDARD_GRAVITY_MPS2,
                 width_s,
             });
         }
