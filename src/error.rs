@@ -13,6 +13,9 @@ pub enum Error {
     /// A trial file, log file or output of the ingest layer.
     #[error(transparent)]
     Ingest(#[from] crate::ingest::IngestError),
+    /// A requirement file error.
+    #[error(transparent)]
+    Checks(#[from] crate::checks::ChecksError),
     /// A motion reconstruction error.
     #[error(transparent)]
     Motion(#[from] crate::motion::MotionError),

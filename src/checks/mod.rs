@@ -16,5 +16,46 @@
 pub mod requirements;
 pub mod stats;
 
+use std::path::{Path, PathBuf};
+
 pub use requirements::{ChannelValidity, CheckResult, RequirementSet, Status};
 pub use stats::{ChannelStats, ImpactStats, channel_stats, impact_stats};
+
+/// Errors of the checks layer: a requirement file that cannot be read or is not valid,
+/// naming the file (checking a motion against a set reports its problems as text).
+#[derive(Debug, thiserror::Error)]
+pub enum ChecksError {
+    /// A requirement file could not be read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A requirement file is not valid TOML or not a valid set.
+    #[error("{}: {message}", path.display())]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the line, the limit or the key.
+        message: String,
+    },
+}
+
+impl ChecksError {
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        ChecksError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    pub(crate) fn input(path: &Path, message: impl Into<String>) -> Self {
+        ChecksError::Input {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+}

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::Error;
+use super::ChecksError;
 
 /// A named set of symmetric limits on motion channels.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -88,11 +88,11 @@ impl RequirementSet {
     /// # Errors
     /// Unreadable file, invalid TOML, unknown key, unknown channel, a unit that does not
     /// fit the channel, a non-positive limit; each naming the file.
-    pub fn from_path(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    pub fn from_path(path: &Path) -> Result<Self, ChecksError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ChecksError::io(path, e))?;
         let set: RequirementSet = toml::from_str(&text)
-            .map_err(|e| Error::input(path, crate::toml_error::one_line(&e, Some(&text))))?;
-        set.validate().map_err(|m| Error::input(path, m))?;
+            .map_err(|e| ChecksError::input(path, crate::toml_error::one_line(&e, Some(&text))))?;
+        set.validate().map_err(|m| ChecksError::input(path, m))?;
         Ok(set)
     }
 

@@ -41,10 +41,27 @@ pub enum DspError {
     /// A parameter or signal is outside what the operation accepts.
     #[error("{0}")]
     Invalid(String),
+    /// A filter file cannot be read, or does not describe a valid filter.
+    #[error("{}: {message}", path.display())]
+    File {
+        /// The file (or, for a bad filter name, the folder).
+        path: std::path::PathBuf,
+        /// What is wrong: the operating system's error, the TOML error with its line, or
+        /// the invalid design.
+        message: String,
+    },
 }
 
 impl DspError {
     pub(crate) fn invalid(msg: impl Into<String>) -> Self {
         DspError::Invalid(msg.into())
+    }
+
+    /// A [`DspError::File`] of `path`.
+    pub(crate) fn file(path: &std::path::Path, message: impl ToString) -> Self {
+        DspError::File {
+            path: path.to_path_buf(),
+            message: message.to_string(),
+        }
     }
 }

@@ -20,7 +20,6 @@ use serde::{Deserialize, Serialize};
 
 use super::DspError;
 use super::design::{BandType, Family, IirSpec};
-use crate::Error;
 
 /// One filter file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -53,16 +52,15 @@ impl FilterSpec {
     ///
     /// # Errors
     /// The file cannot be read, is not valid TOML, has an unknown key or a wrong type, or
-    /// describes an invalid design; the message names the file.
-    pub fn from_path(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    /// describes an invalid design: [`DspError::File`], whose message names the file.
+    pub fn from_path(path: &Path) -> Result<Self, DspError> {
+        let text = std::fs::read_to_string(path).map_err(|e| DspError::file(path, e))?;
         let mut spec: FilterSpec = toml::from_str(&text)
-            .map_err(|e| Error::input(path, crate::toml_error::one_line(&e, Some(&text))))?;
+            .map_err(|e| DspError::file(path, crate::toml_error::one_line(&e, Some(&text))))?;
         if spec.name.is_none() {
             spec.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
         }
-        spec.to_iir()
-            .map_err(|e| Error::input(path, e.to_string()))?;
+        spec.to_iir().map_err(|e| DspError::file(path, e))?;
         Ok(spec)
     }
 
@@ -72,9 +70,9 @@ impl FilterSpec {
     ///
     /// # Errors
     /// A name that is not a plain file name; otherwise as [`FilterSpec::from_path`].
-    pub fn by_name(dir: &Path, name: &str) -> Result<Self, Error> {
+    pub fn by_name(dir: &Path, name: &str) -> Result<Self, DspError> {
         if !crate::ingest::trial::is_valid_id(name) {
-            return Err(Error::input(
+            return Err(DspError::file(
                 dir,
                 format!(
                     "filter name `{name}` is not a file name in this folder (letters, digits, '.', '_' and '-', not starting with '.')"
