@@ -319,10 +319,82 @@ const CHANNELS: [&str; 6] = [
 
 /// Reconstructs the reference point's motion from one IMU (see the module docs).
 ///
+/// Stages: check the input ([`check_input`]); fill gaps and move the specific force to
+/// the reference point ([`reference_force`]); estimate the attitude and its world vertical,
+/// choosing the heave band ([`choose_band`], which may slow the complementary filter);
+/// integrate the heave ([`integrate_heave`]); aid the INS with GNSS ([`aid_with_gnss`]);
+/// differentiate the angles ([`angle_derivatives`]).
+///
 /// # Errors
 /// Series of different lengths, a bad rate, a channel with no finite sample, a record too
 /// short for the filters, a band the rate cannot carry.
 pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion, MotionError> {
+    let (fs, n) = (input.fs_hz, check_input(input)?);
+    let (raw, filled_samples) = filled(input)?;
+    let [_, _, _, gx, gy, gz] = &raw;
+    let gyro = [&gx[..], &gy[..], &gz[..]];
+    let rate_hi = opts.rate_band_hi_hz.min(0.4 * fs);
+    let f = reference_force(&raw, fs, rate_hi, input.accel_position_m)?;
+    let f_ref = [&f[0][..], &f[1][..], &f[2][..]];
+    let (attitude, a_up, ins) = attitude_and_vertical(f_ref, gyro, fs, opts, &opts.attitude)?;
+    let mut est = Estimate {
+        attitude,
+        a_up,
+        ins,
+        method: opts.attitude,
+    };
+    let choice = choose_band(f_ref, gyro, fs, opts, &mut est)?;
+    let plain = vertical::plain_vertical(&f[2], opts.g_mps2);
+    let plain_vs_world_rms_mps2 = rms_diff(&plain, &est.a_up);
+    let (mut heave, mut band_hz) = integrate_heave(&est.a_up, fs, opts, &choice)?;
+    let aiding = aid_with_gnss(
+        input,
+        (f_ref, gyro),
+        opts,
+        &mut est,
+        &mut heave,
+        &mut band_hz,
+    )?;
+    let (rate_band_hz, [roll_rate, pitch_rate, roll_accel, pitch_accel]) =
+        angle_derivatives(&est.attitude, fs, n, rate_hi)?;
+    let attitude_vs_measured = input
+        .measured_attitude
+        .map(|[r, p]| compare(&est.attitude, r, p));
+    Ok(Motion {
+        fs_hz: fs,
+        heave,
+        roll_rate_radps: roll_rate,
+        pitch_rate_radps: pitch_rate,
+        roll_accel_radps2: roll_accel,
+        pitch_accel_radps2: pitch_accel,
+        a_up_mps2: est.a_up,
+        info: MotionInfo {
+            attitude: est.method,
+            heave: opts.heave,
+            band_hz,
+            auto_band: if opts.heave == HeaveMethod::Fft {
+                choice.auto
+            } else {
+                None
+            },
+            rate_band_hz,
+            aiding,
+            ins: est.ins,
+            band_fallback: choice.fallback,
+            filled_samples,
+            plain_vs_world_rms_mps2,
+            attitude_vs_measured,
+        },
+        attitude: est.attitude,
+    })
+}
+
+/// The fewest samples a record may have.
+const MIN_SAMPLES: usize = 64;
+
+/// Checks the rate and that the six series have one length of at least
+/// [`MIN_SAMPLES`]; returns the length.
+fn check_input(input: &ImuInput<'_>) -> Result<usize, MotionError> {
     let fs = input.fs_hz;
     if !(fs > 0.0 && fs.is_finite()) {
         return Err(MotionError::Input(format!(
@@ -337,69 +409,112 @@ pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion,
             s.len()
         )));
     }
-    if n < 64 {
+    if n < MIN_SAMPLES {
         return Err(MotionError::Input(format!(
-            "{n} samples are too few (at least 64)"
+            "{n} samples are too few (at least {MIN_SAMPLES})"
         )));
     }
-    let (raw, filled_samples) = filled(input)?;
-    let [ax, ay, az, gx, gy, gz] = &raw;
+    Ok(n)
+}
+
+/// The specific force at the reference point from the gap-filled channels `raw`
+/// (`accel_x..z, gyro_x..z`), the accelerometer's position and the angular acceleration
+/// (gyro rates differentiated below `rate_hi` Hz).
+fn reference_force(
+    raw: &[Vec<f64>; 6],
+    fs: f64,
+    rate_hi: f64,
+    accel_position_m: [f64; 3],
+) -> Result<[Vec<f64>; 3], MotionError> {
+    let [ax, ay, az, gx, gy, gz] = raw;
     let gyro = [&gx[..], &gy[..], &gz[..]];
-    let rate_hi = opts.rate_band_hi_hz.min(0.4 * fs);
     let alpha =
         vertical::angular_acceleration(gyro, fs, rate_hi).map_err(at("angular acceleration"))?;
-    let f = vertical::transfer_to_reference(
+    Ok(vertical::transfer_to_reference(
         [&ax[..], &ay[..], &az[..]],
         gyro,
         [&alpha[0], &alpha[1], &alpha[2]],
-        input.accel_position_m,
-    );
-    let f_ref = [&f[0][..], &f[1][..], &f[2][..]];
-    let (mut attitude, mut a_up, mut ins_estimates) =
-        attitude_and_vertical(f_ref, gyro, fs, opts, &opts.attitude)?;
-    // With an automatic band, a slow vessel's motion may sit below the default crossover:
-    // move the crossover under the band and estimate again.
-    let mut auto = None;
-    let mut attitude_used = opts.attitude;
-    let mut band_fallback = None;
-    let mut band_opt = opts.band;
-    let mut first = None;
-    if band_opt == Band::Auto && opts.heave == HeaveMethod::Fft {
-        match auto_band_or_why(&a_up, fs) {
-            Ok(b) => first = Some(b),
-            Err(why) => {
-                band_fallback = Some(why);
-                band_opt = Band::Fixed(PAPER_BAND_HZ);
-            }
-        }
-    }
-    if let Some(mut b) = first {
-        if let AttitudeMethod::Complementary(c) = opts.attitude {
-            let limit = b.band_hz[0] / 4.0;
-            if limit < c.crossover_hz {
-                let slower = AttitudeMethod::Complementary(Complementary {
-                    crossover_hz: limit,
-                    ..c
-                });
-                (attitude, a_up, _) = attitude_and_vertical(f_ref, gyro, fs, opts, &slower)?;
-                attitude_used = slower;
-                b = heave::auto_band(&a_up, fs).map_err(at("automatic band"))?;
-            }
-        }
-        auto = Some(b);
-    }
-    let plain = vertical::plain_vertical(&f[2], opts.g_mps2);
-    let plain_vs_world_rms_mps2 = rms_diff(&plain, &a_up);
+        accel_position_m,
+    ))
+}
 
-    let (heave, band_hz, auto_band) = match opts.heave {
+/// The attitude, its world vertical acceleration, the INS's estimates and the attitude
+/// method that gave them.
+struct Estimate {
+    attitude: Attitude,
+    a_up: Vec<f64>,
+    ins: Option<InsEstimates>,
+    method: AttitudeMethod,
+}
+
+/// The heave band after the automatic band was looked for.
+struct BandChoice {
+    /// The band to integrate in: the options', or the paper's when no band was found.
+    band: Band,
+    /// The automatic band found.
+    auto: Option<AutoBand>,
+    /// Why no automatic band was found.
+    fallback: Option<String>,
+}
+
+/// Finds the automatic band (FFT heave only). With an automatic band, a slow vessel's
+/// motion may sit below the default crossover: the crossover moves under the band and
+/// `est` is estimated again with the slower filter.
+fn choose_band(
+    f_ref: [&[f64]; 3],
+    gyro: [&[f64]; 3],
+    fs: f64,
+    opts: &MotionOptions,
+    est: &mut Estimate,
+) -> Result<BandChoice, MotionError> {
+    let mut choice = BandChoice {
+        band: opts.band,
+        auto: None,
+        fallback: None,
+    };
+    if !(opts.band == Band::Auto && opts.heave == HeaveMethod::Fft) {
+        return Ok(choice);
+    }
+    let mut b = match auto_band_or_why(&est.a_up, fs) {
+        Ok(b) => b,
+        Err(why) => {
+            choice.fallback = Some(why);
+            choice.band = Band::Fixed(PAPER_BAND_HZ);
+            return Ok(choice);
+        }
+    };
+    if let AttitudeMethod::Complementary(c) = opts.attitude {
+        let limit = b.band_hz[0] / 4.0;
+        if limit < c.crossover_hz {
+            let slower = AttitudeMethod::Complementary(Complementary {
+                crossover_hz: limit,
+                ..c
+            });
+            (est.attitude, est.a_up, _) = attitude_and_vertical(f_ref, gyro, fs, opts, &slower)?;
+            est.method = slower;
+            b = heave::auto_band(&est.a_up, fs).map_err(at("automatic band"))?;
+        }
+    }
+    choice.auto = Some(b);
+    Ok(choice)
+}
+
+/// The heave of `a_up` by the options' method, and the band of an FFT integration.
+fn integrate_heave(
+    a_up: &[f64],
+    fs: f64,
+    opts: &MotionOptions,
+    choice: &BandChoice,
+) -> Result<(Heave, Option<[f64; 2]>), MotionError> {
+    match opts.heave {
         HeaveMethod::Fft => {
-            let band = match (band_opt, auto) {
+            let band = match (choice.band, &choice.auto) {
                 (Band::Fixed(b), _) => b,
                 (Band::Auto, Some(b)) => b.band_hz,
-                (Band::Auto, None) => unreachable!("the automatic band is found above"),
+                (Band::Auto, None) => unreachable!("the automatic band is found before"),
             };
-            let h = heave::heave_fft(&a_up, fs, band).map_err(at("heave integration"))?;
-            (h, Some(band), auto)
+            let h = heave::heave_fft(a_up, fs, band).map_err(at("heave integration"))?;
+            Ok((h, Some(band)))
         }
         HeaveMethod::Chain | HeaveMethod::ChainCausal => {
             let phase = if opts.heave == HeaveMethod::Chain {
@@ -407,80 +522,82 @@ pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion,
             } else {
                 Phase::Causal
             };
-            let h = heave::heave_chain(&a_up, fs, &opts.chain, phase).map_err(at("heave chain"))?;
-            (h, None, None)
-        }
-    };
-
-    let mut heave = heave;
-    let mut band_hz = band_hz;
-    let mut aiding = matches!(attitude_used, AttitudeMethod::Ins(_)).then(|| "vru".to_string());
-    if let (AttitudeMethod::Ins(o), Some(gnss)) = (attitude_used, input.gnss.as_ref())
-        && let Some(aided) = ins_aided(f_ref, gyro, fs, opts.g_mps2, &o, gnss)
-    {
-        let what = aided.aiding;
-        ins_estimates = Some(aided.estimates);
-        attitude = aided.attitude;
-        a_up = vertical::world_vertical(f_ref, &attitude, opts.g_mps2);
-        match aided.height_m {
-            Some(z) => {
-                let hi = band_hz.map_or(0.4 * fs, |b| b[1]).min(0.4 * fs);
-                let band = [INS_HEAVE_LOW_HZ.max(fs / n as f64), hi];
-                let d = FftIntegrator::new(band);
-                heave = Heave {
-                    position_m: d.differentiate(&z, fs, 0).map_err(at("INS heave"))?,
-                    velocity_mps: d.differentiate(&z, fs, 1).map_err(at("INS heave"))?,
-                    accel_mps2: d.differentiate(&z, fs, 2).map_err(at("INS heave"))?,
-                };
-                band_hz = Some(band);
-                aiding = Some(what);
-            }
-            // Without a height of RTK class the INS height is no better than the band's
-            // integration (a Doppler velocity's error is correlated over tens of seconds
-            // and builds a height wander of decimetres): the attitude is the INS's, the
-            // heave the band's, from the INS's world vertical.
-            None => {
-                if let (HeaveMethod::Fft, Some(band)) = (opts.heave, band_hz) {
-                    heave = heave::heave_fft(&a_up, fs, band).map_err(at("heave integration"))?;
-                }
-                aiding = Some(format!("{what} (attitude only)"));
-            }
+            let h = heave::heave_chain(a_up, fs, &opts.chain, phase).map_err(at("heave chain"))?;
+            Ok((h, None))
         }
     }
+}
+
+/// For an INS attitude with GNSS, the aided INS's attitude, world vertical and
+/// estimates; its height becomes the heave when it is of RTK class. Returns the aiding
+/// (`vru` for an INS without GNSS, none for another attitude method).
+fn aid_with_gnss(
+    input: &ImuInput<'_>,
+    (f_ref, gyro): ([&[f64]; 3], [&[f64]; 3]),
+    opts: &MotionOptions,
+    est: &mut Estimate,
+    heave: &mut Heave,
+    band_hz: &mut Option<[f64; 2]>,
+) -> Result<Option<String>, MotionError> {
+    let fs = input.fs_hz;
+    let mut aiding = matches!(est.method, AttitudeMethod::Ins(_)).then(|| "vru".to_string());
+    let (AttitudeMethod::Ins(o), Some(gnss)) = (est.method, input.gnss.as_ref()) else {
+        return Ok(aiding);
+    };
+    let Some(aided) = ins_aided(f_ref, gyro, fs, opts.g_mps2, &o, gnss) else {
+        return Ok(aiding);
+    };
+    let what = aided.aiding;
+    est.ins = Some(aided.estimates);
+    est.attitude = aided.attitude;
+    est.a_up = vertical::world_vertical(f_ref, &est.attitude, opts.g_mps2);
+    match aided.height_m {
+        Some(z) => {
+            let n = input.accel[0].len();
+            let hi = band_hz.map_or(0.4 * fs, |b| b[1]).min(0.4 * fs);
+            let band = [INS_HEAVE_LOW_HZ.max(fs / n as f64), hi];
+            let d = FftIntegrator::new(band);
+            *heave = Heave {
+                position_m: d.differentiate(&z, fs, 0).map_err(at("INS heave"))?,
+                velocity_mps: d.differentiate(&z, fs, 1).map_err(at("INS heave"))?,
+                accel_mps2: d.differentiate(&z, fs, 2).map_err(at("INS heave"))?,
+            };
+            *band_hz = Some(band);
+            aiding = Some(what);
+        }
+        // Without a height of RTK class the INS height is no better than the band's
+        // integration (a Doppler velocity's error is correlated over tens of seconds
+        // and builds a height wander of decimetres): the attitude is the INS's, the
+        // heave the band's, from the INS's world vertical.
+        None => {
+            if let (HeaveMethod::Fft, Some(band)) = (opts.heave, *band_hz) {
+                *heave = heave::heave_fft(&est.a_up, fs, band).map_err(at("heave integration"))?;
+            }
+            aiding = Some(format!("{what} (attitude only)"));
+        }
+    }
+    Ok(aiding)
+}
+
+/// The band of the angle derivatives (from the record's lowest frequency, or a decade
+/// under `rate_hi`, to `rate_hi`) and roll rate, pitch rate, roll and pitch acceleration.
+fn angle_derivatives(
+    attitude: &Attitude,
+    fs: f64,
+    n: usize,
+    rate_hi: f64,
+) -> Result<([f64; 2], [Vec<f64>; 4]), MotionError> {
     let rate_lo = (fs / n as f64).min(rate_hi / 10.0);
     let rate_band_hz = [rate_lo, rate_hi];
     let d = FftIntegrator::new(rate_band_hz);
     let deriv = |x: &[f64], k: u32| d.differentiate(x, fs, k).map_err(at("angle derivatives"));
-    let roll_rate_radps = deriv(&attitude.roll_rad, 1)?;
-    let pitch_rate_radps = deriv(&attitude.pitch_rad, 1)?;
-    let roll_accel_radps2 = deriv(&attitude.roll_rad, 2)?;
-    let pitch_accel_radps2 = deriv(&attitude.pitch_rad, 2)?;
-    let attitude_vs_measured = input
-        .measured_attitude
-        .map(|[r, p]| compare(&attitude, r, p));
-    Ok(Motion {
-        fs_hz: fs,
-        heave,
-        roll_rate_radps,
-        pitch_rate_radps,
-        roll_accel_radps2,
-        pitch_accel_radps2,
-        a_up_mps2: a_up,
-        info: MotionInfo {
-            attitude: attitude_used,
-            heave: opts.heave,
-            band_hz,
-            auto_band,
-            rate_band_hz,
-            aiding,
-            ins: ins_estimates,
-            band_fallback,
-            filled_samples,
-            plain_vs_world_rms_mps2,
-            attitude_vs_measured,
-        },
-        attitude,
-    })
+    let derivatives = [
+        deriv(&attitude.roll_rad, 1)?,
+        deriv(&attitude.pitch_rad, 1)?,
+        deriv(&attitude.roll_rad, 2)?,
+        deriv(&attitude.pitch_rad, 2)?,
+    ];
+    Ok((rate_band_hz, derivatives))
 }
 
 /// Roll and pitch by `method`, and the world-vertical acceleration they give.

@@ -226,112 +226,38 @@ impl Platform {
         self.config.limits.is_some()
     }
 
+    /// Validates `config` in stages (geometry, masses, inertias, limits and reach, then
+    /// the home pose of the assembled platform); `path` names the file in errors.
     fn validate(config: PlatformConfig, path: &Path) -> Result<Self> {
-        let bad = |key: &str, value: String, hint: &str| PlatformError::InvalidParameter {
+        let bad = |b: BadKey| PlatformError::InvalidParameter {
             path: PathBuf::from(path),
-            key: key.to_string(),
-            value,
-            hint: hint.to_string(),
+            key: b.key,
+            value: b.value,
+            hint: b.hint,
         };
-        let c = &config;
-        for (i, &a) in c.base_radius_m.iter().enumerate() {
-            if !(a.is_finite() && a > 0.0) {
-                return Err(bad(
-                    &format!("base_radius_m[{i}]"),
-                    a.to_string(),
-                    "a revolute radius must be a positive length in m",
-                ));
-            }
-        }
-        for (key, angles) in [
-            ("base_angles_deg", &c.base_angles_deg),
-            ("platform_angles_deg", &c.platform_angles_deg),
-        ] {
-            if let Some((i, x)) = angles.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(bad(&format!("{key}[{i}]"), x.to_string(), "must be finite"));
-            }
-        }
-        if !(c.home_height_m.is_finite() && c.home_height_m > 0.0) {
-            return Err(bad(
-                "home_height_m",
-                c.home_height_m.to_string(),
-                "the home height of P must be positive, m",
-            ));
-        }
-        if let Some((key, value, hint)) = implausible_geometry(c) {
-            return Err(bad(key, value, &hint));
-        }
-        if !(c.gravity_mps2.is_finite() && c.gravity_mps2 >= 0.0) {
-            return Err(bad(
-                "gravity_mps2",
-                c.gravity_mps2.to_string(),
-                "gravity must be finite and >= 0 (9.81 on Earth)",
-            ));
-        }
-        for (key, m) in [
-            ("platform_kg", c.platform_kg),
-            ("lower_link_kg", c.lower_link_kg),
-            ("upper_link_kg", c.upper_link_kg),
-            ("slider_kg", c.slider_kg),
-            ("central_kg", c.central_kg),
-        ] {
-            if !(m.is_finite() && m >= 0.0) {
-                return Err(bad(key, m.to_string(), "a mass must be finite and >= 0 kg"));
-            }
-            if m > MAX_MASS_KG {
-                return Err(bad(
-                    key,
-                    m.to_string(),
-                    &format!(
-                        "a mass above {MAX_MASS_KG} kg (1000 t) is not a simulator's part: its forces would be meaningless"
-                    ),
-                ));
-            }
-        }
-        for (key, r) in [
-            ("lower_link_com_m", c.lower_link_com_m),
-            ("upper_link_com_m", c.upper_link_com_m),
-        ] {
-            if !r.is_finite() {
-                return Err(bad(key, r.to_string(), "must be finite, m"));
-            }
-        }
-        if let Some((i, x)) = c
-            .platform_com_m
-            .iter()
-            .enumerate()
-            .find(|(_, x)| !x.is_finite())
-        {
-            return Err(bad(
-                &format!("platform_com_m[{i}]"),
-                x.to_string(),
-                "must be finite, m",
-            ));
-        }
-        let i_p = Matrix3::from_fn(|r, k| c.platform_inertia_kgm2[r][k]);
-        check_full_inertia(&i_p).map_err(|hint| {
-            bad(
-                "platform_inertia_kgm2",
-                format!("{:?}", c.platform_inertia_kgm2),
-                &hint,
-            )
-        })?;
-        for (key, d) in [
-            ("lower_link_inertia_kgm2", c.lower_link_inertia_kgm2),
-            ("upper_link_inertia_kgm2", c.upper_link_inertia_kgm2),
-            ("slider_inertia_kgm2", c.slider_inertia_kgm2),
-        ] {
-            check_principal_inertia(&d).map_err(|hint| bad(key, format!("{d:?}"), &hint))?;
-        }
-        let bounds = bounds_of(c.limits.as_ref(), path)?;
-        let reach = c.reach.unwrap_or_default();
+        check_geometry(&config)
+            .and_then(|()| check_masses(&config))
+            .and_then(|()| check_inertias(&config))
+            .map_err(bad)?;
+        let bounds = bounds_of(config.limits.as_ref(), path)?;
+        let reach = config.reach.unwrap_or_default();
         if let Some((key, value, hint)) = reach.invalid_key() {
-            return Err(bad(key, value.to_string(), hint));
+            return Err(bad(BadKey::new(key, value.to_string(), hint)));
         }
+        let platform = Self::assemble(config, bounds, reach);
+        match platform.inverse_kinematics(&platform.home_pose()) {
+            Ok(_) => Ok(platform),
+            Err(err) => Err(bad(unreachable_home(&platform, &err))),
+        }
+    }
 
+    /// The platform of a checked configuration.
+    fn assemble(config: PlatformConfig, bounds: Bounds, reach: Reach) -> Platform {
+        let c = &config;
+        let i_p = Matrix3::from_fn(|r, k| c.platform_inertia_kgm2[r][k]);
         let dir = |deg: f64| Vector3::new(deg.to_radians().cos(), deg.to_radians().sin(), 0.0);
         let slider_i = Matrix3::from_diagonal(&Vector3::from(c.slider_inertia_kgm2));
-        let platform = Platform {
+        Platform {
             a_m: c.base_radius_m,
             u: c.base_angles_deg.map(dir),
             v_m: c.platform_angles_deg.map(dir),
@@ -350,33 +276,161 @@ impl Platform {
             bounds,
             reach,
             config,
-        };
-        // The home pose must be reachable; blame the key the failed condition depends on.
-        if let Err(err) = platform.inverse_kinematics(&platform.home_pose()) {
-            let (key, value) = match &err {
-                PlatformError::Unreachable { violation, .. } => match violation.limit {
-                    ReachLimit::SliderAngle => (
-                        "platform_angles_deg",
-                        format!("{:?}", platform.config.platform_angles_deg),
-                    ),
-                    ReachLimit::BelowBase | ReachLimit::LegLength => {
-                        ("home_height_m", platform.config.home_height_m.to_string())
-                    }
-                    ReachLimit::Conditioning => (
-                        "base_angles_deg",
-                        format!("{:?}", platform.config.base_angles_deg),
-                    ),
-                },
-                _ => ("home_height_m", platform.config.home_height_m.to_string()),
-            };
-            return Err(bad(
-                key,
-                value,
-                &format!("the home pose is not reachable ({err})"),
+        }
+    }
+}
+
+/// A key of the platform file with an invalid value, and what would be valid.
+struct BadKey {
+    key: String,
+    value: String,
+    hint: String,
+}
+
+impl BadKey {
+    fn new(key: impl Into<String>, value: String, hint: impl Into<String>) -> Self {
+        BadKey {
+            key: key.into(),
+            value,
+            hint: hint.into(),
+        }
+    }
+}
+
+/// The key to blame for an unreachable home pose: the one the failed condition depends on.
+fn unreachable_home(platform: &Platform, err: &PlatformError) -> BadKey {
+    let c = &platform.config;
+    let (key, value) = match err {
+        PlatformError::Unreachable { violation, .. } => match violation.limit {
+            ReachLimit::SliderAngle => (
+                "platform_angles_deg",
+                format!("{:?}", c.platform_angles_deg),
+            ),
+            ReachLimit::BelowBase | ReachLimit::LegLength => {
+                ("home_height_m", c.home_height_m.to_string())
+            }
+            ReachLimit::Conditioning => ("base_angles_deg", format!("{:?}", c.base_angles_deg)),
+        },
+        _ => ("home_height_m", c.home_height_m.to_string()),
+    };
+    BadKey::new(
+        key,
+        value,
+        format!("the home pose is not reachable ({err})"),
+    )
+}
+
+/// Radii, angles and home height: finite, positive where a length, and a mechanism that
+/// is not degenerate.
+fn check_geometry(c: &PlatformConfig) -> std::result::Result<(), BadKey> {
+    for (i, &a) in c.base_radius_m.iter().enumerate() {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(BadKey::new(
+                format!("base_radius_m[{i}]"),
+                a.to_string(),
+                "a revolute radius must be a positive length in m",
             ));
         }
-        Ok(platform)
     }
+    for (key, angles) in [
+        ("base_angles_deg", &c.base_angles_deg),
+        ("platform_angles_deg", &c.platform_angles_deg),
+    ] {
+        if let Some((i, x)) = angles.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(BadKey::new(
+                format!("{key}[{i}]"),
+                x.to_string(),
+                "must be finite",
+            ));
+        }
+    }
+    if !(c.home_height_m.is_finite() && c.home_height_m > 0.0) {
+        return Err(BadKey::new(
+            "home_height_m",
+            c.home_height_m.to_string(),
+            "the home height of P must be positive, m",
+        ));
+    }
+    match implausible_geometry(c) {
+        Some((key, value, hint)) => Err(BadKey::new(key, value, hint)),
+        None => Ok(()),
+    }
+}
+
+/// Gravity, masses (at most [`MAX_MASS_KG`]) and mass centres: finite, not negative.
+fn check_masses(c: &PlatformConfig) -> std::result::Result<(), BadKey> {
+    if !(c.gravity_mps2.is_finite() && c.gravity_mps2 >= 0.0) {
+        return Err(BadKey::new(
+            "gravity_mps2",
+            c.gravity_mps2.to_string(),
+            "gravity must be finite and >= 0 (9.81 on Earth)",
+        ));
+    }
+    for (key, m) in [
+        ("platform_kg", c.platform_kg),
+        ("lower_link_kg", c.lower_link_kg),
+        ("upper_link_kg", c.upper_link_kg),
+        ("slider_kg", c.slider_kg),
+        ("central_kg", c.central_kg),
+    ] {
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(BadKey::new(
+                key,
+                m.to_string(),
+                "a mass must be finite and >= 0 kg",
+            ));
+        }
+        if m > MAX_MASS_KG {
+            return Err(BadKey::new(
+                key,
+                m.to_string(),
+                format!(
+                    "a mass above {MAX_MASS_KG} kg (1000 t) is not a simulator's part: its forces would be meaningless"
+                ),
+            ));
+        }
+    }
+    for (key, r) in [
+        ("lower_link_com_m", c.lower_link_com_m),
+        ("upper_link_com_m", c.upper_link_com_m),
+    ] {
+        if !r.is_finite() {
+            return Err(BadKey::new(key, r.to_string(), "must be finite, m"));
+        }
+    }
+    if let Some((i, x)) = c
+        .platform_com_m
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !x.is_finite())
+    {
+        return Err(BadKey::new(
+            format!("platform_com_m[{i}]"),
+            x.to_string(),
+            "must be finite, m",
+        ));
+    }
+    Ok(())
+}
+
+/// The platform's full inertia and the links' and sliders' principal ones.
+fn check_inertias(c: &PlatformConfig) -> std::result::Result<(), BadKey> {
+    let i_p = Matrix3::from_fn(|r, k| c.platform_inertia_kgm2[r][k]);
+    check_full_inertia(&i_p).map_err(|hint| {
+        BadKey::new(
+            "platform_inertia_kgm2",
+            format!("{:?}", c.platform_inertia_kgm2),
+            hint,
+        )
+    })?;
+    for (key, d) in [
+        ("lower_link_inertia_kgm2", c.lower_link_inertia_kgm2),
+        ("upper_link_inertia_kgm2", c.upper_link_inertia_kgm2),
+        ("slider_inertia_kgm2", c.slider_inertia_kgm2),
+    ] {
+        check_principal_inertia(&d).map_err(|hint| BadKey::new(key, format!("{d:?}"), hint))?;
+    }
+    Ok(())
 }
 
 /// The heaviest part a platform file may give, kg (1000 t): 10³⁰⁰ kg gave forces of
