@@ -238,6 +238,35 @@ pub fn synthesise_motion(
     fs_hz: f64,
     rng: &mut SynthRng,
 ) -> Result<Motion, SynthError> {
+    let n = check_record(boat, sea, duration_s, fs_hz)?;
+    let t_rec_s = n as f64 / fs_hz;
+    let spec = encounter_spectra(boat, sea, comps, n, fs_hz);
+    let to_time = InverseFft::new(n, t_rec_s);
+    let wave_m = to_time.series(&spec[0], 0);
+    let [mut heave, mut pitch, roll] =
+        [&spec[1], &spec[2], &spec[3]].map(|s| [0, 1, 2].map(|order| to_time.series(s, order)));
+    let slams = draw_slams(boat, sea, t_rec_s, rng);
+    add_slams(&slams, boat, fs_hz, &mut heave, &mut pitch);
+    // The course is irrelevant to the motion; it only orients the GNSS track.
+    Ok(Motion {
+        fs_hz,
+        speed_m_s: sea.speed_kn * KNOT_M_S,
+        yaw_rad: 0.0,
+        wave_m,
+        heave,
+        roll,
+        pitch,
+        slams,
+    })
+}
+
+/// Checks the boat, rate, duration and speed; returns the number of samples.
+fn check_record(
+    boat: &BoatParams,
+    sea: &SeaConditions,
+    duration_s: f64,
+    fs_hz: f64,
+) -> Result<usize, SynthError> {
     boat.validate()?;
     if !(1.0..=10_000.0).contains(&fs_hz) {
         return Err(SynthError::invalid(
@@ -261,13 +290,26 @@ pub fn synthesise_motion(
             "give a speed of 0..80 knots",
         ));
     }
+    Ok(n)
+}
+
+/// The one-sided spectra (n/2 + 1 bins of an n-sample record) of the wave elevation,
+/// heave, pitch and roll: each component in the bin nearest its encounter frequency
+/// (see [`synthesise_motion`]).
+fn encounter_spectra(
+    boat: &BoatParams,
+    sea: &SeaConditions,
+    comps: &[WaveComponent],
+    n: usize,
+    fs_hz: f64,
+) -> [Vec<Complex64>; 4] {
     let t_rec_s = n as f64 / fs_hz;
     let u_m_s = sea.speed_kn * KNOT_M_S;
     let mu0_rad = sea.wave_heading_deg.to_radians();
     let modes = boat.modes(sea.speed_kn);
     let half = n / 2;
-    // spectra of: wave elevation, heave, pitch, roll
-    let mut spec = vec![vec![Complex64::new(0.0, 0.0); half + 1]; 4];
+    let mut spec: [Vec<Complex64>; 4] =
+        std::array::from_fn(|_| vec![Complex64::new(0.0, 0.0); half + 1]);
     let fe_max_hz = MAX_FE_OVER_FS * fs_hz;
     for c in comps {
         let w = 2.0 * PI * c.f_hz;
@@ -292,9 +334,25 @@ pub fn synthesise_motion(
             s[bin] += 0.5 * if we < 0.0 { xv.conj() } else { xv };
         }
     }
-    let mut planner = RealFftPlanner::<f64>::new();
-    let ifft = planner.plan_fft_inverse(n);
-    let time_series = |s: &[Complex64], order: i32| -> Vec<f64> {
+    spec
+}
+
+/// The inverse real FFT of an n-sample record of length `t_rec_s`.
+struct InverseFft {
+    n: usize,
+    t_rec_s: f64,
+    ifft: std::sync::Arc<dyn realfft::ComplexToReal<f64>>,
+}
+
+impl InverseFft {
+    fn new(n: usize, t_rec_s: f64) -> Self {
+        let ifft = RealFftPlanner::<f64>::new().plan_fft_inverse(n);
+        InverseFft { n, t_rec_s, ifft }
+    }
+
+    /// The time series of spectrum `s` differentiated `order` times (times (iω)ⁿ).
+    fn series(&self, s: &[Complex64], order: i32) -> Vec<f64> {
+        let (n, t_rec_s) = (self.n, self.t_rec_s);
         let mut buf: Vec<Complex64> = s
             .iter()
             .enumerate()
@@ -302,33 +360,28 @@ pub fn synthesise_motion(
             .collect();
         buf[0].im = 0.0;
         if n.is_multiple_of(2) {
-            buf[half].im = 0.0;
+            buf[n / 2].im = 0.0;
         }
         let mut out = vec![0.0; n];
         // lengths match by construction: n/2 + 1 bins for n samples
-        if ifft.process(&mut buf, &mut out).is_err() {
+        if self.ifft.process(&mut buf, &mut out).is_err() {
             debug_assert!(false, "inverse FFT length mismatch");
         }
         out
-    };
-    let wave_m = time_series(&spec[0], 0);
-    let mut heave = [
-        time_series(&spec[1], 0),
-        time_series(&spec[1], 1),
-        time_series(&spec[1], 2),
-    ];
-    let mut pitch = [
-        time_series(&spec[2], 0),
-        time_series(&spec[2], 1),
-        time_series(&spec[2], 2),
-    ];
-    let roll = [
-        time_series(&spec[3], 0),
-        time_series(&spec[3], 1),
-        time_series(&spec[3], 2),
-    ];
-    let slams = draw_slams(boat, sea, t_rec_s, rng);
-    for slam in &slams {
+    }
+}
+
+/// Adds each slam's heave (position, velocity, acceleration) profile, and the pitch it
+/// gives through the slam lever (`-p / slam_lever_m`), to the motion.
+fn add_slams(
+    slams: &[Slam],
+    boat: &BoatParams,
+    fs_hz: f64,
+    heave: &mut [Vec<f64>; 3],
+    pitch: &mut [Vec<f64>; 3],
+) {
+    let n = heave[0].len();
+    for slam in slams {
         let span = Slam::half_span_s();
         let k0 = ((slam.t_s - span) * fs_hz).floor().max(0.0) as usize;
         let k1 = (((slam.t_s + span) * fs_hz).ceil() as usize).min(n - 1);
@@ -340,17 +393,6 @@ pub fn synthesise_motion(
             }
         }
     }
-    // The course is irrelevant to the motion; it only orients the GNSS track.
-    Ok(Motion {
-        fs_hz,
-        speed_m_s: u_m_s,
-        yaw_rad: 0.0,
-        wave_m,
-        heave,
-        roll,
-        pitch,
-        slams,
-    })
 }
 
 /// `sin x / x`, 1 at 0.
