@@ -15,6 +15,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
+use chrono::Datelike;
 use serde::Serialize;
 
 use super::SynthError;
@@ -22,7 +23,7 @@ use super::campaign::{GpsFormat, ImuFormat};
 pub(super) use super::mcap_log::write_mcap;
 use super::run::RunData;
 use super::sensors::{GEOID_SEPARATION_M, GnssFix, GnssModel, Triad, m_s_to_kn};
-use super::write::civil_from_days;
+use super::write::utc;
 use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// Column names, units, delimiter and frame of each CSV logger style.
@@ -189,7 +190,8 @@ pub(super) fn write_nmea(fixes: &[GnssFix], path: &Path, start_s: i64) -> Result
             sod % 60,
             ms / 10
         );
-        let (y, mo, d) = civil_from_days(day_s.div_euclid(86_400));
+        let date = utc(day_s).date_naive();
+        let (y, mo, d) = (date.year(), date.month(), date.day());
         let lat = nmea_angle(f.lat_deg, 2, ['N', 'S']);
         let lon = nmea_angle(f.lon_deg, 3, ['E', 'W']);
         let kn = m_s_to_kn(f.sog_m_s);
