@@ -6,6 +6,8 @@
 //! obeys the same relation and `f_O = f_r − α × r − ω × (ω × r)`, all in body axes
 //! (Fossen 2021, §6.5; the accelerometer lever-arm correction of strapdown navigation).
 
+use nalgebra::Vector3;
+
 use crate::dsp::DspError;
 use crate::dsp::design::{BandType, butter};
 use crate::dsp::sos::sosfiltfilt;
@@ -13,14 +15,6 @@ use crate::dsp::sos::sosfiltfilt;
 use super::attitude::Attitude;
 
 type Axes = [Vec<f64>; 3];
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
 
 /// Body angular acceleration `α = dω/dt`: central differences (one-sided at the ends),
 /// then a zero-phase Butterworth low-pass at `f_hi_hz` so gyro noise above the
@@ -58,13 +52,15 @@ pub fn transfer_to_reference(
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     ];
+    let at = |x: [&[f64]; 3], i: usize| Vector3::new(x[0][i], x[1][i], x[2][i]);
+    let r = Vector3::from(r_m);
     for i in 0..n {
-        let w = [gyro[0][i], gyro[1][i], gyro[2][i]];
-        let al = [alpha[0][i], alpha[1][i], alpha[2][i]];
-        let tangential = cross(al, r_m);
-        let centripetal = cross(w, cross(w, r_m));
-        for k in 0..3 {
-            out[k].push(accel[k][i] - tangential[k] - centripetal[k]);
+        let w = at(gyro, i);
+        let tangential = at(alpha, i).cross(&r);
+        let centripetal = w.cross(&w.cross(&r));
+        let f = at(accel, i) - tangential - centripetal;
+        for (o, f) in out.iter_mut().zip(f.iter()) {
+            o.push(*f);
         }
     }
     out
@@ -98,8 +94,9 @@ mod tests {
         let r = [1.0, 0.5, -0.3];
         let (w, al) = ([0.2, -0.4, 0.1], [1.5, 0.3, -0.7]);
         let f_ref = [0.1, -0.2, 9.8];
-        let t = cross(al, r);
-        let c = cross(w, cross(w, r));
+        let v = |x: [f64; 3]| Vector3::from(x);
+        let t = v(al).cross(&v(r));
+        let c = v(w).cross(&v(w).cross(&v(r)));
         let f_s: Vec<Vec<f64>> = (0..3).map(|k| vec![f_ref[k] + t[k] + c[k]]).collect();
         let g: Vec<Vec<f64>> = (0..3).map(|k| vec![w[k]]).collect();
         let a: Vec<Vec<f64>> = (0..3).map(|k| vec![al[k]]).collect();

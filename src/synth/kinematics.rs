@@ -10,6 +10,8 @@
 //! assert!(r[2][0] < 0.0);
 //! ```
 
+use nalgebra::{Matrix3, Vector3};
+
 use super::slam::Slam;
 use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
@@ -79,14 +81,17 @@ impl Motion {
     /// `p = p_cg + R r`, `v = v_cg + R (ω × r)`, `a = a_cg + R (α × r + ω × (ω × r))`
     /// (Fossen 2011 §2.2; the CG only heaves), less the static offset `r`.
     pub fn point(&self, k: usize, r_cg_point_m: [f64; 3]) -> PointState {
-        let rot = self.rotation(k);
+        let rot = matrix(&self.rotation(k));
         let (w, al) = self.body_rates(k);
-        let r = r_cg_point_m;
-        let rr = mat_vec(&rot, r);
-        let v_rel = mat_vec(&rot, cross(w, r));
-        let a_rel = mat_vec(&rot, add(cross(al, r), cross(w, cross(w, r))));
-        let yaw_rot = rotation_zyx(0.0, 0.0, self.yaw_rad);
-        let r_static = mat_vec(&yaw_rot, r);
+        let (w, al, r) = (
+            Vector3::from(w),
+            Vector3::from(al),
+            Vector3::from(r_cg_point_m),
+        );
+        let rr = rot * r;
+        let v_rel = rot * w.cross(&r);
+        let a_rel = rot * (al.cross(&r) + w.cross(&w.cross(&r)));
+        let r_static = matrix(&rotation_zyx(0.0, 0.0, self.yaw_rad)) * r;
         PointState {
             pos_m: [
                 rr[0] - r_static[0],
@@ -101,9 +106,9 @@ impl Motion {
     /// Specific force at the point `r_cg_point_m` (body FLU, m, from the CG) at sample
     /// `k`, body FLU, m/s²: `f = Rᵀ (a + g e_z)`; at rest it is `[0, 0, +g]`.
     pub fn specific_force(&self, k: usize, r_cg_point_m: [f64; 3]) -> [f64; 3] {
-        let rot = self.rotation(k);
+        let rot = matrix(&self.rotation(k));
         let a = self.point(k, r_cg_point_m).acc_m_s2;
-        mat_t_vec(&rot, [a[0], a[1], a[2] + STANDARD_GRAVITY_MPS2])
+        (rot.transpose() * Vector3::new(a[0], a[1], a[2] + STANDARD_GRAVITY_MPS2)).into()
     }
 }
 
@@ -119,22 +124,7 @@ pub fn rotation_zyx(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> [[f64; 3]; 3
     ]
 }
 
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub(crate) fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-pub(crate) fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
-}
-
-pub(crate) fn mat_t_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| m[0][i] * v[0] + m[1][i] * v[1] + m[2][i] * v[2])
+/// The nalgebra matrix of rows `m`.
+pub(crate) fn matrix(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| m[i][j])
 }

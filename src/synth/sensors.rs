@@ -21,7 +21,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::SynthRng;
 use super::encounter::KNOT_M_S;
-use super::kinematics::{Motion, mat_vec};
+use super::kinematics::{Motion, matrix};
 
 /// Mean Earth radius used for the flat-Earth track, m (IUGG).
 const EARTH_RADIUS_M: f64 = 6_371_008.8;
@@ -315,8 +315,9 @@ impl Triad {
             saturated: Vec::new(),
             drift: Vec::with_capacity(truth.len()),
         };
+        let gain = matrix(&self.gain);
         for (k, x) in truth.iter().enumerate() {
-            let gx = mat_vec(&self.gain, *x);
+            let gx = gain * nalgebra::Vector3::from(*x);
             let mut y = [0.0; 3];
             for i in 0..3 {
                 let v = gx[i] + self.bias[i] + gm[i] + rw[i] + sigma_w * normal(rng);
