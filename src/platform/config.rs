@@ -541,98 +541,117 @@ fn check_principal_inertia(d: &[f64; 3]) -> std::result::Result<(), String> {
 /// Turns the optional `[limits]` table into bounds, checking each range.
 fn bounds_of(limits: Option<&Limits>, path: &Path) -> Result<Bounds> {
     let inf = f64::INFINITY;
-    let mut b = Bounds {
+    let none = Bounds {
         stroke_m: (-inf, inf),
         velocity_max_mps: inf,
         force_n: (-inf, inf),
         theta_rad: (-inf, inf),
         slider_m: (-inf, inf),
     };
-    let Some(l) = limits else { return Ok(b) };
-    let bad = |key: &str, value: String, hint: &str| PlatformError::InvalidParameter {
+    let Some(l) = limits else { return Ok(none) };
+    checked_bounds(l).map_err(|b| PlatformError::InvalidParameter {
         path: PathBuf::from(path),
-        key: format!("limits.{key}"),
-        value,
-        hint: hint.to_string(),
-    };
-    let pair = |lo_key: &str, lo: Option<f64>, hi_key: &str, hi: Option<f64>| {
-        for (key, x) in [(lo_key, lo), (hi_key, hi)] {
-            if let Some(x) = x
-                && !x.is_finite()
-            {
-                return Err(bad(key, x.to_string(), "must be finite"));
-            }
-        }
-        let (lo, hi) = (lo.unwrap_or(-inf), hi.unwrap_or(inf));
-        if lo >= hi {
-            return Err(bad(
-                lo_key,
-                lo.to_string(),
-                &format!("must be below {hi_key} = {hi}"),
-            ));
-        }
-        Ok((lo, hi))
-    };
-    b.stroke_m = pair(
-        "stroke_min_m",
-        l.stroke_min_m,
-        "stroke_max_m",
-        l.stroke_max_m,
+        key: format!("limits.{}", b.key),
+        value: b.value,
+        hint: b.hint,
+    })
+}
+
+/// The bounds of a `[limits]` table, each checked (keys without the `limits.` prefix).
+fn checked_bounds(l: &Limits) -> std::result::Result<Bounds, BadKey> {
+    let stroke = limit_pair(
+        ("stroke_min_m", l.stroke_min_m),
+        ("stroke_max_m", l.stroke_max_m),
     )?;
-    b.force_n = pair("force_min_n", l.force_min_n, "force_max_n", l.force_max_n)?;
-    let theta = pair(
-        "theta_min_deg",
-        l.theta_min_deg,
-        "theta_max_deg",
-        l.theta_max_deg,
+    let force_n = limit_pair(
+        ("force_min_n", l.force_min_n),
+        ("force_max_n", l.force_max_n),
     )?;
-    b.theta_rad = (theta.0.to_radians(), theta.1.to_radians());
-    b.slider_m = pair(
-        "slider_min_m",
-        l.slider_min_m,
-        "slider_max_m",
-        l.slider_max_m,
+    let theta = limit_pair(
+        ("theta_min_deg", l.theta_min_deg),
+        ("theta_max_deg", l.theta_max_deg),
     )?;
-    if let Some(v) = l.velocity_max_mps {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(bad(
+    let slider_m = limit_pair(
+        ("slider_min_m", l.slider_min_m),
+        ("slider_max_m", l.slider_max_m),
+    )?;
+    let velocity_max_mps = match l.velocity_max_mps {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            return Err(BadKey::new(
                 "velocity_max_mps",
                 v.to_string(),
                 "must be a positive speed, m/s",
             ));
         }
-        b.velocity_max_mps = v;
+        Some(v) => v,
+        None => f64::INFINITY,
+    };
+    Ok(Bounds {
+        stroke_m: link_stroke(l, stroke)?,
+        velocity_max_mps,
+        force_n,
+        theta_rad: (theta.0.to_radians(), theta.1.to_radians()),
+        slider_m,
+    })
+}
+
+/// An optional lower and upper limit: finite when given, the lower below the upper;
+/// infinite where not given.
+fn limit_pair(
+    (lo_key, lo): (&str, Option<f64>),
+    (hi_key, hi): (&str, Option<f64>),
+) -> std::result::Result<(f64, f64), BadKey> {
+    for (key, x) in [(lo_key, lo), (hi_key, hi)] {
+        if let Some(x) = x
+            && !x.is_finite()
+        {
+            return Err(BadKey::new(key, x.to_string(), "must be finite"));
+        }
     }
+    let (lo, hi) = (lo.unwrap_or(f64::NEG_INFINITY), hi.unwrap_or(f64::INFINITY));
+    if lo >= hi {
+        return Err(BadKey::new(
+            lo_key,
+            lo.to_string(),
+            format!("must be below {hi_key} = {hi}"),
+        ));
+    }
+    Ok((lo, hi))
+}
+
+/// The stroke range narrowed by the link lengths, when both are given: the rod fully
+/// retracted gives `l >= max(L1, L2)`, the rod at its end `l <= L1 + L2`.
+fn link_stroke(l: &Limits, stroke: (f64, f64)) -> std::result::Result<(f64, f64), BadKey> {
     match (l.lower_link_length_m, l.upper_link_length_m) {
         (Some(l1), Some(l2)) => {
             for (key, x) in [("lower_link_length_m", l1), ("upper_link_length_m", l2)] {
                 if !(x.is_finite() && x > 0.0) {
-                    return Err(bad(key, x.to_string(), "a link length must be positive, m"));
+                    return Err(BadKey::new(
+                        key,
+                        x.to_string(),
+                        "a link length must be positive, m",
+                    ));
                 }
             }
-            // Rod fully retracted: l >= longer link; rod at its end: l <= L1 + L2.
-            b.stroke_m.0 = b.stroke_m.0.max(l1.max(l2));
-            b.stroke_m.1 = b.stroke_m.1.min(l1 + l2);
-            if b.stroke_m.0 >= b.stroke_m.1 {
-                return Err(bad(
+            let stroke = (stroke.0.max(l1.max(l2)), stroke.1.min(l1 + l2));
+            if stroke.0 >= stroke.1 {
+                return Err(BadKey::new(
                     "lower_link_length_m",
                     l1.to_string(),
-                    &format!(
+                    format!(
                         "with upper_link_length_m = {l2} the links allow lengths [{}, {}] m, which leaves no stroke inside stroke_min_m/stroke_max_m",
                         l1.max(l2),
                         l1 + l2
                     ),
                 ));
             }
+            Ok(stroke)
         }
-        (None, None) => {}
-        (Some(x), None) | (None, Some(x)) => {
-            return Err(bad(
-                "lower_link_length_m",
-                x.to_string(),
-                "give both lower_link_length_m and upper_link_length_m, or neither",
-            ));
-        }
+        (None, None) => Ok(stroke),
+        (Some(x), None) | (None, Some(x)) => Err(BadKey::new(
+            "lower_link_length_m",
+            x.to_string(),
+            "give both lower_link_length_m and upper_link_length_m, or neither",
+        )),
     }
-    Ok(b)
 }

@@ -19,9 +19,10 @@ use chrono::Datelike;
 use serde::Serialize;
 
 use super::SynthError;
+use super::campaign::RunSpec;
 use super::campaign::{GpsFormat, ImuFormat};
 pub(super) use super::mcap_log::write_mcap;
-use super::run::RunData;
+use super::run::{FaultRecord, RunData};
 use super::sensors::{GEOID_SEPARATION_M, GnssFix, GnssModel, Triad, m_s_to_kn};
 use super::write::utc;
 use crate::ingest::units::STANDARD_GRAVITY_MPS2;
@@ -381,16 +382,6 @@ pub(super) fn write_truth_json(
     path: &Path,
 ) -> Result<(), SynthError> {
     let [h, r, p] = run.truth.peaks();
-    let imu_file = if run.spec.imu_format == ImuFormat::Mcap {
-        "log.mcap"
-    } else {
-        "imu.csv"
-    };
-    let gps_file = match run.spec.gps_format {
-        GpsFormat::Csv => "gps.csv",
-        GpsFormat::Nmea => "gps.nmea",
-        GpsFormat::Mcap => "log.mcap",
-    };
     let doc = TruthJson {
         id: &run.spec.id,
         seed: run.spec.seed,
@@ -414,20 +405,7 @@ pub(super) fn write_truth_json(
         faults: run
             .faults
             .iter()
-            .map(|f| FaultJson {
-                kind: f.fault.as_str(),
-                source: f.source,
-                file: if f.source == "imu" {
-                    imu_file
-                } else {
-                    gps_file
-                },
-                channel: f.channel.clone(),
-                t_start_s: round_to(f.t_start_s, 6),
-                t_end_s: round_to(f.t_end_s, 6),
-                sample: f.sample,
-                samples: f.samples,
-            })
+            .map(|f| FaultJson::of(f, &run.spec))
             .collect(),
         sensors: SensorsJson {
             imu_grade: run.spec.imu.as_str(),
@@ -435,34 +413,7 @@ pub(super) fn write_truth_json(
             gyro: TriadJson::of(&run.gyro_sensor, "rad/s"),
             gnss: GnssJson {
                 kind: run.spec.gnss.as_str(),
-                model: run.gnss_model.map(|m| {
-                    let n = run.gnss.len().max(1) as f64;
-                    let rms = |f: fn(&GnssFix) -> f64| {
-                        (run.gnss.iter().map(|x| f(x) * f(x)).sum::<f64>() / n).sqrt()
-                    };
-                    GnssModelJson {
-                        rate_hz: m.rate_hz,
-                        fix_quality: m.fix_quality,
-                        antenna_from_reference_m: super::campaign::R_REF_GNSS_M,
-                        geoid_separation_m: GEOID_SEPARATION_M,
-                        pos_white_m: m.pos_white_m,
-                        pos_slow_m: m.pos_slow_m,
-                        pos_slow_corr_s: m.pos_slow_corr_s,
-                        alt_white_m: m.alt_white_m,
-                        alt_slow_m: m.alt_slow_m,
-                        alt_slow_corr_s: m.alt_slow_corr_s,
-                        sog_m_s: m.sog_m_s,
-                        vel_u_white_m_s: m.vel_u_white_m_s,
-                        vel_u_slow_m_s: m.vel_u_slow_m_s,
-                        vel_u_slow_corr_s: m.vel_u_slow_corr_s,
-                        alt_error_rms_m: round_to(rms(|x| x.alt_err_m), 6),
-                        alt_error_mean_m: round_to(
-                            run.gnss.iter().map(|x| x.alt_err_m).sum::<f64>() / n,
-                            6,
-                        ),
-                        vel_u_error_rms_m_s: round_to(rms(|x| x.vel_u_err_m_s), 6),
-                    }
-                }),
+                model: run.gnss_model.map(|m| GnssModelJson::of(&m, &run.gnss)),
             },
         },
     };
@@ -470,6 +421,57 @@ pub(super) fn write_truth_json(
         serde_json::to_string_pretty(&doc).map_err(|e| SynthError::Encode(e.to_string()))?;
     text.push('\n');
     write_file(path, text.as_bytes())
+}
+
+impl FaultJson {
+    /// A fault as the truth names it: kind, sensor, the file it is in, when.
+    fn of(f: &FaultRecord, spec: &RunSpec) -> Self {
+        let file = match (f.source, spec.imu_format, spec.gps_format) {
+            ("imu", ImuFormat::Mcap, _) => "log.mcap",
+            ("imu", _, _) => "imu.csv",
+            (_, _, GpsFormat::Csv) => "gps.csv",
+            (_, _, GpsFormat::Nmea) => "gps.nmea",
+            (_, _, GpsFormat::Mcap) => "log.mcap",
+        };
+        FaultJson {
+            kind: f.fault.as_str(),
+            source: f.source,
+            file,
+            channel: f.channel.clone(),
+            t_start_s: round_to(f.t_start_s, 6),
+            t_end_s: round_to(f.t_end_s, 6),
+            sample: f.sample,
+            samples: f.samples,
+        }
+    }
+}
+
+impl GnssModelJson {
+    /// The receiver's error model and the RMS (and mean) of the errors drawn in `fixes`.
+    fn of(m: &GnssModel, fixes: &[GnssFix]) -> Self {
+        let n = fixes.len().max(1) as f64;
+        let rms =
+            |f: fn(&GnssFix) -> f64| (fixes.iter().map(|x| f(x) * f(x)).sum::<f64>() / n).sqrt();
+        GnssModelJson {
+            rate_hz: m.rate_hz,
+            fix_quality: m.fix_quality,
+            antenna_from_reference_m: super::campaign::R_REF_GNSS_M,
+            geoid_separation_m: GEOID_SEPARATION_M,
+            pos_white_m: m.pos_white_m,
+            pos_slow_m: m.pos_slow_m,
+            pos_slow_corr_s: m.pos_slow_corr_s,
+            alt_white_m: m.alt_white_m,
+            alt_slow_m: m.alt_slow_m,
+            alt_slow_corr_s: m.alt_slow_corr_s,
+            sog_m_s: m.sog_m_s,
+            vel_u_white_m_s: m.vel_u_white_m_s,
+            vel_u_slow_m_s: m.vel_u_slow_m_s,
+            vel_u_slow_corr_s: m.vel_u_slow_corr_s,
+            alt_error_rms_m: round_to(rms(|x| x.alt_err_m), 6),
+            alt_error_mean_m: round_to(fixes.iter().map(|x| x.alt_err_m).sum::<f64>() / n, 6),
+            vel_u_error_rms_m_s: round_to(rms(|x| x.vel_u_err_m_s), 6),
+        }
+    }
 }
 
 /// Appends `x` with `dec` decimals (round half away from zero on `x·10^dec`), fast and
