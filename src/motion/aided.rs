@@ -6,7 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Attitude, AttitudeMethod, STANDARD_GRAVITY, ins};
+use super::{Attitude, AttitudeMethod, ins};
+use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
 /// GNSS aiding of the INS, on the IMU's time base (the ingest layer interpolates the
 /// receiver's fixes onto it; one measurement is used per receiver period).
@@ -124,8 +125,8 @@ impl Default for InsOptions {
     fn default() -> Self {
         InsOptions {
             accel: ins::SensorNoise {
-                white_noise_density: 150e-6 * STANDARD_GRAVITY,
-                bias_stability: 0.1e-3 * STANDARD_GRAVITY,
+                white_noise_density: 150e-6 * STANDARD_GRAVITY_MPS2,
+                bias_stability: 0.1e-3 * STANDARD_GRAVITY_MPS2,
                 bias_corr_time: 100.0,
             },
             gyro: ins::SensorNoise {

@@ -10,6 +10,13 @@ use serde::{Deserialize, Serialize};
 use super::reach::{Reach, ReachLimit};
 use super::{PlatformError, Result};
 
+/// The gravity of the default platform, m/s²: the platform's design value, the 9.81 of
+/// `shared/spec/platform.md`'s table (and of `trials/hsb-platform.toml`), with which its
+/// leg forces are specified. It is not standard gravity
+/// ([`crate::ingest::units::STANDARD_GRAVITY_MPS2`], 9.80665, the unit `g` of the logs):
+/// a platform file states the gravity its forces are computed with.
+pub const DESIGN_GRAVITY_MPS2: f64 = 9.81;
+
 /// The platform file: the keys of `shared/spec/platform.md`'s default table, all
 /// required, plus an optional `[limits]` table. Unknown keys are errors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,7 +103,7 @@ impl Default for PlatformConfig {
             base_angles_deg: [0.0, 120.0, 240.0],
             platform_angles_deg: [0.0, 120.0, 240.0],
             home_height_m: 0.9,
-            gravity_mps2: 9.81,
+            gravity_mps2: DESIGN_GRAVITY_MPS2,
             platform_kg: 1176.0,
             platform_com_m: [0.0; 3],
             platform_inertia_kgm2: [[441.0, 0.0, 0.0], [0.0, 612.5, 0.0], [0.0, 0.0, 612.5]],
@@ -219,112 +226,38 @@ impl Platform {
         self.config.limits.is_some()
     }
 
+    /// Validates `config` in stages (geometry, masses, inertias, limits and reach, then
+    /// the home pose of the assembled platform); `path` names the file in errors.
     fn validate(config: PlatformConfig, path: &Path) -> Result<Self> {
-        let bad = |key: &str, value: String, hint: &str| PlatformError::InvalidParameter {
+        let bad = |b: BadKey| PlatformError::InvalidParameter {
             path: PathBuf::from(path),
-            key: key.to_string(),
-            value,
-            hint: hint.to_string(),
+            key: b.key,
+            value: b.value,
+            hint: b.hint,
         };
-        let c = &config;
-        for (i, &a) in c.base_radius_m.iter().enumerate() {
-            if !(a.is_finite() && a > 0.0) {
-                return Err(bad(
-                    &format!("base_radius_m[{i}]"),
-                    a.to_string(),
-                    "a revolute radius must be a positive length in m",
-                ));
-            }
-        }
-        for (key, angles) in [
-            ("base_angles_deg", &c.base_angles_deg),
-            ("platform_angles_deg", &c.platform_angles_deg),
-        ] {
-            if let Some((i, x)) = angles.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(bad(&format!("{key}[{i}]"), x.to_string(), "must be finite"));
-            }
-        }
-        if !(c.home_height_m.is_finite() && c.home_height_m > 0.0) {
-            return Err(bad(
-                "home_height_m",
-                c.home_height_m.to_string(),
-                "the home height of P must be positive, m",
-            ));
-        }
-        if let Some((key, value, hint)) = implausible_geometry(c) {
-            return Err(bad(key, value, &hint));
-        }
-        if !(c.gravity_mps2.is_finite() && c.gravity_mps2 >= 0.0) {
-            return Err(bad(
-                "gravity_mps2",
-                c.gravity_mps2.to_string(),
-                "gravity must be finite and >= 0 (9.81 on Earth)",
-            ));
-        }
-        for (key, m) in [
-            ("platform_kg", c.platform_kg),
-            ("lower_link_kg", c.lower_link_kg),
-            ("upper_link_kg", c.upper_link_kg),
-            ("slider_kg", c.slider_kg),
-            ("central_kg", c.central_kg),
-        ] {
-            if !(m.is_finite() && m >= 0.0) {
-                return Err(bad(key, m.to_string(), "a mass must be finite and >= 0 kg"));
-            }
-            if m > MAX_MASS_KG {
-                return Err(bad(
-                    key,
-                    m.to_string(),
-                    &format!(
-                        "a mass above {MAX_MASS_KG} kg (1000 t) is not a simulator's part: its forces would be meaningless"
-                    ),
-                ));
-            }
-        }
-        for (key, r) in [
-            ("lower_link_com_m", c.lower_link_com_m),
-            ("upper_link_com_m", c.upper_link_com_m),
-        ] {
-            if !r.is_finite() {
-                return Err(bad(key, r.to_string(), "must be finite, m"));
-            }
-        }
-        if let Some((i, x)) = c
-            .platform_com_m
-            .iter()
-            .enumerate()
-            .find(|(_, x)| !x.is_finite())
-        {
-            return Err(bad(
-                &format!("platform_com_m[{i}]"),
-                x.to_string(),
-                "must be finite, m",
-            ));
-        }
-        let i_p = Matrix3::from_fn(|r, k| c.platform_inertia_kgm2[r][k]);
-        check_full_inertia(&i_p).map_err(|hint| {
-            bad(
-                "platform_inertia_kgm2",
-                format!("{:?}", c.platform_inertia_kgm2),
-                &hint,
-            )
-        })?;
-        for (key, d) in [
-            ("lower_link_inertia_kgm2", c.lower_link_inertia_kgm2),
-            ("upper_link_inertia_kgm2", c.upper_link_inertia_kgm2),
-            ("slider_inertia_kgm2", c.slider_inertia_kgm2),
-        ] {
-            check_principal_inertia(&d).map_err(|hint| bad(key, format!("{d:?}"), &hint))?;
-        }
-        let bounds = bounds_of(c.limits.as_ref(), path)?;
-        let reach = c.reach.unwrap_or_default();
+        check_geometry(&config)
+            .and_then(|()| check_masses(&config))
+            .and_then(|()| check_inertias(&config))
+            .map_err(bad)?;
+        let bounds = bounds_of(config.limits.as_ref(), path)?;
+        let reach = config.reach.unwrap_or_default();
         if let Some((key, value, hint)) = reach.invalid_key() {
-            return Err(bad(key, value.to_string(), hint));
+            return Err(bad(BadKey::new(key, value.to_string(), hint)));
         }
+        let platform = Self::assemble(config, bounds, reach);
+        match platform.inverse_kinematics(&platform.home_pose()) {
+            Ok(_) => Ok(platform),
+            Err(err) => Err(bad(unreachable_home(&platform, &err))),
+        }
+    }
 
+    /// The platform of a checked configuration.
+    fn assemble(config: PlatformConfig, bounds: Bounds, reach: Reach) -> Platform {
+        let c = &config;
+        let i_p = Matrix3::from_fn(|r, k| c.platform_inertia_kgm2[r][k]);
         let dir = |deg: f64| Vector3::new(deg.to_radians().cos(), deg.to_radians().sin(), 0.0);
         let slider_i = Matrix3::from_diagonal(&Vector3::from(c.slider_inertia_kgm2));
-        let platform = Platform {
+        Platform {
             a_m: c.base_radius_m,
             u: c.base_angles_deg.map(dir),
             v_m: c.platform_angles_deg.map(dir),
@@ -343,33 +276,161 @@ impl Platform {
             bounds,
             reach,
             config,
-        };
-        // The home pose must be reachable; blame the key the failed condition depends on.
-        if let Err(err) = platform.inverse_kinematics(&platform.home_pose()) {
-            let (key, value) = match &err {
-                PlatformError::Unreachable { violation, .. } => match violation.limit {
-                    ReachLimit::SliderAngle => (
-                        "platform_angles_deg",
-                        format!("{:?}", platform.config.platform_angles_deg),
-                    ),
-                    ReachLimit::BelowBase | ReachLimit::LegLength => {
-                        ("home_height_m", platform.config.home_height_m.to_string())
-                    }
-                    ReachLimit::Conditioning => (
-                        "base_angles_deg",
-                        format!("{:?}", platform.config.base_angles_deg),
-                    ),
-                },
-                _ => ("home_height_m", platform.config.home_height_m.to_string()),
-            };
-            return Err(bad(
-                key,
-                value,
-                &format!("the home pose is not reachable ({err})"),
+        }
+    }
+}
+
+/// A key of the platform file with an invalid value, and what would be valid.
+struct BadKey {
+    key: String,
+    value: String,
+    hint: String,
+}
+
+impl BadKey {
+    fn new(key: impl Into<String>, value: String, hint: impl Into<String>) -> Self {
+        BadKey {
+            key: key.into(),
+            value,
+            hint: hint.into(),
+        }
+    }
+}
+
+/// The key to blame for an unreachable home pose: the one the failed condition depends on.
+fn unreachable_home(platform: &Platform, err: &PlatformError) -> BadKey {
+    let c = &platform.config;
+    let (key, value) = match err {
+        PlatformError::Unreachable { violation, .. } => match violation.limit {
+            ReachLimit::SliderAngle => (
+                "platform_angles_deg",
+                format!("{:?}", c.platform_angles_deg),
+            ),
+            ReachLimit::BelowBase | ReachLimit::LegLength => {
+                ("home_height_m", c.home_height_m.to_string())
+            }
+            ReachLimit::Conditioning => ("base_angles_deg", format!("{:?}", c.base_angles_deg)),
+        },
+        _ => ("home_height_m", c.home_height_m.to_string()),
+    };
+    BadKey::new(
+        key,
+        value,
+        format!("the home pose is not reachable ({err})"),
+    )
+}
+
+/// Radii, angles and home height: finite, positive where a length, and a mechanism that
+/// is not degenerate.
+fn check_geometry(c: &PlatformConfig) -> std::result::Result<(), BadKey> {
+    for (i, &a) in c.base_radius_m.iter().enumerate() {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(BadKey::new(
+                format!("base_radius_m[{i}]"),
+                a.to_string(),
+                "a revolute radius must be a positive length in m",
             ));
         }
-        Ok(platform)
     }
+    for (key, angles) in [
+        ("base_angles_deg", &c.base_angles_deg),
+        ("platform_angles_deg", &c.platform_angles_deg),
+    ] {
+        if let Some((i, x)) = angles.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(BadKey::new(
+                format!("{key}[{i}]"),
+                x.to_string(),
+                "must be finite",
+            ));
+        }
+    }
+    if !(c.home_height_m.is_finite() && c.home_height_m > 0.0) {
+        return Err(BadKey::new(
+            "home_height_m",
+            c.home_height_m.to_string(),
+            "the home height of P must be positive, m",
+        ));
+    }
+    match implausible_geometry(c) {
+        Some((key, value, hint)) => Err(BadKey::new(key, value, hint)),
+        None => Ok(()),
+    }
+}
+
+/// Gravity, masses (at most [`MAX_MASS_KG`]) and mass centres: finite, not negative.
+fn check_masses(c: &PlatformConfig) -> std::result::Result<(), BadKey> {
+    if !(c.gravity_mps2.is_finite() && c.gravity_mps2 >= 0.0) {
+        return Err(BadKey::new(
+            "gravity_mps2",
+            c.gravity_mps2.to_string(),
+            "gravity must be finite and >= 0 (9.81 on Earth)",
+        ));
+    }
+    for (key, m) in [
+        ("platform_kg", c.platform_kg),
+        ("lower_link_kg", c.lower_link_kg),
+        ("upper_link_kg", c.upper_link_kg),
+        ("slider_kg", c.slider_kg),
+        ("central_kg", c.central_kg),
+    ] {
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(BadKey::new(
+                key,
+                m.to_string(),
+                "a mass must be finite and >= 0 kg",
+            ));
+        }
+        if m > MAX_MASS_KG {
+            return Err(BadKey::new(
+                key,
+                m.to_string(),
+                format!(
+                    "a mass above {MAX_MASS_KG} kg (1000 t) is not a simulator's part: its forces would be meaningless"
+                ),
+            ));
+        }
+    }
+    for (key, r) in [
+        ("lower_link_com_m", c.lower_link_com_m),
+        ("upper_link_com_m", c.upper_link_com_m),
+    ] {
+        if !r.is_finite() {
+            return Err(BadKey::new(key, r.to_string(), "must be finite, m"));
+        }
+    }
+    if let Some((i, x)) = c
+        .platform_com_m
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !x.is_finite())
+    {
+        return Err(BadKey::new(
+            format!("platform_com_m[{i}]"),
+            x.to_string(),
+            "must be finite, m",
+        ));
+    }
+    Ok(())
+}
+
+/// The platform's full inertia and the links' and sliders' principal ones.
+fn check_inertias(c: &PlatformConfig) -> std::result::Result<(), BadKey> {
+    let i_p = Matrix3::from_fn(|r, k| c.platform_inertia_kgm2[r][k]);
+    check_full_inertia(&i_p).map_err(|hint| {
+        BadKey::new(
+            "platform_inertia_kgm2",
+            format!("{:?}", c.platform_inertia_kgm2),
+            hint,
+        )
+    })?;
+    for (key, d) in [
+        ("lower_link_inertia_kgm2", c.lower_link_inertia_kgm2),
+        ("upper_link_inertia_kgm2", c.upper_link_inertia_kgm2),
+        ("slider_inertia_kgm2", c.slider_inertia_kgm2),
+    ] {
+        check_principal_inertia(&d).map_err(|hint| BadKey::new(key, format!("{d:?}"), hint))?;
+    }
+    Ok(())
 }
 
 /// The heaviest part a platform file may give, kg (1000 t): 10³⁰⁰ kg gave forces of
@@ -480,98 +541,117 @@ fn check_principal_inertia(d: &[f64; 3]) -> std::result::Result<(), String> {
 /// Turns the optional `[limits]` table into bounds, checking each range.
 fn bounds_of(limits: Option<&Limits>, path: &Path) -> Result<Bounds> {
     let inf = f64::INFINITY;
-    let mut b = Bounds {
+    let none = Bounds {
         stroke_m: (-inf, inf),
         velocity_max_mps: inf,
         force_n: (-inf, inf),
         theta_rad: (-inf, inf),
         slider_m: (-inf, inf),
     };
-    let Some(l) = limits else { return Ok(b) };
-    let bad = |key: &str, value: String, hint: &str| PlatformError::InvalidParameter {
+    let Some(l) = limits else { return Ok(none) };
+    checked_bounds(l).map_err(|b| PlatformError::InvalidParameter {
         path: PathBuf::from(path),
-        key: format!("limits.{key}"),
-        value,
-        hint: hint.to_string(),
-    };
-    let pair = |lo_key: &str, lo: Option<f64>, hi_key: &str, hi: Option<f64>| {
-        for (key, x) in [(lo_key, lo), (hi_key, hi)] {
-            if let Some(x) = x
-                && !x.is_finite()
-            {
-                return Err(bad(key, x.to_string(), "must be finite"));
-            }
-        }
-        let (lo, hi) = (lo.unwrap_or(-inf), hi.unwrap_or(inf));
-        if lo >= hi {
-            return Err(bad(
-                lo_key,
-                lo.to_string(),
-                &format!("must be below {hi_key} = {hi}"),
-            ));
-        }
-        Ok((lo, hi))
-    };
-    b.stroke_m = pair(
-        "stroke_min_m",
-        l.stroke_min_m,
-        "stroke_max_m",
-        l.stroke_max_m,
+        key: format!("limits.{}", b.key),
+        value: b.value,
+        hint: b.hint,
+    })
+}
+
+/// The bounds of a `[limits]` table, each checked (keys without the `limits.` prefix).
+fn checked_bounds(l: &Limits) -> std::result::Result<Bounds, BadKey> {
+    let stroke = limit_pair(
+        ("stroke_min_m", l.stroke_min_m),
+        ("stroke_max_m", l.stroke_max_m),
     )?;
-    b.force_n = pair("force_min_n", l.force_min_n, "force_max_n", l.force_max_n)?;
-    let theta = pair(
-        "theta_min_deg",
-        l.theta_min_deg,
-        "theta_max_deg",
-        l.theta_max_deg,
+    let force_n = limit_pair(
+        ("force_min_n", l.force_min_n),
+        ("force_max_n", l.force_max_n),
     )?;
-    b.theta_rad = (theta.0.to_radians(), theta.1.to_radians());
-    b.slider_m = pair(
-        "slider_min_m",
-        l.slider_min_m,
-        "slider_max_m",
-        l.slider_max_m,
+    let theta = limit_pair(
+        ("theta_min_deg", l.theta_min_deg),
+        ("theta_max_deg", l.theta_max_deg),
     )?;
-    if let Some(v) = l.velocity_max_mps {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(bad(
+    let slider_m = limit_pair(
+        ("slider_min_m", l.slider_min_m),
+        ("slider_max_m", l.slider_max_m),
+    )?;
+    let velocity_max_mps = match l.velocity_max_mps {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            return Err(BadKey::new(
                 "velocity_max_mps",
                 v.to_string(),
                 "must be a positive speed, m/s",
             ));
         }
-        b.velocity_max_mps = v;
+        Some(v) => v,
+        None => f64::INFINITY,
+    };
+    Ok(Bounds {
+        stroke_m: link_stroke(l, stroke)?,
+        velocity_max_mps,
+        force_n,
+        theta_rad: (theta.0.to_radians(), theta.1.to_radians()),
+        slider_m,
+    })
+}
+
+/// An optional lower and upper limit: finite when given, the lower below the upper;
+/// infinite where not given.
+fn limit_pair(
+    (lo_key, lo): (&str, Option<f64>),
+    (hi_key, hi): (&str, Option<f64>),
+) -> std::result::Result<(f64, f64), BadKey> {
+    for (key, x) in [(lo_key, lo), (hi_key, hi)] {
+        if let Some(x) = x
+            && !x.is_finite()
+        {
+            return Err(BadKey::new(key, x.to_string(), "must be finite"));
+        }
     }
+    let (lo, hi) = (lo.unwrap_or(f64::NEG_INFINITY), hi.unwrap_or(f64::INFINITY));
+    if lo >= hi {
+        return Err(BadKey::new(
+            lo_key,
+            lo.to_string(),
+            format!("must be below {hi_key} = {hi}"),
+        ));
+    }
+    Ok((lo, hi))
+}
+
+/// The stroke range narrowed by the link lengths, when both are given: the rod fully
+/// retracted gives `l >= max(L1, L2)`, the rod at its end `l <= L1 + L2`.
+fn link_stroke(l: &Limits, stroke: (f64, f64)) -> std::result::Result<(f64, f64), BadKey> {
     match (l.lower_link_length_m, l.upper_link_length_m) {
         (Some(l1), Some(l2)) => {
             for (key, x) in [("lower_link_length_m", l1), ("upper_link_length_m", l2)] {
                 if !(x.is_finite() && x > 0.0) {
-                    return Err(bad(key, x.to_string(), "a link length must be positive, m"));
+                    return Err(BadKey::new(
+                        key,
+                        x.to_string(),
+                        "a link length must be positive, m",
+                    ));
                 }
             }
-            // Rod fully retracted: l >= longer link; rod at its end: l <= L1 + L2.
-            b.stroke_m.0 = b.stroke_m.0.max(l1.max(l2));
-            b.stroke_m.1 = b.stroke_m.1.min(l1 + l2);
-            if b.stroke_m.0 >= b.stroke_m.1 {
-                return Err(bad(
+            let stroke = (stroke.0.max(l1.max(l2)), stroke.1.min(l1 + l2));
+            if stroke.0 >= stroke.1 {
+                return Err(BadKey::new(
                     "lower_link_length_m",
                     l1.to_string(),
-                    &format!(
+                    format!(
                         "with upper_link_length_m = {l2} the links allow lengths [{}, {}] m, which leaves no stroke inside stroke_min_m/stroke_max_m",
                         l1.max(l2),
                         l1 + l2
                     ),
                 ));
             }
+            Ok(stroke)
         }
-        (None, None) => {}
-        (Some(x), None) | (None, Some(x)) => {
-            return Err(bad(
-                "lower_link_length_m",
-                x.to_string(),
-                "give both lower_link_length_m and upper_link_length_m, or neither",
-            ));
-        }
+        (None, None) => Ok(stroke),
+        (Some(x), None) | (None, Some(x)) => Err(BadKey::new(
+            "lower_link_length_m",
+            x.to_string(),
+            "give both lower_link_length_m and upper_link_length_m, or neither",
+        )),
     }
-    Ok(b)
 }

@@ -21,7 +21,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::SynthRng;
 use super::encounter::KNOT_M_S;
-use super::kinematics::{Motion, mat_vec};
+use super::kinematics::{Motion, matrix};
 
 /// Mean Earth radius used for the flat-Earth track, m (IUGG).
 const EARTH_RADIUS_M: f64 = 6_371_008.8;
@@ -173,7 +173,7 @@ impl TriadModel {
     /// 5 mg turn-on bias, 0.1 mg bias instability (100 s), 5e-4 m/s²/√s random walk,
     /// 0.3 % scale, 0.1° misalignment, a 24-bit data-acquisition ADC over ±`range_g` g.
     pub fn mems_accelerometer(range_g: f64) -> Self {
-        let g = super::sea::G_M_S2;
+        let g = crate::ingest::units::STANDARD_GRAVITY_MPS2;
         TriadModel {
             noise_density: 150e-6 * g,
             bias_sigma: 5e-3 * g,
@@ -213,7 +213,7 @@ impl TriadModel {
     /// roll/pitch accuracy; the data sheet does not list the sensor-level terms, so these
     /// are assumptions of that class (see PHYSICS.md).
     pub fn mru_accelerometer(range_g: f64) -> Self {
-        let g = super::sea::G_M_S2;
+        let g = crate::ingest::units::STANDARD_GRAVITY_MPS2;
         TriadModel {
             noise_density: 20e-6 * g,
             bias_sigma: 0.1e-3 * g,
@@ -315,8 +315,9 @@ impl Triad {
             saturated: Vec::new(),
             drift: Vec::with_capacity(truth.len()),
         };
+        let gain = matrix(&self.gain);
         for (k, x) in truth.iter().enumerate() {
-            let gx = mat_vec(&self.gain, *x);
+            let gx = gain * nalgebra::Vector3::from(*x);
             let mut y = [0.0; 3];
             for i in 0..3 {
                 let v = gx[i] + self.bias[i] + gm[i] + rw[i] + sigma_w * normal(rng);
