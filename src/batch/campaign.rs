@@ -8,9 +8,14 @@ use rayon::prelude::*;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
+use crate::checks::RequirementSet;
 use crate::error::{Error, Result};
-use crate::ingest::{Campaign, Run};
+use crate::ingest::{Campaign, Run, TrialSpec};
+use crate::motion::{AttitudeMethod, Band, HeaveMethod};
+use crate::platform::PlatformConfig;
+use crate::washout::WashoutSpec;
 
+use super::series::SeriesFormat;
 use super::summary::Verdict;
 use super::trial::{ProcessOptions, process, write_outputs};
 
@@ -154,8 +159,13 @@ pub fn input_hash(run: &Run, opts: &ProcessOptions) -> Result<String> {
     let mut h = Sha256::new();
     h.update(env!("CARGO_PKG_VERSION").as_bytes());
     h.update(build_id().as_bytes());
-    h.update(format!("{:?}", run.spec).as_bytes());
-    h.update(format!("{opts:?}").as_bytes());
+    let key = serde_json::to_vec(&HashKey::new(run, opts)).map_err(|e| {
+        Error::input(
+            run.spec.file.as_deref().unwrap_or(Path::new(&run.spec.id)),
+            format!("cannot serialise the run's parameters: {e}"),
+        )
+    })?;
+    h.update(&key);
     for src in &run.spec.sources {
         // A device (`/dev/zero`) would be hashed forever: refused as ingest refuses it.
         crate::ingest::check_regular_file(&src.path)?;
@@ -172,6 +182,48 @@ pub fn input_hash(run: &Run, opts: &ProcessOptions) -> Result<String> {
     Ok(format!("{:x}", h.finalize()))
 }
 
+/// What a run's results depend on besides its source files' bytes, hashed as its JSON
+/// text: a stable serialisation, where the `Debug` output it replaced is no contract (it
+/// changes with a type's formatting, and prints floats in whatever way `Debug` does).
+#[derive(Serialize)]
+struct HashKey<'a> {
+    spec: &'a TrialSpec,
+    /// Not in the spec's serialisation (`serde(skip)`), but the summary names it.
+    trial_file: Option<&'a Path>,
+    requirements: &'a RequirementSet,
+    /// The platform as configured (a [`crate::platform::Platform`] is derived from it) and
+    /// the name of its file.
+    platform: Option<(&'a PlatformConfig, &'a str)>,
+    filters_dir: &'a Path,
+    heave: Option<HeaveMethod>,
+    band: Option<Band>,
+    attitude: Option<AttitudeMethod>,
+    washout: Option<(&'a WashoutSpec, &'a str)>,
+    csv_series: bool,
+    replay: bool,
+}
+
+impl<'a> HashKey<'a> {
+    fn new(run: &'a Run, opts: &'a ProcessOptions) -> Self {
+        HashKey {
+            spec: &run.spec,
+            trial_file: run.spec.file.as_deref(),
+            requirements: &opts.requirements,
+            platform: opts
+                .platform
+                .as_ref()
+                .map(|(p, name)| (&p.config, name.as_str())),
+            filters_dir: &opts.filters_dir,
+            heave: opts.heave,
+            band: opts.band,
+            attitude: opts.attitude,
+            washout: opts.washout.as_ref().map(|(w, name)| (w, name.as_str())),
+            csv_series: opts.outputs.series == SeriesFormat::Csv,
+            replay: opts.outputs.replay,
+        }
+    }
+}
+
 /// SHA-256 of the running executable, read once per process: code changed between two
 /// builds of one version (a development checkout) must not leave results of the old code
 /// standing as "unchanged". Empty when the executable cannot be read (the version alone
@@ -186,17 +238,19 @@ pub fn build_id() -> &'static str {
     })
 }
 
-/// Verdict and hash of the summary already in `dir`, if any.
+/// What the skip test reads of a summary already written.
+#[derive(serde::Deserialize)]
+struct Previous {
+    input_hash: String,
+    verdict: Verdict,
+}
+
+/// Verdict and hash of the summary already in `dir`, if any (a summary that does not read
+/// is no reason to skip: the run is processed again).
 fn previous(dir: &Path) -> Option<(String, Verdict)> {
     let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    let hash = v.get("input_hash")?.as_str()?.to_string();
-    let verdict = match v.get("verdict")?.as_str()? {
-        "pass" => Verdict::Pass,
-        "inconclusive" => Verdict::Inconclusive,
-        _ => Verdict::Fail,
-    };
-    Some((hash, verdict))
+    let p: Previous = serde_json::from_str(&text).ok()?;
+    Some((p.input_hash, p.verdict))
 }
 
 /// Processes one run into its directory (or finds it unchanged). A failure is recorded in

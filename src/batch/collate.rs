@@ -5,61 +5,95 @@
 
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize, Serializer};
 use serde_json::Value;
 
+use crate::checks::{CheckResult, Status};
 use crate::error::{Error, Result};
 use crate::ingest::campaign::RunExpect;
-use crate::ingest::{Campaign, CampaignEntry};
+use crate::ingest::{Campaign, CampaignEntry, Severity};
+use crate::platform::LegNeeds;
 
 use super::campaign::run_dir;
+use super::summary::{RunSummary, SCHEMA};
 
 /// One run as the campaign report sees it.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunEntry {
     /// Trial id.
     pub id: String,
-    /// Its summary (schema `seakeep.run-summary/2`), when it was processed.
-    pub summary: Option<Value>,
+    /// Its summary (schema [`SCHEMA`]), when it was processed.
+    #[serde(serialize_with = "keys_sorted")]
+    pub summary: Option<RunSummary>,
     /// Why it has no summary.
     pub error: Option<String>,
     /// What the manifest expects of it.
     pub expect: Option<RunExpect>,
 }
 
+/// The campaign's `summary.json` has always written each run's summary with its keys in
+/// alphabetical order (it was read back as a `serde_json::Value`, whose maps sort): kept
+/// so, since the file is compared byte for byte between versions.
+fn keys_sorted<S: Serializer>(
+    summary: &Option<RunSummary>,
+    ser: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    serde_json::to_value(summary)
+        .map_err(serde::ser::Error::custom)?
+        .serialize(ser)
+}
+
+/// Which of the three legs' values [`RunEntry::legs`] reduces to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extreme {
+    /// The smallest over the legs.
+    Min,
+    /// The largest over the legs.
+    Max,
+}
+
 impl RunEntry {
-    /// `pass`, `fail`, or `error`.
-    pub fn verdict(&self) -> &str {
-        self.summary
-            .as_ref()
-            .and_then(|s| s["verdict"].as_str())
-            .unwrap_or("error")
+    /// `pass`, `fail`, `inconclusive`, or `error` (no summary).
+    pub fn verdict(&self) -> &'static str {
+        self.summary.as_ref().map_or("error", |s| s.verdict.name())
+    }
+
+    /// The run's verdict, `None` when it has no summary.
+    pub fn status(&self) -> Option<Status> {
+        self.summary.as_ref().map(|s| s.verdict)
     }
 
     /// The check of `channel`, when the run has one.
-    pub fn check(&self, channel: &str) -> Option<&Value> {
-        self.summary.as_ref()?["checks"]
-            .as_array()?
+    pub fn check(&self, channel: &str) -> Option<&CheckResult> {
+        self.summary
+            .as_ref()?
+            .checks
             .iter()
-            .find(|c| c["channel"] == channel)
+            .find(|c| c.channel == channel)
     }
 
-    /// The run's washout analysis, when it ran and reads back.
-    pub fn washout(&self) -> Option<crate::washout::RunAnalysis> {
-        let v = self.summary.as_ref()?.get("washout")?;
-        serde_json::from_value(v.clone()).ok()
+    /// The run's washout analysis, when it ran.
+    pub fn washout(&self) -> Option<&crate::washout::RunAnalysis> {
+        self.summary.as_ref()?.washout.as_ref()
     }
 
-    /// A leg-envelope value over the three legs: `min` or `max` of `key` (e.g.
-    /// `force_max_n`).
-    pub fn legs(&self, key: &str, max: bool) -> Option<f64> {
-        let legs = self.summary.as_ref()?["platform"]["legs"].as_array()?;
-        let vals = legs.iter().filter_map(|l| l[key].as_f64());
-        if max {
-            vals.reduce(f64::max)
-        } else {
-            vals.reduce(f64::min)
+    /// A leg-envelope value over the three legs: the `extreme` of `value` (e.g.
+    /// `|l| l.force_max_n`); `None` when the platform stage did not run.
+    pub fn legs(&self, value: impl Fn(&LegNeeds) -> f64, extreme: Extreme) -> Option<f64> {
+        let legs = self.summary.as_ref()?.platform.legs.as_ref()?;
+        let vals = legs.iter().map(value);
+        match extreme {
+            Extreme::Max => vals.reduce(f64::max),
+            Extreme::Min => vals.reduce(f64::min),
         }
+    }
+
+    /// The range of actuator lengths over the three legs, m: `(shortest, longest)`.
+    pub fn stroke_range(&self) -> Option<(f64, f64)> {
+        Some((
+            self.legs(|l| l.stroke_min_m, Extreme::Min)?,
+            self.legs(|l| l.stroke_max_m, Extreme::Max)?,
+        ))
     }
 }
 
@@ -87,55 +121,93 @@ pub struct CampaignResult {
     pub washout: Option<crate::washout::CampaignWashout>,
 }
 
+/// `error.json` of a run that failed processing.
+#[derive(Deserialize)]
+struct RunError {
+    error: Option<String>,
+}
+
+/// Only the schema of a summary, to say why one does not read.
+#[derive(Deserialize)]
+struct SchemaOnly {
+    schema: Option<String>,
+}
+
+/// Reads a run's `summary.json`; `None` when there is none.
+///
+/// # Errors
+/// The file is not a [`RunSummary`] of this version: one line naming the file, and either
+/// the schema it was written with or serde's message (the field, line and column).
+pub fn read_summary(path: &Path) -> Result<Option<RunSummary>> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(None);
+    };
+    serde_json::from_str(&text).map(Some).map_err(|e| {
+        let message = match serde_json::from_str::<SchemaOnly>(&text) {
+            Ok(SchemaOnly { schema: Some(old) }) if old != SCHEMA => format!(
+                "schema {old}, this seakeep reads {SCHEMA}: process the run again (batch --force)"
+            ),
+            _ => format!("not a run summary: {e}"),
+        };
+        Error::input(path, message)
+    })
+}
+
+/// Why a run in `dir` has no summary: its `error.json`, or that it was not processed.
+fn run_error(dir: &Path) -> Result<String> {
+    let path = dir.join("error.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(format!(
+            "not processed: no {}",
+            dir.join("summary.json").display()
+        ));
+    };
+    let e: RunError = serde_json::from_str(&text)
+        .map_err(|e| Error::input(&path, format!("not valid JSON: {e}")))?;
+    Ok(e.error.unwrap_or_else(|| "unknown error".into()))
+}
+
+/// One manifest entry's result in `out_dir`.
+fn read_entry(entry: CampaignEntry<'_>, out_dir: &Path) -> Result<RunEntry> {
+    let run = match entry {
+        CampaignEntry::Run(run) => run,
+        // Its trial is unreadable now, whatever an older directory holds.
+        CampaignEntry::Unreadable(u) => {
+            return Ok(RunEntry {
+                id: u.id.clone(),
+                summary: None,
+                error: Some(u.error.clone()),
+                expect: u.expect.clone(),
+            });
+        }
+    };
+    let dir = run_dir(out_dir, &run.spec.id);
+    let summary = read_summary(&dir.join("summary.json"))?;
+    let error = match summary {
+        Some(_) => None,
+        None => Some(run_error(&dir)?),
+    };
+    Ok(RunEntry {
+        id: run.spec.id.clone(),
+        summary,
+        error,
+        expect: run.expect.clone(),
+    })
+}
+
 /// Reads every run's result from `out_dir`.
 ///
 /// # Errors
-/// A summary file exists but is not valid JSON.
+/// A summary file exists but is not a run summary (see [`read_summary`]), or an
+/// `error.json` is not valid JSON.
 pub fn collate(campaign: &Campaign, out_dir: &Path) -> Result<CampaignResult> {
-    let entries = campaign.entries();
-    let mut runs = Vec::with_capacity(entries.len());
-    for entry in entries {
-        let run = match entry {
-            CampaignEntry::Run(run) => run,
-            CampaignEntry::Unreadable(u) => {
-                // Its trial is unreadable now, whatever an older directory holds.
-                runs.push(RunEntry {
-                    id: u.id.clone(),
-                    summary: None,
-                    error: Some(u.error.clone()),
-                    expect: u.expect.clone(),
-                });
-                continue;
-            }
-        };
-        let dir = run_dir(out_dir, &run.spec.id);
-        let read = |name: &str| -> Result<Option<Value>> {
-            let path = dir.join(name);
-            match std::fs::read_to_string(&path) {
-                Ok(text) => serde_json::from_str(&text)
-                    .map(Some)
-                    .map_err(|e| Error::input(&path, format!("not valid JSON: {e}"))),
-                Err(_) => Ok(None),
-            }
-        };
-        let summary = read("summary.json")?;
-        let error = match (&summary, read("error.json")?) {
-            (Some(_), _) => None,
-            (None, Some(e)) => Some(e["error"].as_str().unwrap_or("unknown error").to_string()),
-            (None, None) => Some(format!(
-                "not processed: no {}",
-                dir.join("summary.json").display()
-            )),
-        };
-        runs.push(RunEntry {
-            id: run.spec.id.clone(),
-            summary,
-            error,
-            expect: run.expect.clone(),
-        });
-    }
+    let runs = campaign
+        .entries()
+        .into_iter()
+        .map(|entry| read_entry(entry, out_dir))
+        .collect::<Result<Vec<_>>>()?;
     let count = |f: &dyn Fn(&RunEntry) -> bool| runs.iter().filter(|r| f(r)).count();
-    let analysed: Vec<_> = runs.iter().filter_map(RunEntry::washout).collect();
+    let analysed: Vec<_> = runs.iter().filter_map(RunEntry::washout).cloned().collect();
     let washout = (!analysed.is_empty()).then(|| crate::washout::campaign(&analysed));
     Ok(CampaignResult {
         name: campaign
@@ -146,12 +218,12 @@ pub fn collate(campaign: &Campaign, out_dir: &Path) -> Result<CampaignResult> {
         manifest: campaign.file.display().to_string(),
         processed: count(&|r| r.summary.is_some()),
         failed: count(&|r| r.summary.is_none()),
-        requirement_failed: count(&|r| r.verdict() == "fail"),
-        inconclusive: count(&|r| r.verdict() == "inconclusive"),
+        requirement_failed: count(&|r| r.status() == Some(Status::Fail)),
+        inconclusive: count(&|r| r.status() == Some(Status::Inconclusive)),
         platform_misfits: count(&|r| {
             r.summary
                 .as_ref()
-                .is_some_and(|s| s["platform"]["fits"] == Value::Bool(false))
+                .is_some_and(|s| s.platform.fits == Some(false))
         }),
         washout,
         runs,
@@ -195,68 +267,97 @@ pub const SUMMARY_COLUMNS: [&str; 33] = [
     "error",
 ];
 
+/// A number as `summary.csv` writes it (six decimals), empty for none.
+fn num(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x:.6}"))
+}
+
 /// The `summary.csv` row of a run (empty cells where a value does not apply).
 pub fn summary_row(r: &RunEntry) -> Vec<String> {
-    let num = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
     let s = r.summary.as_ref();
-    let cond = |k: &str| s.map_or(String::new(), |s| value_cell(&s["conditions"][k]));
-    let check = |ch: &str, k: &str| num(r.check(ch).and_then(|c| c[k].as_f64()));
-    let status = |ch: &str| {
-        r.check(ch)
-            .map_or(String::new(), |c| value_cell(&c["status"]))
-    };
-    let quality = |k: &str| {
-        s.and_then(|s| s["quality"]["findings"].as_array())
-            .map_or(String::new(), |f| {
-                f.iter().filter(|x| x["severity"] == k).count().to_string()
-            })
-    };
-    vec![
+    let mut row = vec![
         r.id.clone(),
-        if s.is_some() {
-            "ok".into()
-        } else {
-            "failed".into()
-        },
+        if s.is_some() { "ok" } else { "failed" }.into(),
         r.verdict().into(),
-        cond("sea_state"),
-        cond("hs_m"),
-        cond("speed_kn"),
-        cond("heading"),
-        num(s.and_then(|s| s["duration_s"].as_f64())),
-        check("heave", "peak"),
-        check("heave", "margin"),
-        status("heave"),
-        check("roll", "peak"),
-        check("roll", "margin"),
-        status("roll"),
-        check("pitch", "peak"),
-        check("pitch", "margin"),
-        status("pitch"),
-        num(s.and_then(|s| s["validity"]["heave_coverage"]["from_conditions"].as_f64())),
-        num(r.legs("stroke_min_m", false)),
-        num(r.legs("stroke_max_m", true)),
-        num(r.legs("velocity_peak_mps", true)),
-        num(r.legs("force_min_n", false)),
-        num(r.legs("force_max_n", true)),
-        num(r.legs("power_max_w", true)),
-        s.map_or(String::new(), |s| value_cell(&s["platform"]["fits"])),
-        num(s.and_then(|s| s["platform"]["reachable_fraction"].as_f64())),
-        num(s.and_then(|s| s["platform"]["unreachable_s"].as_f64())),
-        s.map_or(String::new(), |s| value_cell(&s["washout"]["verdict"])),
-        num(s.and_then(|s| s["washout"]["washout"]["params"]["scale"].as_f64())),
-        num(s.and_then(|s| s["washout"]["washout"]["fidelity"]["score"].as_f64())),
-        quality("error"),
-        quality("warning"),
-        r.error.clone().unwrap_or_default(),
+    ];
+    row.extend(condition_cells(s));
+    row.push(num(s.map(|s| s.duration_s)));
+    for ch in ["heave", "roll", "pitch"] {
+        let c = r.check(ch);
+        row.push(num(c.map(|c| c.peak)));
+        row.push(num(c.map(|c| c.margin)));
+        row.push(c.map_or(String::new(), |c| c.status.name().into()));
+    }
+    row.push(num(
+        s.and_then(|s| s.validity.heave_coverage.from_conditions)
+    ));
+    row.extend(leg_cells(r));
+    row.extend(platform_cells(s));
+    row.extend(washout_cells(s));
+    for severity in [Severity::Error, Severity::Warning] {
+        row.push(s.map_or(String::new(), |s| {
+            let n = s.quality.findings.iter().filter(|f| f.severity == severity);
+            n.count().to_string()
+        }));
+    }
+    row.push(r.error.clone().unwrap_or_default());
+    row
+}
+
+/// `sea_state`, `hs_m`, `speed_kn`, `heading`.
+fn condition_cells(s: Option<&RunSummary>) -> [String; 4] {
+    let Some(c) = s.map(|s| &s.conditions) else {
+        return Default::default();
+    };
+    [
+        json_cell(&c.sea_state),
+        json_cell(&c.hs_m),
+        json_cell(&c.speed_kn),
+        json_cell(&c.heading),
     ]
 }
 
-fn value_cell(v: &Value) -> String {
-    match v {
-        Value::Null => String::new(),
-        Value::String(s) => s.clone(),
-        other => other.to_string(),
+/// `stroke_min_m` .. `power_max_w`: the legs' envelope.
+fn leg_cells(r: &RunEntry) -> [String; 6] {
+    use Extreme::{Max, Min};
+    [
+        num(r.legs(|l| l.stroke_min_m, Min)),
+        num(r.legs(|l| l.stroke_max_m, Max)),
+        num(r.legs(|l| l.velocity_peak_mps, Max)),
+        num(r.legs(|l| l.force_min_n, Min)),
+        num(r.legs(|l| l.force_max_n, Max)),
+        num(r.legs(|l| l.power_max_w, Max)),
+    ]
+}
+
+/// `platform_fits`, `reachable_fraction`, `unreachable_s`.
+fn platform_cells(s: Option<&RunSummary>) -> [String; 3] {
+    let p = s.map(|s| &s.platform);
+    [
+        json_cell(&p.and_then(|p| p.fits)),
+        num(p.map(|p| p.reachable_fraction)),
+        num(p.map(|p| p.unreachable_s)),
+    ]
+}
+
+/// `washout`, `washout_scale`, `washout_fidelity`.
+fn washout_cells(s: Option<&RunSummary>) -> [String; 3] {
+    let a = s.and_then(|s| s.washout.as_ref());
+    let washed = a.and_then(|a| a.washout.as_ref());
+    [
+        json_cell(&a.map(|a| a.verdict)),
+        num(washed.map(|w| w.params.scale)),
+        num(washed.map(|w| w.fidelity.score)),
+    ]
+}
+
+/// A value as its JSON text shows it, strings unquoted and `null` empty: the cell
+/// `summary.csv` has always written (`25.0` for a speed, `head` for a heading).
+pub(crate) fn json_cell<T: Serialize>(v: &T) -> String {
+    match serde_json::to_value(v) {
+        Ok(Value::Null) | Err(_) => String::new(),
+        Ok(Value::String(s)) => s,
+        Ok(other) => other.to_string(),
     }
 }
 

@@ -11,8 +11,13 @@ use crate::report::{
     Response, Table, Tone,
 };
 
-use super::collate::{CampaignResult, RunEntry};
+use super::collate::{CampaignResult, Extreme, RunEntry, json_cell};
 use super::figures::FIGURES;
+use super::summary::{RunSummary, ValiditySummary};
+use crate::checks::{CheckResult, Status};
+use crate::ingest::units::Unit;
+use crate::ingest::{Finding, Severity};
+use crate::motion::{AttitudeMethod, MotionInfo};
 
 /// `digits` decimals, `-` for none; a value that rounds to zero prints without a sign.
 fn fmt(v: Option<f64>, digits: usize) -> String {
@@ -25,12 +30,9 @@ fn fmt(v: Option<f64>, digits: usize) -> String {
     })
 }
 
+/// The tone of a run's verdict (a run without a summary warns).
 fn tone_of(r: &RunEntry) -> Tone {
-    match r.verdict() {
-        "pass" => Tone::Pass,
-        "fail" => Tone::Fail,
-        _ => Tone::Warn,
-    }
+    r.status().map_or(Tone::Warn, tone_of_status)
 }
 
 fn response(
@@ -61,6 +63,25 @@ pub fn campaign_document(
     fs_hz: f64,
 ) -> Result<Document> {
     let mut doc = Document::new(format!("seakeep report: {}", result.name));
+    cover(&mut doc, result);
+    doc.table(runs_table(result));
+    doc.page_break();
+    envelope_section(&mut doc, result)?;
+    if let Some(w) = &result.washout {
+        washout_section(&mut doc, result, w);
+    }
+    if !heave_filters.is_empty() {
+        filters_section(&mut doc, heave_filters, fs_hz)?;
+    }
+    for r in &result.runs {
+        run_section(&mut doc, r, out_dir);
+    }
+    Ok(doc)
+}
+
+/// The cover: the campaign's verdict in a sentence, its washout answer, where the numbers
+/// come from.
+fn cover(doc: &mut Document, result: &CampaignResult) {
     let n = result.runs.len();
     let tone = if result.failed > 0 {
         Tone::Warn
@@ -87,6 +108,19 @@ pub fn campaign_document(
         result.manifest,
         env!("CARGO_PKG_VERSION")
     ));
+}
+
+/// The tone of a check's or a run's status.
+fn tone_of_status(status: Status) -> Tone {
+    match status {
+        Status::Pass => Tone::Pass,
+        Status::Fail => Tone::Fail,
+        Status::Inconclusive => Tone::Warn,
+    }
+}
+
+/// The table of runs, one row each.
+fn runs_table(result: &CampaignResult) -> Table {
     let mut table = Table::new(
         "Runs (click a column to sort)",
         &[
@@ -105,99 +139,120 @@ pub fn campaign_document(
     );
     table.sortable = true;
     for r in &result.runs {
-        let peak = |ch: &str| r.check(ch).and_then(|c| c["peak"].as_f64());
-        let status = |ch: &str| {
-            r.check(ch)
-                .and_then(|c| c["status"].as_str().map(String::from))
-                .unwrap_or_default()
-        };
-        let cell = |ch: &str| {
-            let c = Cell::new(fmt(peak(ch), 1));
-            match status(ch).as_str() {
-                "fail" => c.tone(Tone::Fail),
-                "inconclusive" => c.tone(Tone::Warn),
-                _ => c,
-            }
-        };
-        let s = r.summary.as_ref();
-        let cond = |k: &str| {
-            s.map_or("-".into(), |s| match &s["conditions"][k] {
-                serde_json::Value::Null => "-".into(),
-                serde_json::Value::String(x) => x.clone(),
-                v => v.to_string(),
-            })
-        };
-        let stroke = match (r.legs("stroke_min_m", false), r.legs("stroke_max_m", true)) {
-            (Some(a), Some(b)) => format!("{a:.3}-{b:.3}"),
-            _ => "-".into(),
-        };
-        let force = match (r.legs("force_min_n", false), r.legs("force_max_n", true)) {
-            (Some(a), Some(b)) => {
-                // Past 10 MN a force only says the motion went through a singular pose.
-                let peak = a.abs().max(b.abs()) / 1e3;
-                if peak < 1e4 {
-                    format!("{peak:.2}")
-                } else {
-                    format!("{peak:.1e}")
-                }
-            }
-            _ => "-".into(),
-        };
-        let conditions = format!(
-            "SS{} {} kn {}",
-            cond("sea_state"),
-            cond("speed_kn"),
-            cond("heading")
-        );
-        let fits = s.and_then(|s| s["platform"]["fits"].as_bool());
-        let findings = s
-            .and_then(|s| s["quality"]["findings"].as_array())
-            .map_or(0, |f| f.len());
-        table.row(vec![
-            Cell::new(r.id.clone()).link(format!("#run-{}", r.id)),
-            Cell::new(r.verdict()).tone(tone_of(r)),
-            Cell::new(conditions),
-            cell("heave"),
-            cell("roll"),
-            cell("pitch"),
-            Cell::new(stroke),
-            Cell::new(force),
-            match fits {
-                Some(true) => Cell::new("fits").tone(Tone::Pass),
-                Some(false) => Cell::new("exceeds").tone(Tone::Fail),
-                None => Cell::new("-"),
-            },
-            washout_cell(r),
-            Cell::new(match findings {
-                0 => "clean".into(),
-                1 => "1 finding".into(),
-                n => format!("{n} findings"),
-            })
-            .tone(if findings == 0 {
-                Tone::Neutral
-            } else {
-                Tone::Warn
-            }),
-        ]);
+        table.row(run_row(r));
     }
-    doc.table(table);
-    doc.page_break();
+    table
+}
+
+/// A run's row of [`runs_table`].
+fn run_row(r: &RunEntry) -> Vec<Cell> {
+    let peak = |ch: &str| {
+        let c = r.check(ch);
+        let cell = Cell::new(fmt(c.map(|c| c.peak), 1));
+        match c.map(|c| c.status) {
+            Some(Status::Fail) => cell.tone(Tone::Fail),
+            Some(Status::Inconclusive) => cell.tone(Tone::Warn),
+            _ => cell,
+        }
+    };
+    let s = r.summary.as_ref();
+    let stroke = match r.stroke_range() {
+        Some((a, b)) => format!("{a:.3}-{b:.3}"),
+        None => "-".into(),
+    };
+    let findings = s.map_or(0, |s| s.quality.findings.len());
+    vec![
+        Cell::new(r.id.clone()).link(format!("#run-{}", r.id)),
+        Cell::new(r.verdict()).tone(tone_of(r)),
+        Cell::new(conditions_text(s)),
+        peak("heave"),
+        peak("roll"),
+        peak("pitch"),
+        Cell::new(stroke),
+        Cell::new(peak_force_text(r)),
+        match s.and_then(|s| s.platform.fits) {
+            Some(true) => Cell::new("fits").tone(Tone::Pass),
+            Some(false) => Cell::new("exceeds").tone(Tone::Fail),
+            None => Cell::new("-"),
+        },
+        washout_cell(r),
+        Cell::new(match findings {
+            0 => "clean".into(),
+            1 => "1 finding".into(),
+            n => format!("{n} findings"),
+        })
+        .tone(if findings == 0 {
+            Tone::Neutral
+        } else {
+            Tone::Warn
+        }),
+    ]
+}
+
+/// `SS3 35.0 kn head`; `-` for what the trial does not say.
+fn conditions_text(s: Option<&RunSummary>) -> String {
+    let c = s.map(|s| &s.conditions);
+    let cond = |text: String| if text.is_empty() { "-".into() } else { text };
+    format!(
+        "SS{} {} kn {}",
+        cond(json_cell(&c.and_then(|c| c.sea_state))),
+        cond(json_cell(&c.and_then(|c| c.speed_kn))),
+        cond(json_cell(&c.and_then(|c| c.heading))),
+    )
+}
+
+/// The largest actuator force magnitude over the legs, kN; `-` without a platform stage.
+fn peak_force_text(r: &RunEntry) -> String {
+    match (
+        r.legs(|l| l.force_min_n, Extreme::Min),
+        r.legs(|l| l.force_max_n, Extreme::Max),
+    ) {
+        (Some(a), Some(b)) => {
+            // Past 10 MN a force only says the motion went through a singular pose.
+            let peak = a.abs().max(b.abs()) / 1e3;
+            if peak < 1e4 {
+                format!("{peak:.2}")
+            } else {
+                format!("{peak:.1e}")
+            }
+        }
+        _ => "-".into(),
+    }
+}
+
+/// The height of a run's bar: a run without the value (it failed processing, has no such
+/// check, or its platform stage did not run) draws no bar, so its height is zero.
+fn bar_height(v: Option<f64>) -> f64 {
+    v.unwrap_or(0.0)
+}
+
+/// The axis unit of each channel's peak bars: the paper's requirement units, the units of
+/// the runs table's columns.
+const PEAK_BARS: [(&str, Unit); 3] = [
+    ("heave", Unit::Millimetre),
+    ("roll", Unit::Deg),
+    ("pitch", Unit::Deg),
+];
+
+/// The campaign envelope: each channel's peaks against the requirement, the stroke and
+/// force each run needs.
+fn envelope_section(doc: &mut Document, result: &CampaignResult) -> Result<()> {
     doc.heading(2, "Campaign envelope", Some("envelope"));
     doc.paragraph("Peaks of every run against the requirement; and the actuator stroke and force each run needs: the tallest bars are the runs that size the platform.");
     let ids: Vec<String> = result.runs.iter().map(|r| r.id.clone()).collect();
-    for (ch, unit) in [("heave", "mm"), ("roll", "deg"), ("pitch", "deg")] {
+    for (ch, unit) in PEAK_BARS {
         let vals: Vec<f64> = result
             .runs
             .iter()
-            .map(|r| r.check(ch).and_then(|c| c["peak"].as_f64()).unwrap_or(0.0))
+            .map(|r| bar_height(r.check(ch).map(|c| c.peak)))
             .collect();
         let limit = result
             .runs
             .iter()
-            .find_map(|r| r.check(ch).and_then(|c| c["limit"].as_f64()));
+            .find_map(|r| r.check(ch).map(|c| c.limit));
         let fig = Figure::Bars(Bars {
             title: format!("Peak {ch} per run"),
-            y_axis: Axis::new(format!("peak {ch}"), unit),
+            y_axis: Axis::new(format!("peak {ch}"), unit.name()),
             categories: ids.clone(),
             groups: vec![BarGroup {
                 name: format!("peak {ch}"),
@@ -218,22 +273,23 @@ pub fn campaign_document(
             format!("Peak {ch} of each run and the requirement"),
         )?);
     }
+    actuator_bars(doc, result, &ids)
+}
+
+/// The stroke used and the largest force of each run, as bars (forces of near-singular
+/// runs clipped, see [`clip_outliers`]).
+fn actuator_bars(doc: &mut Document, result: &CampaignResult, ids: &[String]) -> Result<()> {
     let strokes: Vec<f64> = result
         .runs
         .iter()
-        .map(
-            |r| match (r.legs("stroke_min_m", false), r.legs("stroke_max_m", true)) {
-                (Some(a), Some(b)) => b - a,
-                _ => 0.0,
-            },
-        )
+        .map(|r| bar_height(r.stroke_range().map(|(a, b)| b - a)))
         .collect();
     let forces: Vec<f64> = result
         .runs
         .iter()
-        .map(|r| r.legs("force_max_n", true).unwrap_or(0.0) / 1e3)
+        .map(|r| bar_height(r.legs(|l| l.force_max_n, Extreme::Max)) / 1e3)
         .collect();
-    let (forces, clipped) = clip_outliers(&ids, forces);
+    let (forces, clipped) = clip_outliers(ids, forces);
     let force_caption = if clipped.is_empty() {
         "Largest actuator force per run".to_string()
     } else {
@@ -259,7 +315,7 @@ pub fn campaign_document(
         let fig = Figure::Bars(Bars {
             title: title.into(),
             y_axis: Axis::new(title, unit),
-            categories: ids.clone(),
+            categories: ids.to_vec(),
             groups: vec![BarGroup {
                 name: title.into(),
                 values: vals,
@@ -269,136 +325,139 @@ pub fn campaign_document(
         });
         doc.figure(FigureBlock::from_figure(&fig, caption)?);
     }
-    if let Some(w) = &result.washout {
-        washout_section(&mut doc, result, w);
-    }
-    if !heave_filters.is_empty() {
-        doc.heading(2, "Filters", Some("filters"));
-        let f = log_grid(0.01, 0.45 * fs_hz, 400);
-        let mut responses = Vec::new();
-        for (name, spec) in heave_filters {
-            if let Ok(sos) = spec.digital_sos(fs_hz) {
-                let r = sos_response(&sos, &f, fs_hz);
-                responses.push(response(
-                    format!("{name} (digital, {fs_hz} Hz)"),
-                    &f,
-                    &r,
-                    LineStyle::Solid,
-                ));
-            }
-            if let Ok(zpk) = spec.analog_zpk() {
-                let r = analog_response(&zpk, &f);
-                responses.push(response(
-                    format!("{name} (analog)"),
-                    &f,
-                    &r,
-                    LineStyle::Dashed,
-                ));
-            }
+    Ok(())
+}
+
+/// The heave filters as analog blocks and their digital versions at `fs_hz`.
+fn filters_section(
+    doc: &mut Document,
+    heave_filters: &[(String, crate::dsp::IirSpec)],
+    fs_hz: f64,
+) -> Result<()> {
+    doc.heading(2, "Filters", Some("filters"));
+    let f = log_grid(0.01, 0.45 * fs_hz, 400);
+    let mut responses = Vec::new();
+    for (name, spec) in heave_filters {
+        if let Ok(sos) = spec.digital_sos(fs_hz) {
+            let r = sos_response(&sos, &f, fs_hz);
+            responses.push(response(
+                format!("{name} (digital, {fs_hz} Hz)"),
+                &f,
+                &r,
+                LineStyle::Solid,
+            ));
         }
-        let fig = Figure::Bode(Bode {
-            title: "Heave filters: analog and digital".into(),
-            responses,
-            marks_hz: vec![0.5, 5.0],
-            magnitude_depth_db: None,
-        });
-        doc.figure(FigureBlock::from_figure(
-            &fig,
-            "The paper's filters as continuous-time blocks and their bilinear digital versions",
-        )?);
+        if let Ok(zpk) = spec.analog_zpk() {
+            let r = analog_response(&zpk, &f);
+            responses.push(response(
+                format!("{name} (analog)"),
+                &f,
+                &r,
+                LineStyle::Dashed,
+            ));
+        }
     }
-    for r in &result.runs {
-        doc.page_break();
-        doc.heading(2, format!("Run {}", r.id), Some(&format!("run-{}", r.id)));
-        let Some(s) = &r.summary else {
-            doc.verdict(
-                Tone::Warn,
-                format!("not processed: {}", r.error.clone().unwrap_or_default()),
-            );
-            continue;
-        };
-        doc.verdict(tone_of(r), format!("verdict: {}", r.verdict()));
-        doc.paragraph(motion_method(&s["methods"]["motion"], &s["validity"]));
-        let mut checks = Table::new(
-            "Requirement checks",
-            &[
-                "channel",
-                "peak",
-                "limit",
-                "margin",
-                "time exceeded s",
-                "result",
-                "why",
-            ],
+    let fig = Figure::Bode(Bode {
+        title: "Heave filters: analog and digital".into(),
+        responses,
+        marks_hz: vec![0.5, 5.0],
+        magnitude_depth_db: None,
+    });
+    doc.figure(FigureBlock::from_figure(
+        &fig,
+        "The paper's filters as continuous-time blocks and their bilinear digital versions",
+    )?);
+    Ok(())
+}
+
+/// A run's section: verdict, method, checks, quality findings, washout and its figures.
+fn run_section(doc: &mut Document, r: &RunEntry, out_dir: &Path) {
+    doc.page_break();
+    doc.heading(2, format!("Run {}", r.id), Some(&format!("run-{}", r.id)));
+    let Some(s) = &r.summary else {
+        doc.verdict(
+            Tone::Warn,
+            format!("not processed: {}", r.error.clone().unwrap_or_default()),
         );
-        for c in s["checks"].as_array().into_iter().flatten() {
-            let unit = c["unit"].as_str().unwrap_or("");
-            let status = c["status"].as_str().unwrap_or("");
-            let reasons: Vec<&str> = c["reasons"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .filter_map(|r| r.as_str())
-                .collect();
-            checks.row(vec![
-                Cell::new(c["channel"].as_str().unwrap_or("")),
-                Cell::new(format!("{} {unit}", fmt(c["peak"].as_f64(), 2))),
-                Cell::new(format!("{} {unit}", fmt(c["limit"].as_f64(), 1))),
-                Cell::new(fmt(c["margin"].as_f64(), 2)),
-                Cell::new(fmt(c["time_exceeded_s"].as_f64(), 2)),
-                Cell::new(status).tone(match status {
-                    "pass" => Tone::Pass,
-                    "fail" => Tone::Fail,
-                    _ => Tone::Warn,
-                }),
-                Cell::new(reasons.join("; ")),
-            ]);
-        }
-        doc.table(checks);
-        let findings = s["quality"]["findings"]
-            .as_array()
-            .cloned()
-            .unwrap_or_default();
-        if !findings.is_empty() {
-            let mut q = Table::new(
-                "Quality findings",
-                &["severity", "kind", "channel", "row", "t s", "message"],
-            );
-            for f in findings.iter().take(20) {
-                q.row(vec![
-                    Cell::new(f["severity"].as_str().unwrap_or("")).tone(
-                        if f["severity"] == "error" {
-                            Tone::Fail
-                        } else {
-                            Tone::Warn
-                        },
-                    ),
-                    Cell::new(f["kind"].as_str().unwrap_or("")),
-                    Cell::new(f["channel"].as_str().unwrap_or("-")),
-                    Cell::new(f["row"].as_u64().map_or("-".into(), |r| r.to_string())),
-                    Cell::new(fmt(f["t_start_s"].as_f64(), 2)),
-                    Cell::new(f["message"].as_str().unwrap_or("")),
-                ]);
-            }
-            doc.table(q);
-        }
-        if let Some(w) = r.washout() {
-            doc.table(run_washout_table(&w));
-        }
-        let dir = super::campaign::run_dir(out_dir, &r.id).join("figures");
-        for (stem, caption) in FIGURES {
-            let path = dir.join(format!("{stem}.svg"));
-            if let Ok(svg) = std::fs::read_to_string(&path) {
-                let href = Some(format!("runs/{}/figures/{stem}.svg", r.id));
-                doc.figure(FigureBlock {
-                    caption: caption.into(),
-                    svg,
-                    href,
-                });
-            }
+        return;
+    };
+    doc.verdict(tone_of(r), format!("verdict: {}", r.verdict()));
+    doc.paragraph(motion_method(&s.methods.motion, &s.validity));
+    doc.table(checks_table(&s.checks));
+    if !s.quality.findings.is_empty() {
+        doc.table(findings_table(&s.quality.findings));
+    }
+    if let Some(w) = r.washout() {
+        doc.table(run_washout_table(w));
+    }
+    let dir = super::campaign::run_dir(out_dir, &r.id).join("figures");
+    for (stem, caption) in FIGURES {
+        let path = dir.join(format!("{stem}.svg"));
+        if let Ok(svg) = std::fs::read_to_string(&path) {
+            let href = Some(format!("runs/{}/figures/{stem}.svg", r.id));
+            doc.figure(FigureBlock {
+                caption: caption.into(),
+                svg,
+                href,
+            });
         }
     }
-    Ok(doc)
+}
+
+/// A run's requirement checks.
+fn checks_table(checks: &[CheckResult]) -> Table {
+    let mut t = Table::new(
+        "Requirement checks",
+        &[
+            "channel",
+            "peak",
+            "limit",
+            "margin",
+            "time exceeded s",
+            "result",
+            "why",
+        ],
+    );
+    for c in checks {
+        let unit = &c.unit;
+        t.row(vec![
+            Cell::new(c.channel.clone()),
+            Cell::new(format!("{} {unit}", fmt(Some(c.peak), 2))),
+            Cell::new(format!("{} {unit}", fmt(Some(c.limit), 1))),
+            Cell::new(fmt(Some(c.margin), 2)),
+            Cell::new(fmt(Some(c.time_exceeded_s), 2)),
+            Cell::new(c.status.name()).tone(tone_of_status(c.status)),
+            Cell::new(c.reasons.join("; ")),
+        ]);
+    }
+    t
+}
+
+/// The findings of a run's ingest quality report shown in the report (the first ones;
+/// `summary.json` holds them all).
+const FINDINGS_SHOWN: usize = 20;
+
+/// A run's quality findings.
+fn findings_table(findings: &[Finding]) -> Table {
+    let mut q = Table::new(
+        "Quality findings",
+        &["severity", "kind", "channel", "row", "t s", "message"],
+    );
+    for f in findings.iter().take(FINDINGS_SHOWN) {
+        q.row(vec![
+            Cell::new(json_cell(&f.severity)).tone(if f.severity == Severity::Error {
+                Tone::Fail
+            } else {
+                Tone::Warn
+            }),
+            Cell::new(json_cell(&f.kind)),
+            Cell::new(f.channel.clone().unwrap_or_else(|| "-".into())),
+            Cell::new(f.row.map_or("-".into(), |r| r.to_string())),
+            Cell::new(fmt(f.t_start_s, 2)),
+            Cell::new(f.message.clone()),
+        ]);
+    }
+    q
 }
 
 /// Bars above ten times the median are clipped to it (a run whose motion passes near a
@@ -429,26 +488,32 @@ fn clip_outliers(ids: &[String], vals: Vec<f64>) -> (Vec<f64>, Vec<String>) {
 
 /// How a run's motion was estimated: the attitude method, the INS's aiding, the heave's
 /// band and whether it is a lower bound.
-fn motion_method(m: &serde_json::Value, v: &serde_json::Value) -> String {
-    let method = m["attitude"]["method"].as_str().unwrap_or("?");
-    let aiding = match m["aiding"].as_str() {
+fn motion_method(m: &MotionInfo, v: &ValiditySummary) -> String {
+    let method = attitude_name(&m.attitude);
+    let aiding = match &m.aiding {
         Some(a) => format!(", aided by {a}"),
         None => String::new(),
     };
-    let band = match m["band_hz"]
-        .as_array()
-        .map(|b| (b[0].as_f64(), b[1].as_f64()))
-    {
-        Some((Some(lo), Some(hi))) => format!("; heave band {lo:.3}-{hi:.2} Hz"),
-        _ => String::new(),
+    let band = match m.band_hz {
+        Some([lo, hi]) => format!("; heave band {lo:.3}-{hi:.2} Hz"),
+        None => String::new(),
     };
-    let coverage = &v["heave_coverage"];
-    let observed = match (coverage["observed_by"].as_str(), coverage["poor"].as_bool()) {
+    let coverage = &v.heave_coverage;
+    let observed = match (&coverage.observed_by, coverage.poor) {
         (Some(by), _) => format!(", heave observed to zero frequency by {by}"),
-        (None, Some(true)) => ", heave a lower bound (poorly observed below the band)".into(),
+        (None, true) => ", heave a lower bound (poorly observed below the band)".into(),
         _ => String::new(),
     };
     format!("Motion: attitude by {method}{aiding}{band}{observed}.")
+}
+
+/// The attitude method's name, as `summary.json` writes it (`methods.motion.attitude.method`).
+fn attitude_name(a: &AttitudeMethod) -> &'static str {
+    match a {
+        AttitudeMethod::Complementary(_) => "complementary",
+        AttitudeMethod::Gyro => "gyro",
+        AttitudeMethod::Ins(_) => "ins",
+    }
 }
 
 /// The campaign's washout answer in a sentence or two.
@@ -645,7 +710,20 @@ pub fn write_reports(doc: &Document, out_dir: &Path) -> Result<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{clip_outliers, fmt};
+    use super::{attitude_name, clip_outliers, fmt};
+    use crate::motion::AttitudeMethod;
+
+    #[test]
+    fn attitude_names_are_the_summary_s() {
+        for m in [
+            AttitudeMethod::Gyro,
+            AttitudeMethod::Complementary(Default::default()),
+            AttitudeMethod::Ins(Default::default()),
+        ] {
+            let v = serde_json::to_value(m).unwrap();
+            assert_eq!(v["method"], attitude_name(&m));
+        }
+    }
 
     #[test]
     fn numbers_that_round_to_zero_have_no_sign() {

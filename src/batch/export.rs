@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::replay::{MessageCounts, REPLAY_FILE, ReplayInput, write_replay};
 use super::series::{RunSeries, cue_columns, f32_column, platform_columns};
+use super::summary::RunSummary;
 use super::trial::{MOTION_COLUMNS, SERIES_FILE};
 use crate::error::{Error, Result};
 use crate::ingest::TrialSpec;
@@ -47,13 +48,9 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<Exported> {
         ));
     }
     crate::ingest::check_regular_file(&summary_path)?;
-    let text = std::fs::read_to_string(&summary_path).map_err(|e| Error::io(&summary_path, e))?;
-    let summary: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| Error::input(&summary_path, format!("not a run summary: {e}")))?;
-    let id = summary["id"]
-        .as_str()
-        .ok_or_else(|| Error::input(&summary_path, "no 'id': not a run summary"))?
-        .to_string();
+    let summary = super::collate::read_summary(&summary_path)?
+        .ok_or_else(|| Error::input(&summary_path, "cannot be read"))?;
+    let id = summary.id.clone();
     let parquet = dir.join(SERIES_FILE);
     let mut out = Exported {
         parquet: None,
@@ -63,8 +60,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<Exported> {
     let series = if parquet.exists() {
         RunSeries::read_parquet(&parquet)?
     } else {
-        let fs = summary["fs_hz"].as_f64().unwrap_or(f64::NAN);
-        let s = from_csv(dir, fs)?;
+        let s = from_csv(dir, summary.fs_hz)?;
         s.write_parquet(&parquet, &id)?;
         out.parquet = Some(parquet);
         s
@@ -72,7 +68,7 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<Exported> {
     if opts.no_replay {
         return Ok(out);
     }
-    let raw = match summary["trial_file"].as_str() {
+    let raw = match summary.trial_file.as_deref() {
         Some(file) => match TrialSpec::from_path(Path::new(file))
             .map_err(|e| e.to_string())
             .and_then(|spec| crate::ingest::load(&spec).map_err(|e| e.to_string()))
@@ -115,12 +111,8 @@ pub fn export_run(dir: &Path, opts: &ExportOptions) -> Result<Exported> {
 
 /// The platform the summary names: `built-in`, a file that exists, or none (`none`, or a
 /// name that is not a file, with a warning).
-fn summary_platform(
-    summary: &serde_json::Value,
-    warnings: &mut Vec<String>,
-) -> Result<Option<Platform>> {
-    let name = summary["methods"]["platform"].as_str().unwrap_or("none");
-    match name {
+fn summary_platform(summary: &RunSummary, warnings: &mut Vec<String>) -> Result<Option<Platform>> {
+    match summary.methods.platform.as_str() {
         "none" => Ok(None),
         "built-in" => Ok(Some(Platform::default_paper())),
         file if Path::new(file).is_file() => Ok(Some(Platform::from_file(Path::new(file))?)),

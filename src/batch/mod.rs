@@ -20,7 +20,7 @@ pub mod validity;
 pub use campaign::{
     BatchOptions, RunRecord, RunStatus, in_shard, parse_shard, run_campaign, shard_runs,
 };
-pub use collate::{CampaignResult, RunEntry, collate, write_tables};
+pub use collate::{CampaignResult, Extreme, RunEntry, collate, read_summary, write_tables};
 pub use document::{campaign_document, write_reports};
 pub use figures::write_figures;
 pub use series::{RunSeries, SeriesFormat};
@@ -32,12 +32,17 @@ use std::path::Path;
 use crate::error::Result;
 use crate::ingest::Campaign;
 
+/// The sample rate the filter figure's digital responses are drawn at when no run of the
+/// campaign was processed (there is no run's rate to take): the demo campaign's IMU rate,
+/// Hz.
+const FILTER_FS_HZ_WITHOUT_RUNS: f64 = 200.0;
+
 /// The campaign report from the run directories in `out`: `summary.csv`, `summary.json`,
 /// `report.pdf`, `index.html` (the filter figure from the first run's heave filters in
 /// `filters`).
 ///
 /// # Errors
-/// A summary is not valid JSON; a report cannot be rendered or written.
+/// A summary is not a run summary; a report cannot be rendered or written.
 pub fn summarize(campaign: &Campaign, out: &Path, filters: &Path) -> Result<CampaignResult> {
     let result = collate(campaign, out)?;
     write_tables(&result, out)?;
@@ -58,8 +63,8 @@ pub fn summarize(campaign: &Campaign, out: &Path, filters: &Path) -> Result<Camp
     let fs = result
         .runs
         .iter()
-        .find_map(|r| r.summary.as_ref().and_then(|s| s["fs_hz"].as_f64()))
-        .unwrap_or(200.0);
+        .find_map(|r| r.summary.as_ref().map(|s| s.fs_hz))
+        .unwrap_or(FILTER_FS_HZ_WITHOUT_RUNS);
     let doc = campaign_document(&result, out, &heave_filters, fs)?;
     write_reports(&doc, out)?;
     Ok(result)

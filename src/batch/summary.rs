@@ -1,7 +1,7 @@
 //! The per-run summary (`summary.json`): what later tools and the campaign report read.
 //! Its schema is written down in `trials/SUMMARY.md`; bump [`SCHEMA`] when it changes.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::checks::{ChannelStats, CheckResult, ImpactStats, Status};
 use crate::ingest::QualityReport;
@@ -15,12 +15,12 @@ use crate::washout::RunAnalysis;
 pub const SCHEMA: &str = "seakeep.run-summary/3";
 
 /// Everything one run produced, except the time series.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
     /// [`SCHEMA`].
-    pub schema: &'static str,
+    pub schema: String,
     /// The seakeep version that wrote it.
-    pub seakeep_version: &'static str,
+    pub seakeep_version: String,
     /// Trial id.
     pub id: String,
     /// The trial file, when it came from one.
@@ -63,7 +63,7 @@ pub struct RunSummary {
 pub type Verdict = Status;
 
 /// What of a run's motion is valid (`summary.json`'s `validity`).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValiditySummary {
     /// The statistics window, s from the start: `[start, end)`; outside it, filter and
     /// integration transients.
@@ -79,19 +79,19 @@ pub struct ValiditySummary {
 }
 
 /// Statistics of one channel.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NamedStats {
     /// Channel name (`heave`, `roll`, ..., `a_up`).
     pub channel: String,
     /// SI unit.
-    pub unit: &'static str,
+    pub unit: String,
     /// The statistics.
     #[serde(flatten)]
     pub stats: ChannelStats,
 }
 
 /// How the run was processed.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Methods {
     /// Motion reconstruction.
     pub motion: MotionInfo,
@@ -108,7 +108,7 @@ pub struct Methods {
 }
 
 /// The platform's needs for this run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlatformSummary {
     /// Samples solved (inside the reach).
     pub samples: usize,

@@ -194,8 +194,8 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
         None => (PlatformSummary::skipped(), Vec::new(), "none".into(), None),
     };
     let summary = RunSummary {
-        schema: SCHEMA,
-        seakeep_version: env!("CARGO_PKG_VERSION"),
+        schema: SCHEMA.into(),
+        seakeep_version: env!("CARGO_PKG_VERSION").into(),
         id: spec.id.clone(),
         trial_file: spec.file.as_ref().map(|p| p.display().to_string()),
         date: spec.date.clone(),
@@ -382,7 +382,7 @@ fn stats_of(motion: &Motion, inner: std::ops::Range<usize>, fs: f64) -> Result<V
             let stats = channel_stats(&x[inner.clone()], fs)?;
             Ok(NamedStats {
                 channel: channel.into(),
-                unit,
+                unit: unit.into(),
                 stats,
             })
         })

@@ -171,7 +171,7 @@ fn si_unit(channel: &str) -> Option<&'static str> {
 }
 
 /// One interval where `|x| > limit`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Exceedance {
     /// Start, s.
     pub start_s: f64,
@@ -182,7 +182,7 @@ pub struct Exceedance {
 }
 
 /// The outcome of one limit.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct CheckResult {
     /// The channel.
     pub channel: String,

@@ -16,7 +16,7 @@ use crate::dsp::sos::sosfiltfilt;
 use crate::dsp::spectral::dominant_frequency;
 
 /// Statistics of one signal.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ChannelStats {
     /// Largest value.
     pub max: f64,
@@ -105,7 +105,7 @@ fn mean_of_highest(values: &mut [f64], n: usize) -> Option<f64> {
 }
 
 /// Wave-impact statistics of a vertical acceleration record, in g.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ImpactStats {
     /// Low-pass corner applied first (rigid-body content), Hz.
     pub lowpass_hz: f64,

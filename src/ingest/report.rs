@@ -9,7 +9,7 @@ use serde::Serialize;
 
 /// How bad a finding is: an error marks data that were dropped or are wrong; a warning marks
 /// data kept but suspect.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
     /// Data dropped, missing or wrong.
@@ -19,7 +19,9 @@ pub enum Severity {
 }
 
 /// What a finding is about.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum FindingKind {
     /// An interval longer than `gap_factor` periods and at least [`GAP_MIN_MISSING`] samples.
@@ -66,7 +68,7 @@ pub enum FindingKind {
 }
 
 /// One problem in one file, channel and row range.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Finding {
     /// Error or warning.
     pub severity: Severity,
@@ -188,7 +190,7 @@ impl Findings {
 }
 
 /// One source as the report summarises it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct SourceSummary {
     /// The file.
     pub file: PathBuf,
@@ -209,7 +211,7 @@ pub struct SourceSummary {
 }
 
 /// The quality report of one trial.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct QualityReport {
     /// Trial id.
     pub trial_id: String,

@@ -359,7 +359,7 @@ pub(super) struct Aided {
 /// What the INS estimated besides the motion, for the summary: the sensor biases and the
 /// smoothed 1σ of roll, pitch and (when heave is the INS's) heave, so that a reader can
 /// tell what the run's numbers stand on.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct InsEstimates {
     /// Accelerometer bias, body FLU, m/s², the record's mean of the smoothed estimate
     /// (`None` in VRU mode, which does not estimate it).

@@ -57,7 +57,7 @@ pub struct Heave {
 }
 
 /// The band found by [`auto_band`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct AutoBand {
     /// Chosen `[low, high]`, Hz.
     pub band_hz: [f64; 2],

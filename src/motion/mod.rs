@@ -197,7 +197,7 @@ fn auto_band_or_why(a_up: &[f64], fs_hz: f64) -> Result<AutoBand, String> {
 }
 
 /// How the measured attitude compares with the estimate.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct AttitudeComparison {
     /// RMS of (estimate − measured) roll, rad.
     pub roll_rms_diff_rad: f64,
@@ -210,7 +210,7 @@ pub struct AttitudeComparison {
 }
 
 /// What the reconstruction did, for the summary.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct MotionInfo {
     /// Attitude method and options.
     pub attitude: AttitudeMethod,

@@ -101,10 +101,18 @@ pub struct FaultEffect {
     pub invalid_fraction: f64,
     /// Half-width of the estimator's influence, s.
     pub influence_s: f64,
-    /// Worst error the faults can cause, SI (m, rad); infinite for a clipped input.
+    /// Worst error the faults can cause, SI (m, rad); infinite for a clipped input (JSON
+    /// has no infinity: `null` in `summary.json`, read back as infinite).
+    #[serde(deserialize_with = "null_is_infinite")]
     pub error_bound: f64,
     /// What was found, e.g. `accel_z clipped: 148 runs, 1.9 s`.
     pub summary: Vec<String>,
+}
+
+/// An `f64` that JSON wrote as `null` (serde_json writes a non-finite number so) read
+/// back as `+∞`, the only non-finite [`FaultEffect::error_bound`] there is.
+fn null_is_infinite<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
 /// The validity of one run's heave and roll/pitch.

@@ -30,7 +30,7 @@ pub struct Unreachable {
 }
 
 /// Consecutive samples that exceed the same limit of the same leg.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct ViolationSpan {
     /// Leg, 1-based.
     pub leg: usize,
