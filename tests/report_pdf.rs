@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::Command;
 
 use report_common as common;
-use seakeep::report::{Cell, Document, FigureBlock, Table, Tone, pdf};
+use seakeep::report::{Cell, DocTable, Document, FigureBlock, Tone, pdf};
 
 fn tool(name: &str) -> bool {
     let found = Command::new(name).arg("-v").output().is_ok();
@@ -25,7 +25,7 @@ fn three_pages() -> Document {
     let mut doc = Document::new("Three-page test report");
     doc.verdict(Tone::Pass, "PASS: every run within the platform's envelope")
         .paragraph("A paragraph long enough to wrap onto a second line, so that the line breaking is exercised by the test as well as the pagination of the table below it.");
-    let mut t = Table::new("Runs", &["run", "peak roll [°]", "verdict"]);
+    let mut t = DocTable::new("Runs", &["run", "peak roll [°]", "verdict"]);
     for i in 0..70 {
         t.row([
             Cell::new(format!("run-{i:02}")),
@@ -135,7 +135,7 @@ fn page_one_renders_and_is_not_blank() {
 #[test]
 fn bad_tables_and_svgs_are_errors_naming_them() {
     let mut doc = Document::new("bad");
-    let mut t = Table::new("Runs", &["run", "peak"]);
+    let mut t = DocTable::new("Runs", &["run", "peak"]);
     t.row(["r1", "1.0"]).row(["r2"]);
     doc.table(t);
     let err = pdf::render(&doc).unwrap_err();

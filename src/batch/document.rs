@@ -7,8 +7,8 @@ use std::path::Path;
 use crate::dsp::response::{analog_response, log_grid, sos_response};
 use crate::error::Result;
 use crate::report::{
-    self, Axis, BarGroup, Bars, Bode, Cell, Color, Document, Figure, FigureBlock, HLine, LineStyle,
-    Response, Table, Tone,
+    self, Axis, BarGroup, Bars, Bode, Cell, Color, DocTable, Document, Figure, FigureBlock, HLine,
+    LineStyle, Response, Tone,
 };
 
 use super::collate::{CampaignResult, Extreme, RunEntry, json_cell};
@@ -120,8 +120,8 @@ fn tone_of_status(status: Status) -> Tone {
 }
 
 /// The table of runs, one row each.
-fn runs_table(result: &CampaignResult) -> Table {
-    let mut table = Table::new(
+fn runs_table(result: &CampaignResult) -> DocTable {
+    let mut table = DocTable::new(
         "Runs (click a column to sort)",
         &[
             "run",
@@ -405,8 +405,8 @@ fn run_section(doc: &mut Document, r: &RunEntry, out_dir: &Path) {
 }
 
 /// A run's requirement checks.
-fn checks_table(checks: &[CheckResult]) -> Table {
-    let mut t = Table::new(
+fn checks_table(checks: &[CheckResult]) -> DocTable {
+    let mut t = DocTable::new(
         "Requirement checks",
         &[
             "channel",
@@ -438,8 +438,8 @@ fn checks_table(checks: &[CheckResult]) -> Table {
 const FINDINGS_SHOWN: usize = 20;
 
 /// A run's quality findings.
-fn findings_table(findings: &[Finding]) -> Table {
-    let mut q = Table::new(
+fn findings_table(findings: &[Finding]) -> DocTable {
+    let mut q = DocTable::new(
         "Quality findings",
         &["severity", "kind", "channel", "row", "t s", "message"],
     );
@@ -587,7 +587,7 @@ fn washout_section(
         "{} Classical washout (Reid and Nahon 1985): the heave specific force scaled, limited and high-pass filtered, the roll and pitch rates scaled and high-pass filtered, tilt coordination of the low-frequency surge and sway. For a run that does not fit raw, the search picks the scale and cut-offs that keep every actuator limit with the margin and give the best cue fidelity at the rider's head (1 is perfect).",
         washout_answer(w)
     ));
-    let mut t = Table::new(
+    let mut t = DocTable::new(
         "Washout per run",
         &[
             "run",
@@ -661,7 +661,7 @@ fn stroke_margin(m: &crate::washout::Margins) -> Option<f64> {
 }
 
 /// A run's washout: the verdict, parameters, fidelity per cue and margins.
-fn run_washout_table(a: &crate::washout::RunAnalysis) -> Table {
+fn run_washout_table(a: &crate::washout::RunAnalysis) -> DocTable {
     let title = match &a.washout {
         Some(w) => format!(
             "Washout needed: scale {:.2}, heave high-pass {} Hz, rotation high-pass {} Hz; cue fidelity {:.3} at the rider's head",
@@ -675,7 +675,7 @@ fn run_washout_table(a: &crate::washout::RunAnalysis) -> Table {
             "Does not fit the platform even washed out at the smallest scale; raw replay".into()
         }
     };
-    let mut t = Table::new(
+    let mut t = DocTable::new(
         title,
         &[
             "cue",

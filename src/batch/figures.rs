@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 use crate::checks::CheckResult;
 use crate::dsp::spectral::welch;
 use crate::error::Result;
+use crate::ingest::units::Unit;
 use crate::report::{
-    Axis, Band, Envelope, Figure, HLine, Panel, Requirement, Series, Span, Spectrum, TimeSeries,
+    Axis, Envelope, Figure, HLine, Panel, Requirement, Series, Span, Spectrum, SpectrumBand,
+    TimeSeries,
 };
 
 use super::trial::RunOutput;
@@ -111,23 +113,21 @@ fn limit_of(checks: &[CheckResult], channel: &str) -> (Vec<HLine>, Vec<Span>) {
     (lines, spans)
 }
 
-/// Scale from SI to the unit of `channel`'s check (or `fallback`).
-fn check_scale(
-    checks: &[CheckResult],
-    channel: &str,
-    fallback: (f64, &'static str),
-) -> (f64, String) {
-    match checks
+/// Scale from SI to the unit of `channel`'s check, and that unit; `fallback` when the
+/// channel has no check or its unit is not a length or angle.
+fn check_scale(checks: &[CheckResult], channel: &str, fallback: Unit) -> (f64, Unit) {
+    let unit = checks
         .iter()
         .find(|c| c.channel == channel)
-        .map(|c| c.unit.as_str())
-    {
-        Some("mm") => (1e3, "mm".into()),
-        Some("m") => (1.0, "m".into()),
-        Some("rad") => (1.0, "rad".into()),
-        Some("deg") => (180.0 / std::f64::consts::PI, "deg".into()),
-        _ => (fallback.0, fallback.1.into()),
-    }
+        .and_then(|c| Unit::parse(&c.unit))
+        .filter(|u| matches!(u, Unit::Millimetre | Unit::Metre | Unit::Rad | Unit::Deg))
+        .unwrap_or(fallback);
+    let scale = match unit {
+        Unit::Millimetre => 1e3,
+        Unit::Deg => DEG,
+        _ => 1.0,
+    };
+    (scale, unit)
 }
 
 fn panel(title: &str, axis: Axis, series: Vec<Series>, limits: (Vec<HLine>, Vec<Span>)) -> Panel {
@@ -141,101 +141,122 @@ fn panel(title: &str, axis: Axis, series: Vec<Series>, limits: (Vec<HLine>, Vec<
     }
 }
 
-/// Builds the run's figures (the actuator figure only when the platform stage ran).
-pub fn run_figures(run: &RunOutput) -> Vec<(&'static str, Figure)> {
-    let id = &run.summary.id;
-    let m = &run.motion;
-    let t = &run.t_s;
-    let checks = &run.summary.checks;
-    let time = Axis::new("time", "s");
-    let deg = 180.0 / std::f64::consts::PI;
-    let mut figs = Vec::new();
-    let invalid = invalid_spans(t, &run.valid);
-    let ts = |title: String, panels: Vec<Panel>| {
+/// Degrees per radian: the figures draw angles in degrees.
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// What every figure of a run draws from: its time base, checks, invalid spans and
+/// statistics window.
+struct RunFigures<'a> {
+    run: &'a RunOutput,
+    id: &'a str,
+    t: &'a [f64],
+    checks: &'a [CheckResult],
+    invalid: Vec<Span>,
+}
+
+impl<'a> RunFigures<'a> {
+    fn new(run: &'a RunOutput) -> Self {
+        RunFigures {
+            run,
+            id: &run.summary.id,
+            t: &run.t_s,
+            checks: &run.summary.checks,
+            invalid: invalid_spans(&run.t_s, &run.valid),
+        }
+    }
+
+    /// A time-series figure of `panels`, with the invalid samples greyed.
+    fn ts(&self, title: String, panels: Vec<Panel>) -> Figure {
         grey(
             Figure::TimeSeries(TimeSeries {
                 title,
-                x_axis: time.clone(),
+                x_axis: Axis::new("time", "s"),
                 panels,
             }),
-            &invalid,
+            &self.invalid,
             "not valid (ends, faults)",
         )
-    };
-    let w = run.window.clone();
-    let series = |name: &str, t: &[f64], y: &[f64], scale: f64| windowed(name, t, y, scale, &w);
-    figs.push((
-        "heave-accel",
-        ts(
-            format!("{id}: vertical acceleration"),
+    }
+
+    /// `y × scale` on the run's time base, inside the statistics window.
+    fn series(&self, name: &str, y: &[f64], scale: f64) -> Series {
+        windowed(name, self.t, y, scale, &self.run.window)
+    }
+
+    /// The world-vertical acceleration, raw and band-limited.
+    fn heave_accel(&self) -> Figure {
+        let m = &self.run.motion;
+        self.ts(
+            format!("{}: vertical acceleration", self.id),
             vec![
                 panel(
                     "raw (world vertical)",
                     Axis::new("a_up", "m/s²"),
-                    vec![series("a_up", t, &m.a_up_mps2, 1.0)],
+                    vec![self.series("a_up", &m.a_up_mps2, 1.0)],
                     (vec![], vec![]),
                 ),
                 panel(
                     "band-limited",
                     Axis::new("heave acceleration", "m/s²"),
-                    vec![series("heave accel", t, &m.heave.accel_mps2, 1.0)],
+                    vec![self.series("heave accel", &m.heave.accel_mps2, 1.0)],
                     (vec![], vec![]),
                 ),
             ],
-        ),
-    ));
-    let (hs, hu) = check_scale(checks, "heave", (1e3, "mm"));
-    figs.push((
-        "heave",
-        ts(
-            format!("{id}: heave"),
+        )
+    }
+
+    /// Heave velocity, and position in the check's unit with its limits.
+    fn heave(&self) -> Figure {
+        let m = &self.run.motion;
+        let (hs, hu) = check_scale(self.checks, "heave", Unit::Millimetre);
+        self.ts(
+            format!("{}: heave", self.id),
             vec![
                 panel(
                     "velocity",
                     Axis::new("heave velocity", "m/s"),
-                    vec![series("velocity", t, &m.heave.velocity_mps, 1.0)],
+                    vec![self.series("velocity", &m.heave.velocity_mps, 1.0)],
                     (vec![], vec![]),
                 ),
                 panel(
                     "position",
-                    Axis::new("heave", &hu),
-                    vec![series("heave", t, &m.heave.position_m, hs)],
-                    limit_of(checks, "heave"),
+                    Axis::new("heave", hu.name()),
+                    vec![self.series("heave", &m.heave.position_m, hs)],
+                    limit_of(self.checks, "heave"),
                 ),
             ],
-        ),
-    ));
-    for (name, rate, angle) in [
-        ("roll", &m.roll_rate_radps, &m.attitude.roll_rad),
-        ("pitch", &m.pitch_rate_radps, &m.attitude.pitch_rad),
-    ] {
-        let (s, u) = check_scale(checks, name, (deg, "deg"));
-        figs.push((
-            name,
-            ts(
-                format!("{id}: {name}"),
-                vec![
-                    panel(
-                        "rate",
-                        Axis::new(format!("{name} rate"), "deg/s"),
-                        vec![series("rate", t, rate, deg)],
-                        (vec![], vec![]),
-                    ),
-                    panel(
-                        "angle",
-                        Axis::new(name, &u),
-                        vec![series(name, t, angle, s)],
-                        limit_of(checks, name),
-                    ),
-                ],
-            ),
-        ));
+        )
     }
-    if let Ok(psd) = welch(
-        &m.a_up_mps2,
-        m.fs_hz,
-        Some(((t.len() / 8).max(256)).next_power_of_two().min(t.len())),
-    ) {
+
+    /// Rate and angle of `name` (`roll`, `pitch`), the angle in the check's unit.
+    fn attitude(&self, name: &str, rate: &[f64], angle: &[f64]) -> Figure {
+        let (s, u) = check_scale(self.checks, name, Unit::Deg);
+        self.ts(
+            format!("{}: {name}", self.id),
+            vec![
+                panel(
+                    "rate",
+                    Axis::new(format!("{name} rate"), Unit::DegPerSecond.name()),
+                    vec![self.series("rate", rate, DEG)],
+                    (vec![], vec![]),
+                ),
+                panel(
+                    "angle",
+                    Axis::new(name, u.name()),
+                    vec![self.series(name, angle, s)],
+                    limit_of(self.checks, name),
+                ),
+            ],
+        )
+    }
+
+    /// The Welch spectrum of the vertical acceleration with the integration band; `None`
+    /// when the record is too short for one.
+    fn spectrum(&self) -> Option<Figure> {
+        let m = &self.run.motion;
+        let t = self.t;
+        let nperseg = ((t.len() / 8).max(256)).next_power_of_two().min(t.len());
+        let psd = welch(&m.a_up_mps2, m.fs_hz, Some(nperseg)).ok()?;
         let keep: Vec<usize> = (1..psd.freq_hz.len())
             .filter(|&i| psd.psd[i] > 0.0)
             .collect();
@@ -244,135 +265,157 @@ pub fn run_figures(run: &RunOutput) -> Vec<(&'static str, Figure)> {
             keep.iter().map(|&i| psd.freq_hz[i]).collect(),
             keep.iter().map(|&i| psd.psd[i]).collect(),
         );
-        let band = m.info.band_hz.map(|[f1, f2]| Band {
+        let band = m.info.band_hz.map(|[f1, f2]| SpectrumBand {
             f1_hz: f1,
             f2_hz: f2,
             label: "integration band".into(),
         });
-        figs.push((
-            "spectrum",
-            Figure::Spectrum(Spectrum {
-                title: format!("{id}: spectrum of the vertical acceleration"),
-                x_axis: Axis::new("frequency", "Hz"),
-                y_axis: Axis::new("PSD", "(m/s²)²/Hz"),
-                series: vec![s],
-                band,
-            }),
-        ));
+        Some(Figure::Spectrum(Spectrum {
+            title: format!("{}: spectrum of the vertical acceleration", self.id),
+            x_axis: Axis::new("frequency", "Hz"),
+            y_axis: Axis::new("PSD", "(m/s²)²/Hz"),
+            series: vec![s],
+            band,
+        }))
     }
-    if !run.platform_samples.is_empty() {
-        let ps = &run.platform_samples;
+
+    /// Actuator lengths and forces with the platform's limits, the poses out of reach
+    /// greyed; `None` when the platform stage did not run.
+    fn actuators(&self) -> Option<Figure> {
+        let ps = &self.run.platform_samples;
+        if ps.is_empty() {
+            return None;
+        }
         let tt: Vec<f64> = ps.iter().map(|s| s.row.t_s).collect();
-        let leg = |k: usize, f: &dyn Fn(&crate::platform::LegDynamics) -> f64| -> Vec<f64> {
-            ps.iter().map(|s| f(&s.dynamics.legs[k])).collect()
-        };
-        let lengths = (0..3)
-            .map(|k| Series::new(format!("l{}", k + 1), tt.clone(), leg(k, &|d| d.length_m)))
-            .collect();
-        let forces = (0..3)
-            .map(|k| {
-                Series::new(
-                    format!("F{}", k + 1),
-                    tt.clone(),
-                    leg(k, &|d| d.force_n / 1e3),
-                )
-            })
-            .collect();
-        let lim = &run.platform_limits;
-        let lines = |pairs: &[(&str, Option<f64>)], scale: f64| -> Vec<HLine> {
-            pairs
-                .iter()
-                .filter_map(|(l, v)| {
-                    v.map(|y| HLine {
-                        label: (*l).into(),
-                        y: y * scale,
-                    })
+        let legs = |name: &str, f: &dyn Fn(&crate::platform::LegDynamics) -> f64| {
+            (0..3)
+                .map(|k| {
+                    let y = ps.iter().map(|s| f(&s.dynamics.legs[k])).collect();
+                    Series::new(format!("{name}{}", k + 1), tt.clone(), y)
                 })
                 .collect()
         };
-        let out_of_reach: Vec<Span> = run
+        let lim = &self.run.platform_limits;
+        let out_of_reach: Vec<Span> = self
+            .run
             .summary
             .platform
             .unreachable
             .iter()
             .map(|u| Span {
                 t0: u.start_s,
-                t1: u.start_s + u.duration_s.max(1.0 / m.fs_hz),
+                t1: u.start_s + u.duration_s.max(1.0 / self.run.motion.fs_hz),
             })
             .collect();
-        figs.push((
-            "actuators",
-            grey(
-                Figure::TimeSeries(TimeSeries {
-                    title: format!("{id}: actuators"),
-                    x_axis: time.clone(),
-                    panels: vec![
-                        panel(
-                            "lengths",
-                            Axis::new("length", "m"),
-                            lengths,
-                            (
-                                lines(&[("stroke min", lim[0]), ("stroke max", lim[1])], 1.0),
-                                vec![],
-                            ),
-                        ),
-                        panel(
-                            "forces",
-                            Axis::new("force", "kN"),
-                            forces,
-                            (
-                                lines(&[("force min", lim[2]), ("force max", lim[3])], 1e-3),
-                                vec![],
-                            ),
-                        ),
-                    ],
-                }),
-                &out_of_reach,
-                "out of the mechanism's reach",
-            ),
-        ));
+        let fig = Figure::TimeSeries(TimeSeries {
+            title: format!("{}: actuators", self.id),
+            x_axis: Axis::new("time", "s"),
+            panels: vec![
+                panel(
+                    "lengths",
+                    Axis::new("length", Unit::Metre.name()),
+                    legs("l", &|d| d.length_m),
+                    (
+                        lines(&[("stroke min", lim[0]), ("stroke max", lim[1])], 1.0),
+                        vec![],
+                    ),
+                ),
+                panel(
+                    "forces",
+                    Axis::new("force", "kN"),
+                    legs("F", &|d| d.force_n / 1e3),
+                    (
+                        lines(&[("force min", lim[2]), ("force max", lim[3])], 1e-3),
+                        vec![],
+                    ),
+                ),
+            ],
+        });
+        Some(grey(fig, &out_of_reach, "out of the mechanism's reach"))
     }
-    let step = (t.len() / 4000).max(1);
-    let valid_poses = (0..t.len()).step_by(step).filter(|&i| run.valid[i]);
-    let (px, py): (Vec<f64>, Vec<f64>) = valid_poses
-        .map(|i| (m.attitude.pitch_rad[i] * deg, m.attitude.roll_rad[i] * deg))
-        .unzip();
-    let pts = Series::new("trial poses (valid samples)", px, py);
-    let req = |ch: &str| {
-        checks
-            .iter()
-            .find(|c| c.channel == ch && c.unit == "deg")
-            .map(|c| c.limit)
-    };
-    let requirement = match (req("pitch"), req("roll")) {
-        (Some(p), Some(r)) => Some(Requirement {
-            label: "requirement".into(),
-            x: [-p, p],
-            y: [-r, r],
-        }),
-        _ => None,
-    };
-    if let Some(o) = &run.washout {
-        figs.push(("cues", cue_figure(id, o)));
-    }
-    figs.push((
-        "envelope",
+
+    /// Roll against pitch: the valid poses (about [`MAX_POSES`]), the platform's
+    /// reachable outline and the requirement box when roll and pitch are limited in
+    /// degrees.
+    fn envelope(&self) -> Figure {
+        let (m, t) = (&self.run.motion, self.t);
+        let step = (t.len() / MAX_POSES).max(1);
+        let valid_poses = (0..t.len()).step_by(step).filter(|&i| self.run.valid[i]);
+        let (px, py): (Vec<f64>, Vec<f64>) = valid_poses
+            .map(|i| (m.attitude.pitch_rad[i] * DEG, m.attitude.roll_rad[i] * DEG))
+            .unzip();
+        let pts = Series::new("trial poses (valid samples)", px, py);
+        let req = |ch: &str| {
+            self.checks
+                .iter()
+                .find(|c| c.channel == ch && c.unit == Unit::Deg.name())
+                .map(|c| c.limit)
+        };
+        let requirement = match (req("pitch"), req("roll")) {
+            (Some(p), Some(r)) => Some(Requirement {
+                label: "requirement".into(),
+                x: [-p, p],
+                y: [-r, r],
+            }),
+            _ => None,
+        };
         Figure::Envelope(Envelope {
-            title: format!("{id}: roll against pitch"),
-            x_axis: Axis::new("pitch", "deg"),
-            y_axis: Axis::new("roll", "deg"),
-            polygons: run.platform_envelope.clone().into_iter().collect(),
+            title: format!("{}: roll against pitch", self.id),
+            x_axis: Axis::new("pitch", Unit::Deg.name()),
+            y_axis: Axis::new("roll", Unit::Deg.name()),
+            polygons: self.run.platform_envelope.clone().into_iter().collect(),
             points: vec![pts],
             requirement,
-        }),
-    ));
+        })
+    }
+}
+
+/// The envelope figure draws every n-th pose, n = samples / `MAX_POSES` (at least 1): a
+/// few thousand dots fill the plot and keep the SVG small.
+const MAX_POSES: usize = 4000;
+
+/// Labelled horizontal lines at the limits that are set, `× scale`.
+fn lines(pairs: &[(&str, Option<f64>)], scale: f64) -> Vec<HLine> {
+    pairs
+        .iter()
+        .filter_map(|(l, v)| {
+            v.map(|y| HLine {
+                label: (*l).into(),
+                y: y * scale,
+            })
+        })
+        .collect()
+}
+
+/// Builds the run's figures (the actuator figure only when the platform stage ran).
+pub fn run_figures(run: &RunOutput) -> Vec<(&'static str, Figure)> {
+    let f = RunFigures::new(run);
+    let m = &run.motion;
+    let mut figs = vec![
+        ("heave-accel", f.heave_accel()),
+        ("heave", f.heave()),
+        (
+            "roll",
+            f.attitude("roll", &m.roll_rate_radps, &m.attitude.roll_rad),
+        ),
+        (
+            "pitch",
+            f.attitude("pitch", &m.pitch_rate_radps, &m.attitude.pitch_rad),
+        ),
+    ];
+    figs.extend(f.spectrum().map(|s| ("spectrum", s)));
+    figs.extend(f.actuators().map(|a| ("actuators", a)));
+    if let Some(o) = &run.washout {
+        figs.push(("cues", cue_figure(&run.summary.id, o)));
+    }
+    figs.push(("envelope", f.envelope()));
     figs
 }
 
 /// Boat against simulator cues: surge and vertical specific force, roll and pitch rate.
 fn cue_figure(id: &str, o: &crate::washout::Outcome) -> Figure {
     let t: Vec<f64> = o.sim.rows.iter().map(|r| r.t_s).collect();
-    let deg = 180.0 / std::f64::consts::PI;
+    let deg = DEG;
     let how = match &o.analysis.washout {
         Some(w) => format!("washout scale {:.2}", w.params.scale),
         None => "raw replay".into(),

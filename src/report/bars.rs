@@ -8,8 +8,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use serde::{Deserialize, Serialize};
 
 use super::ReportError;
-use super::figure::{Axis, Color, HLine, LineStyle};
-use super::style::{self, GRID, LABEL_PX, LIMIT, Medium, TICK_PX};
+use super::figure::{Axis, Color, HLine};
+use super::style::{self, Medium, TICK_PX};
 
 /// Grouped vertical bars.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -71,47 +71,17 @@ pub(crate) fn draw<DB: DrawingBackend>(
 ) -> R<DB> {
     let body = style::titled(root, &f.title)?;
     let n = f.categories.len().max(1);
-    let values = f.groups.iter().flat_map(|g| &g.values);
-    let y_ext = style::union(style::extent(values), Some((0.0, 0.0)));
-    let y_ext = style::union(y_ext, style::extent(f.limits.iter().map(|l| &l.y)));
-    // Bars grow from zero: the axis starts there when no value is negative, and the top
-    // leaves room for the legend above the tallest bar.
-    let (lo, hi) = style::padded(y_ext, 0.06);
-    let (lo, hi) = match y_ext {
-        Some((a, b)) if a >= 0.0 => (0.0, b + (b - a).max(f64::EPSILON) * HEADROOM),
-        _ => (lo, hi),
-    };
-    let y_range = (lo, hi);
+    let y_range = f.value_range();
     let vertical = f.categories.len() > MAX_FLAT_LABELS;
-    let longest = f
-        .categories
-        .iter()
-        .map(|c| c.chars().count())
-        .max()
-        .unwrap_or(0);
-    let label_area = if vertical {
-        30 + 12 * longest.min(24) as u32
-    } else {
-        50
-    };
+    let label_area = f.label_area(vertical);
 
-    let mut chart = ChartBuilder::on(&body)
-        .margin_left(10)
-        .margin_right(30)
-        .margin_top(8)
-        .x_label_area_size(label_area)
-        .y_label_area_size(90)
+    let mut chart = style::chart_on(&body, label_area, 90)
         .build_cartesian_2d(-0.5..n as f64 - 0.5, y_range.0..y_range.1)?;
-    chart
-        .configure_mesh()
+    style::mesh(&mut chart)
         .disable_x_mesh()
         .x_labels(0)
         .y_desc(f.y_axis.text())
         .y_label_formatter(&|v| style::tick_on(*v, y_range))
-        .label_style(style::font(TICK_PX))
-        .axis_desc_style(style::font(LABEL_PX))
-        .light_line_style(GRID.mix(0.0))
-        .bold_line_style(GRID)
         .draw()?;
 
     let groups = f.groups.len().max(1) as f64;
@@ -131,29 +101,57 @@ pub(crate) fn draw<DB: DrawingBackend>(
                 .legend(move |p| style::Swatch::filled(p, c.filled()));
         }
     }
-    let mut seen: Vec<&str> = Vec::new();
-    for l in &f.limits {
-        let label = if seen.contains(&l.label.as_str()) {
-            ""
-        } else {
-            seen.push(&l.label);
-            &l.label
-        };
-        let line = vec![(-0.5, l.y), (n as f64 - 0.5, l.y)];
-        style::draw_line(
-            &mut chart,
-            m,
-            line,
-            LIMIT.stroke_width(2),
-            LineStyle::Dashed,
-            label,
-        )?;
+    let limits = style::draw_limits(&mut chart, m, &f.limits, (-0.5, n as f64 - 0.5))?;
+    draw_categories(root, &chart, f, y_range.0, vertical)?;
+    if !f.groups.is_empty() || limits > 0 {
+        style::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
-    // Category names under the axis, in the root area (plotters' own labels would sit
-    // at "nice" numbers rather than at each category).
+    Ok(())
+}
+
+impl Bars {
+    /// The value axis: from zero when no value is negative, with [`HEADROOM`] above the
+    /// tallest bar for the legend; padded both ways otherwise.
+    fn value_range(&self) -> (f64, f64) {
+        let values = self.groups.iter().flat_map(|g| &g.values);
+        let y_ext = style::union(style::extent(values), Some((0.0, 0.0)));
+        let y_ext = style::union(y_ext, style::extent(self.limits.iter().map(|l| &l.y)));
+        let (lo, hi) = style::padded(y_ext, 0.06);
+        match y_ext {
+            Some((a, b)) if a >= 0.0 => (0.0, b + (b - a).max(f64::EPSILON) * HEADROOM),
+            _ => (lo, hi),
+        }
+    }
+
+    /// The height under the plot for the category names, px: room for the longest
+    /// written vertically (`vertical`), else one line.
+    fn label_area(&self, vertical: bool) -> u32 {
+        let longest = self
+            .categories
+            .iter()
+            .map(|c| c.chars().count())
+            .max()
+            .unwrap_or(0);
+        if vertical {
+            30 + 12 * longest.min(24) as u32
+        } else {
+            50
+        }
+    }
+}
+
+/// Category names under the axis, in the root area (plotters' own labels would sit at
+/// "nice" numbers rather than at each category); written vertically when `vertical`.
+fn draw_categories<'a, DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &style::LinearChart<'a, DB>,
+    f: &Bars,
+    y_bottom: f64,
+    vertical: bool,
+) -> R<DB> {
     let font = style::font(TICK_PX);
     for (i, name) in f.categories.iter().enumerate() {
-        let (px, py) = chart.backend_coord(&(i as f64, y_range.0));
+        let (px, py) = chart.backend_coord(&(i as f64, y_bottom));
         let text = if vertical {
             Text::new(
                 name.clone(),
@@ -168,9 +166,6 @@ pub(crate) fn draw<DB: DrawingBackend>(
             )
         };
         root.draw(&text)?;
-    }
-    if !f.groups.is_empty() || !seen.is_empty() {
-        style::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ReportError;
 use super::figure::{Color, LineStyle};
-use super::style::{self, GRID, LABEL_PX, Medium, TICK_PX};
+use super::style::{self, Medium};
 
 /// Frequency responses drawn as magnitude and phase panels.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -78,26 +78,7 @@ pub(crate) fn draw<DB: DrawingBackend>(
     m: Medium,
 ) -> R<DB> {
     let body = style::titled(root, &f.title)?;
-    let f_ext = f.responses.iter().fold(None, |a, r| {
-        style::union(a, style::extent(r.f_hz.iter().filter(|v| **v > 0.0)))
-    });
-    let x_range = style::log_padded(f_ext, 1.0);
-    let m_ext = f
-        .responses
-        .iter()
-        .fold(None, |a, r| style::union(a, style::extent(&r.magnitude_db)));
-    let depth = f
-        .magnitude_depth_db
-        .unwrap_or(DEFAULT_MAGNITUDE_DEPTH_DB)
-        .abs()
-        .max(1.0);
-    let m_ext = m_ext.map(|(lo, hi)| (lo.max(hi - depth), hi));
-    let m_range = style::padded(m_ext, 0.06);
-    let p_ext = f
-        .responses
-        .iter()
-        .fold(None, |a, r| style::union(a, style::extent(&r.phase_deg)));
-    let p_range = style::padded(p_ext, 0.06);
+    let (x_range, m_range, p_range) = f.ranges();
 
     let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
     let pick = |r: &Response, which: usize| -> Vec<(f64, f64)> {
@@ -119,23 +100,13 @@ pub(crate) fn draw<DB: DrawingBackend>(
         } else {
             (p_range, "phase [°]", "frequency [Hz]")
         };
-        let mut chart = ChartBuilder::on(area)
-            .margin_left(10)
-            .margin_right(30)
-            .margin_top(8)
-            .x_label_area_size(if which == 0 { 40 } else { 70 })
-            .y_label_area_size(90)
+        let mut chart = style::chart_on(area, if which == 0 { 40 } else { 70 }, 90)
             .build_cartesian_2d((x_range.0..x_range.1).log_scale(), y_range.0..y_range.1)?;
-        chart
-            .configure_mesh()
+        style::mesh(&mut chart)
             .x_desc(x_desc)
             .y_desc(y_desc)
             .x_label_formatter(&|v| style::tick(*v))
             .y_label_formatter(&|v| style::tick_on(*v, y_range))
-            .label_style(style::font(TICK_PX))
-            .axis_desc_style(style::font(LABEL_PX))
-            .light_line_style(GRID.mix(0.0))
-            .bold_line_style(GRID)
             .draw()?;
         for &m in f
             .marks_hz
@@ -166,4 +137,31 @@ pub(crate) fn draw<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+impl Bode {
+    /// The frequency range (log, over the positive frequencies), the magnitude range (at
+    /// most the depth below the peak) and the phase range.
+    fn ranges(&self) -> ((f64, f64), (f64, f64), (f64, f64)) {
+        let f_ext = self.responses.iter().fold(None, |a, r| {
+            style::union(a, style::extent(r.f_hz.iter().filter(|v| **v > 0.0)))
+        });
+        let x_range = style::log_padded(f_ext, 1.0);
+        let m_ext = self
+            .responses
+            .iter()
+            .fold(None, |a, r| style::union(a, style::extent(&r.magnitude_db)));
+        let depth = self
+            .magnitude_depth_db
+            .unwrap_or(DEFAULT_MAGNITUDE_DEPTH_DB)
+            .abs()
+            .max(1.0);
+        let m_ext = m_ext.map(|(lo, hi)| (lo.max(hi - depth), hi));
+        let m_range = style::padded(m_ext, 0.06);
+        let p_ext = self
+            .responses
+            .iter()
+            .fold(None, |a, r| style::union(a, style::extent(&r.phase_deg)));
+        (x_range, m_range, style::padded(p_ext, 0.06))
+    }
 }

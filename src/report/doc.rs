@@ -43,7 +43,7 @@ pub enum Block {
         text: String,
     },
     /// A table.
-    Table(Table),
+    Table(DocTable),
     /// A vector figure.
     Figure(FigureBlock),
     /// Start a new PDF page (a horizontal rule in HTML).
@@ -52,7 +52,7 @@ pub enum Block {
 
 /// A table: a header and rows of cells, as many cells per row as header entries.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct Table {
+pub struct DocTable {
     /// A caption above the table; empty for none.
     #[serde(default)]
     pub caption: String,
@@ -154,10 +154,10 @@ impl From<String> for Cell {
     }
 }
 
-impl Table {
+impl DocTable {
     /// A table with a caption and a header, no rows yet.
     pub fn new(caption: impl Into<String>, header: &[&str]) -> Self {
-        Table {
+        DocTable {
             caption: caption.into(),
             header: header.iter().map(|h| (*h).to_owned()).collect(),
             rows: Vec::new(),
@@ -234,7 +234,7 @@ impl Document {
     }
 
     /// Appends a table.
-    pub fn table(&mut self, table: Table) -> &mut Self {
+    pub fn table(&mut self, table: DocTable) -> &mut Self {
         self.push(Block::Table(table))
     }
 

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::figure::{Axis, LineStyle, Series};
-use super::style::{self, GRID, LABEL_PX, LIMIT, Medium, TICK_PX};
+use super::style::{self, LIMIT, Medium};
 
 /// A 2-D envelope plot with equal scales on both axes.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -56,40 +56,15 @@ pub(crate) fn draw<DB: DrawingBackend>(
     m: Medium,
 ) -> R<DB> {
     let body = style::titled(root, &f.title)?;
-    let all = f.polygons.iter().chain(&f.points);
-    let x_ext = all
-        .clone()
-        .fold(None, |a, s| style::union(a, style::extent(&s.x)));
-    let y_ext = all.fold(None, |a, s| style::union(a, style::extent(&s.y)));
-    let (x_ext, y_ext) = match &f.requirement {
-        Some(r) => (
-            style::union(x_ext, style::extent(&r.x)),
-            style::union(y_ext, style::extent(&r.y)),
-        ),
-        None => (x_ext, y_ext),
-    };
-    // One scale for both axes: the same angle is the same length either way.
-    let (xr, yr) = (style::padded(x_ext, 0.08), style::padded(y_ext, 0.08));
-    let half = ((xr.1 - xr.0).max(yr.1 - yr.0)) / 2.0;
-    let (xc, yc) = ((xr.0 + xr.1) / 2.0, (yr.0 + yr.1) / 2.0);
+    let (xc, yc, half) = f.square();
 
-    let mut chart = ChartBuilder::on(&body)
-        .margin_left(10)
-        .margin_right(30)
-        .margin_top(8)
-        .x_label_area_size(70)
-        .y_label_area_size(90)
+    let mut chart = style::chart_on(&body, 70, 90)
         .build_cartesian_2d(xc - half..xc + half, yc - half..yc + half)?;
-    chart
-        .configure_mesh()
+    style::mesh(&mut chart)
         .x_desc(f.x_axis.text())
         .y_desc(f.y_axis.text())
         .x_label_formatter(&|v| style::tick_on(*v, (xc - half, xc + half)))
         .y_label_formatter(&|v| style::tick_on(*v, (yc - half, yc + half)))
-        .label_style(style::font(TICK_PX))
-        .axis_desc_style(style::font(LABEL_PX))
-        .light_line_style(GRID.mix(0.0))
-        .bold_line_style(GRID)
         .draw()?;
 
     for (i, s) in f.polygons.iter().enumerate() {
@@ -109,6 +84,52 @@ pub(crate) fn draw<DB: DrawingBackend>(
         }
         style::draw_line(&mut chart, m, pts, style::stroke(c), s.style, &s.name)?;
     }
+    draw_points(&mut chart, f)?;
+    if let Some(r) = &f.requirement {
+        let (x0, x1, y0, y1) = (r.x[0], r.x[1], r.y[0], r.y[1]);
+        let outline = vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)];
+        style::draw_line(
+            &mut chart,
+            m,
+            outline,
+            LIMIT.stroke_width(3),
+            LineStyle::Dashed,
+            &r.label,
+        )?;
+    }
+    style::legend(&mut chart, SeriesLabelPosition::UpperRight)
+}
+
+impl Envelope {
+    /// The plot square: centre `(xc, yc)` and half-width of both axes, over every
+    /// polygon, point and the requirement, padded.
+    fn square(&self) -> (f64, f64, f64) {
+        let f = self;
+        let all = f.polygons.iter().chain(&f.points);
+        let x_ext = all
+            .clone()
+            .fold(None, |a, s| style::union(a, style::extent(&s.x)));
+        let y_ext = all.fold(None, |a, s| style::union(a, style::extent(&s.y)));
+        let (x_ext, y_ext) = match &f.requirement {
+            Some(r) => (
+                style::union(x_ext, style::extent(&r.x)),
+                style::union(y_ext, style::extent(&r.y)),
+            ),
+            None => (x_ext, y_ext),
+        };
+        // One scale for both axes: the same angle is the same length either way.
+        let (xr, yr) = (style::padded(x_ext, 0.08), style::padded(y_ext, 0.08));
+        let half = ((xr.1 - xr.0).max(yr.1 - yr.0)) / 2.0;
+        let (xc, yc) = ((xr.0 + xr.1) / 2.0, (yr.0 + yr.1) / 2.0);
+        (xc, yc, half)
+    }
+}
+
+/// The points as dots, at most one per cell of [`CELL_PX`].
+fn draw_points<'a, DB: DrawingBackend + 'a>(
+    chart: &mut style::LinearChart<'a, DB>,
+    f: &Envelope,
+) -> R<DB> {
     let area = chart.plotting_area().clone();
     for (i, s) in f.points.iter().enumerate() {
         let c = style::color(s.color, i);
@@ -130,17 +151,5 @@ pub(crate) fn draw<DB: DrawingBackend>(
                 .legend(move |p| style::Swatch::dot(p, c.filled()));
         }
     }
-    if let Some(r) = &f.requirement {
-        let (x0, x1, y0, y1) = (r.x[0], r.x[1], r.y[0], r.y[1]);
-        let outline = vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)];
-        style::draw_line(
-            &mut chart,
-            m,
-            outline,
-            LIMIT.stroke_width(3),
-            LineStyle::Dashed,
-            &r.label,
-        )?;
-    }
-    style::legend(&mut chart, SeriesLabelPosition::UpperRight)
+    Ok(())
 }

@@ -14,7 +14,7 @@ use super::{ReportError, bars, bode, envelope, spectrum, timeseries};
 pub use super::bars::{BarGroup, Bars};
 pub use super::bode::{Bode, Response};
 pub use super::envelope::{Envelope, Requirement};
-pub use super::spectrum::{Band, Spectrum};
+pub use super::spectrum::{Spectrum, SpectrumBand};
 pub use super::timeseries::{Panel, Span, TimeSeries};
 
 /// An axis: what is measured and its unit, drawn as `label [unit]`.

@@ -8,9 +8,9 @@
 //! view can be bookmarked and a headless browser can check the sorting.
 //!
 //! ```
-//! use seakeep::report::{Document, Table, html};
+//! use seakeep::report::{Document, DocTable, html};
 //! let mut doc = Document::new("Campaign");
-//! let mut t = Table::new("Runs", &["run", "peak"]);
+//! let mut t = DocTable::new("Runs", &["run", "peak"]);
 //! t.sortable = true;
 //! t.row(["r01", "2.5"]).row(["r02", "1.5"]);
 //! doc.table(t);
@@ -22,7 +22,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::ReportError;
-use super::doc::{Block, Cell, Document, FigureBlock, Table, Tone};
+use super::doc::{Block, Cell, DocTable, Document, FigureBlock, Tone};
 
 /// The page as one HTML string.
 ///
@@ -85,7 +85,7 @@ pub fn write(doc: &Document, path: &Path) -> Result<(), ReportError> {
     std::fs::write(path, page).map_err(|e| ReportError::io(path, e))
 }
 
-fn table(out: &mut String, t: &Table, index: usize) {
+fn table(out: &mut String, t: &DocTable, index: usize) {
     out.push_str("<figure class=\"table\">\n");
     if !t.caption.is_empty() {
         let _ = writeln!(out, "<figcaption>{}</figcaption>", escape(&t.caption));

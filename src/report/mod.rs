@@ -32,11 +32,11 @@ mod timeseries;
 
 use std::path::PathBuf;
 
-pub use doc::{Block, Cell, Document, FigureBlock, Table, Tone};
+pub use doc::{Block, Cell, DocTable, Document, FigureBlock, Tone};
 pub use figure::{
-    Axis, Band, BarGroup, Bars, Bode, Color, DEFAULT_WIDTH_PX, Envelope, Figure, FigureFiles,
-    HLine, LineStyle, MAX_SIDE_PX, Panel, Requirement, Response, Series, Size, Span, Spectrum,
-    TimeSeries,
+    Axis, BarGroup, Bars, Bode, Color, DEFAULT_WIDTH_PX, Envelope, Figure, FigureFiles, HLine,
+    LineStyle, MAX_SIDE_PX, Panel, Requirement, Response, Series, Size, Span, Spectrum,
+    SpectrumBand, TimeSeries,
 };
 
 /// Errors of the report layer; each names the figure, table or file at fault.

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::decimate::min_max_per_column;
 use super::figure::{Axis, LineStyle, Series};
-use super::style::{self, BAND, LABEL_PX, Medium, TICK_PX};
+use super::style::{self, BAND, Medium};
 
 /// One or more PSDs against frequency, log-log.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -23,12 +23,13 @@ pub struct Spectrum {
     pub series: Vec<Series>,
     /// The band to mark, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub band: Option<Band>,
+    pub band: Option<SpectrumBand>,
 }
 
-/// A frequency band `[f1_hz, f2_hz]`.
+/// A frequency band `[f1_hz, f2_hz]` shaded on a spectrum (not a band choice of the
+/// motion's, `motion::Band`, nor a trial's, `ingest::trial::Band`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Band {
+pub struct SpectrumBand {
     /// Lower edge, Hz.
     pub f1_hz: f64,
     /// Upper edge, Hz.
@@ -69,26 +70,15 @@ pub(crate) fn draw<DB: DrawingBackend>(
     let x_range = style::log_padded(x_ext, 1.0);
     let y_range = style::log_padded(y_ext, 2.0);
 
-    let mut chart = ChartBuilder::on(&body)
-        .margin_left(10)
-        .margin_right(30)
-        .margin_top(8)
-        .x_label_area_size(70)
-        .y_label_area_size(100)
-        .build_cartesian_2d(
-            (x_range.0..x_range.1).log_scale(),
-            (y_range.0..y_range.1).log_scale(),
-        )?;
-    chart
-        .configure_mesh()
+    let mut chart = style::chart_on(&body, 70, 100).build_cartesian_2d(
+        (x_range.0..x_range.1).log_scale(),
+        (y_range.0..y_range.1).log_scale(),
+    )?;
+    style::mesh(&mut chart)
         .x_desc(f.x_axis.text())
         .y_desc(f.y_axis.text())
         .x_label_formatter(&|v| style::tick(*v))
         .y_label_formatter(&|v| style::tick(*v))
-        .label_style(style::font(TICK_PX))
-        .axis_desc_style(style::font(LABEL_PX))
-        .light_line_style(style::GRID.mix(0.0))
-        .bold_line_style(style::GRID)
         .draw()?;
 
     if let Some(b) = &f.band {

@@ -155,6 +155,87 @@ pub(crate) enum Medium {
 /// A 2-D chart over two f64 axes, linear or logarithmic.
 pub(crate) type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
 
+/// A [`Chart`] with two linear axes.
+pub(crate) type LinearChart<'a, DB> =
+    Chart<'a, DB, plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>;
+
+/// Pixels left of the plot area (the y label area holds ticks and the axis text).
+const MARGIN_LEFT_PX: u32 = 10;
+/// Pixels right of the plot area, so that the last x tick label is not cut.
+pub(crate) const MARGIN_RIGHT_PX: u32 = 30;
+/// Pixels above the plot area, below the title.
+const MARGIN_TOP_PX: u32 = 8;
+
+/// The chart frame every figure shares: its margins, and label areas of `x_label_px`
+/// under and `y_label_px` left of the plot (what differs between figures). Build the
+/// coordinates on it with `build_cartesian_2d`.
+pub(crate) fn chart_on<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    x_label_px: u32,
+    y_label_px: u32,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_left(MARGIN_LEFT_PX)
+        .margin_right(MARGIN_RIGHT_PX)
+        .margin_top(MARGIN_TOP_PX)
+        .x_label_area_size(x_label_px)
+        .y_label_area_size(y_label_px);
+    builder
+}
+
+/// The mesh every figure shares: tick and axis-text fonts, a light grid at the major
+/// ticks and none at the minor ones. Add the axis texts and tick formats, then `draw`.
+pub(crate) fn mesh<'a, 'c, DB, X, Y>(
+    chart: &'c mut Chart<'a, DB, X, Y>,
+) -> plotters::chart::MeshStyle<'a, 'c, X, Y, DB>
+where
+    DB: DrawingBackend,
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style(font(TICK_PX))
+        .axis_desc_style(font(LABEL_PX))
+        .light_line_style(GRID.mix(0.0))
+        .bold_line_style(GRID);
+    mesh
+}
+
+/// Horizontal limit lines from `x.0` to `x.1`, dashed red, each label in the legend once;
+/// returns how many labels went to the legend (0: no line drawn).
+pub(crate) fn draw_limits<'a, DB, X, Y>(
+    chart: &mut Chart<'a, DB, X, Y>,
+    m: Medium,
+    limits: &[super::figure::HLine],
+    x: (f64, f64),
+) -> Result<usize, DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let mut seen: Vec<&str> = Vec::new();
+    for l in limits {
+        let label = if seen.contains(&l.label.as_str()) {
+            ""
+        } else {
+            seen.push(&l.label);
+            &l.label
+        };
+        let line = vec![(x.0, l.y), (x.1, l.y)];
+        draw_line(
+            chart,
+            m,
+            line,
+            LIMIT.stroke_width(2),
+            LineStyle::Dashed,
+            label,
+        )?;
+    }
+    Ok(seen.len())
+}
+
 /// Draws a polyline, solid or dashed, with a legend entry when `label` is not empty.
 pub(crate) fn draw_line<'a, DB, X, Y>(
     chart: &mut Chart<'a, DB, X, Y>,

@@ -7,8 +7,13 @@ use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::decimate::min_max_per_column;
-use super::figure::{Axis, HLine, LineStyle, Series};
-use super::style::{self, LABEL_PX, LIMIT, Medium, TICK_PX};
+use super::figure::{Axis, HLine, Series};
+use super::style::{self, LABEL_PX, LIMIT, Medium};
+
+/// The right margin of a time-series panel, px: 5 px less than the other figures'
+/// ([`style::MARGIN_RIGHT_PX`]), as the panels have always been drawn (their figures are
+/// compared byte for byte between versions).
+const TIMESERIES_MARGIN_RIGHT_PX: u32 = 25;
 
 /// Signals against time in stacked panels that share the time axis.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -121,31 +126,45 @@ fn draw_panel<DB: DrawingBackend>(
     let y_extent = style::union(y_extent, style::extent(p.limits.iter().map(|l| &l.y)));
     let y_range = style::padded(y_extent, 0.06);
 
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .margin_left(10)
-        .margin_right(25)
-        .margin_top(8)
-        .x_label_area_size(if x_label.is_empty() { 40 } else { 70 })
-        .y_label_area_size(90);
+    let mut builder = style::chart_on(area, if x_label.is_empty() { 40 } else { 70 }, 90);
+    builder.margin_right(TIMESERIES_MARGIN_RIGHT_PX);
     if !p.title.is_empty() {
         builder.caption(&p.title, style::font(LABEL_PX));
     }
     let mut chart = builder.build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)?;
-    chart
-        .configure_mesh()
+    style::mesh(&mut chart)
         .x_desc(x_label)
         .y_desc(p.y_axis.text())
         .x_label_formatter(&|v| style::tick_on(*v, x_range))
         .y_label_formatter(&|v| style::tick_on(*v, y_range))
-        .label_style(style::font(TICK_PX))
-        .axis_desc_style(style::font(LABEL_PX))
-        .light_line_style(style::GRID.mix(0.0))
-        .bold_line_style(style::GRID)
         .x_labels(10)
         .y_labels(7)
         .draw()?;
 
+    draw_shading(&mut chart, p, y_range)?;
+    for (i, (s, (x, y))) in p.series.iter().zip(lines).enumerate() {
+        let c = style::color(s.color, i);
+        let points = x.into_iter().zip(y).collect();
+        style::draw_line(&mut chart, m, points, style::stroke(c), s.style, &s.name)?;
+    }
+    let limits = style::draw_limits(&mut chart, m, &p.limits, x_range)?;
+    let labelled = p.series.iter().any(|s| !s.name.is_empty())
+        || limits > 0
+        || !p.spans.is_empty()
+        || !p.invalid.is_empty();
+    if labelled {
+        style::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    }
+    Ok(())
+}
+
+/// The panel's shaded spans over the whole height: invalid samples grey, exceedances
+/// light red; the first of each kind in the legend.
+fn draw_shading<'a, DB: DrawingBackend + 'a>(
+    chart: &mut style::LinearChart<'a, DB>,
+    p: &Panel,
+    y_range: (f64, f64),
+) -> R<DB> {
     let grey = plotters::style::RGBColor(128, 128, 128).mix(0.22).filled();
     for (k, s) in p.invalid.iter().enumerate() {
         let anno = chart.draw_series(std::iter::once(Rectangle::new(
@@ -167,36 +186,6 @@ fn draw_panel<DB: DrawingBackend>(
             anno.label("exceedance")
                 .legend(move |p| style::Swatch::filled(p, shade));
         }
-    }
-    for (i, (s, (x, y))) in p.series.iter().zip(lines).enumerate() {
-        let c = style::color(s.color, i);
-        let points = x.into_iter().zip(y).collect();
-        style::draw_line(&mut chart, m, points, style::stroke(c), s.style, &s.name)?;
-    }
-    let mut seen: Vec<&str> = Vec::new();
-    for l in &p.limits {
-        let label = if seen.contains(&l.label.as_str()) {
-            ""
-        } else {
-            seen.push(&l.label);
-            &l.label
-        };
-        let line = vec![(x_range.0, l.y), (x_range.1, l.y)];
-        style::draw_line(
-            &mut chart,
-            m,
-            line,
-            LIMIT.stroke_width(2),
-            LineStyle::Dashed,
-            label,
-        )?;
-    }
-    let labelled = p.series.iter().any(|s| !s.name.is_empty())
-        || !seen.is_empty()
-        || !p.spans.is_empty()
-        || !p.invalid.is_empty();
-    if labelled {
-        style::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     Ok(())
 }

@@ -5,8 +5,8 @@
 
 use seakeep::dsp::{BandType, Family, IirSpec, response, sosfiltfilt, welch};
 use seakeep::report::{
-    Axis, Band, BarGroup, Bars, Block, Bode, Cell, Document, Envelope, Figure, FigureBlock, HLine,
-    Panel, Requirement, Response, Series, Span, Spectrum, Table, TimeSeries, Tone,
+    Axis, BarGroup, Bars, Block, Bode, Cell, DocTable, Document, Envelope, Figure, FigureBlock,
+    HLine, Panel, Requirement, Response, Series, Span, Spectrum, SpectrumBand, TimeSeries, Tone,
 };
 
 pub const FS_HZ: f64 = 200.0;
@@ -118,7 +118,7 @@ pub fn spectrum(n: usize) -> Figure {
         x_axis: Axis::new("frequency", "Hz"),
         y_axis: Axis::new("PSD", "(m/s²)²/Hz"),
         series: vec![Series::new("raw", psd.freq_hz, psd.psd)],
-        band: Some(Band {
+        band: Some(SpectrumBand {
             f1_hz: 0.5,
             f2_hz: 5.0,
             label: String::new(),
@@ -264,7 +264,7 @@ pub fn sample_document(runs: usize, figures: &[(&str, &str, Figure)]) -> Documen
              checked against roll ±15°, pitch ±15° and heave ±250 mm. The table lists each \
              run's peaks and margins; each run's figures follow.",
     );
-    let mut t = Table::new(
+    let mut t = DocTable::new(
         "Runs",
         &[
             "run",

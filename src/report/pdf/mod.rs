@@ -5,10 +5,10 @@
 //! [`layout`]'s job; this file draws it with krilla.
 //!
 //! ```
-//! use seakeep::report::{Document, Table, Tone, pdf};
+//! use seakeep::report::{DocTable, Document, Tone, pdf};
 //! let mut doc = Document::new("Campaign");
 //! doc.verdict(Tone::Pass, "PASS").paragraph("All runs within limits.");
-//! let mut t = Table::new("Runs", &["run", "peak roll [°]"]);
+//! let mut t = DocTable::new("Runs", &["run", "peak roll [°]"]);
 //! t.row(["r01", "7.5"]);
 //! doc.table(t);
 //! let out = pdf::render(&doc).unwrap();

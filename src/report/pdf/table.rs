@@ -2,7 +2,7 @@
 //! right-aligned, rows striped, tones coloured, and a long table continued on the next
 //! page under its repeated header. Part of [`super::layout`].
 
-use super::super::doc::{Cell, Table, Tone};
+use super::super::doc::{Cell, DocTable, Tone};
 use super::super::fonts::Metrics;
 use super::layout::{
     BOTTOM, CAPTION_PT, CONTENT_W, HEADER_FILL, INK, LEADING, Layouter, MARGIN, Op, PAD_X, PAD_Y,
@@ -10,7 +10,7 @@ use super::layout::{
 };
 
 impl Layouter {
-    pub(super) fn table(&mut self, t: &Table) {
+    pub(super) fn table(&mut self, t: &DocTable) {
         if !t.caption.is_empty() {
             let lines = self.wrap(&t.caption, CAPTION_PT + 0.5, true, CONTENT_W);
             self.ensure(lines.len() as f32 * 14.0 + 40.0);
@@ -107,7 +107,7 @@ impl Layouter {
 /// longest line) when they fit; else every column gets at least its longest word (a
 /// hyphen may end a line), so no word is broken between letters, and the room left is shared in proportion to what each column would
 /// still take. Only when the longest words alone do not fit are they scaled down.
-fn column_widths(m: &Metrics, t: &Table) -> Vec<f32> {
+fn column_widths(m: &Metrics, t: &DocTable) -> Vec<f32> {
     let pad = 2.0 * PAD_X + 0.5;
     let texts = |c: usize| {
         let head = std::iter::once((t.header[c].as_str(), true));
