@@ -321,9 +321,41 @@ fn a_replay_leaves_out_the_topics_a_run_has_nothing_for() {
     assert_eq!(topics[2].1, 250);
     assert!(topics[0].1 > 0);
     // Without a platform stage the summary says nothing about the fit (it said `true`).
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(summary["platform"]["fits"], serde_json::Value::Null);
     assert_eq!(summary["platform"]["samples"], 0);
+    // The typed summary reads back and writes the same bytes.
+    let typed = seakeep::batch::read_summary(&out.join("summary.json"))
+        .unwrap()
+        .unwrap();
+    assert_eq!(typed.platform.fits, None);
+    assert_eq!(serde_json::to_string_pretty(&typed).unwrap() + "\n", text);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn a_summary_that_is_not_a_run_summary_is_a_one_line_error_naming_file_and_field() {
+    let dir = std::env::temp_dir().join(format!("seakeep-badsummary-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("summary.json");
+    std::fs::write(&path, r#"{"schema": "seakeep.run-summary/3", "id": "x"}"#).unwrap();
+    let e = seakeep::batch::read_summary(&path).unwrap_err().to_string();
+    assert!(!e.contains('\n'), "{e}");
+    assert!(
+        e.contains("summary.json") && e.contains("missing field"),
+        "{e}"
+    );
+    std::fs::write(&path, r#"{"schema": "seakeep.run-summary/2", "id": "x"}"#).unwrap();
+    let e = seakeep::batch::read_summary(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("schema seakeep.run-summary/2") && e.contains("/3"),
+        "{e}"
+    );
+    assert!(
+        seakeep::batch::read_summary(&dir.join("none.json"))
+            .unwrap()
+            .is_none()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -13,6 +13,9 @@ use super::trial::{MOTION_COLUMNS, SERIES_FILE};
 use crate::error::{Error, Result};
 use crate::ingest::TrialSpec;
 use crate::platform::Platform;
+use polars::prelude::{
+    BooleanChunked, Column, DataFrame, Float64Chunked, IntoSeries, NewChunkedArray, StringChunked,
+};
 
 /// What `export` writes beside the run's files.
 #[derive(Debug, Clone, Default)]
@@ -125,13 +128,42 @@ fn summary_platform(summary: &RunSummary, warnings: &mut Vec<String>) -> Result<
     }
 }
 
+/// The motion's time grid: where a time of `platform.csv` or `cues.csv` falls.
+struct Grid {
+    t0: f64,
+    fs_hz: f64,
+    n: usize,
+}
+
+impl Grid {
+    /// The sample nearest `t_s`, when it is on the grid.
+    fn index(&self, t_s: f64) -> Option<usize> {
+        let k = ((t_s - self.t0) * self.fs_hz).round();
+        (k >= 0.0 && (k as usize) < self.n).then_some(k as usize)
+    }
+}
+
+/// A column of a table read with [`crate::table::Table::read_csv`], naming the file when
+/// it is absent.
+fn column(t: &crate::table::Table, path: &Path, name: &str) -> Result<Vec<f64>> {
+    t.column(name)
+        .map(<[f64]>::to_vec)
+        .ok_or_else(|| Error::input(path, format!("no column '{name}'")))
+}
+
 /// The table from `motion.csv`, `platform.csv` and `cues.csv` (the latter two optional),
 /// placed on the motion's grid by time.
 fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
-    use polars::prelude::{
-        BooleanChunked, Column, DataFrame, Float64Chunked, IntoSeries, NewChunkedArray,
-        StringChunked,
-    };
+    let (grid, mut cols) = motion_from_csv(dir, fs_hz)?;
+    cols.extend(platform_from_csv(&dir.join("platform.csv"), &grid)?);
+    cols.extend(cues_from_csv(&dir.join("cues.csv"), &grid)?);
+    let frame = DataFrame::new(grid.n, cols)
+        .map_err(|e| Error::input(dir, format!("cannot build the series table: {e}")))?;
+    Ok(RunSeries { frame, fs_hz })
+}
+
+/// The columns of `motion.csv` (time, the motion, `valid`) and its grid.
+fn motion_from_csv(dir: &Path, fs_hz: f64) -> Result<(Grid, Vec<Column>)> {
     let motion_path = dir.join("motion.csv");
     if !motion_path.exists() {
         return Err(Error::input(
@@ -140,12 +172,7 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
         ));
     }
     let motion = crate::table::Table::read_csv(&motion_path)?;
-    let get = |t: &crate::table::Table, p: &Path, name: &str| -> Result<Vec<f64>> {
-        t.column(name)
-            .map(<[f64]>::to_vec)
-            .ok_or_else(|| Error::input(p, format!("no column '{name}'")))
-    };
-    let t = get(&motion, &motion_path, "t_s")?;
+    let t = column(&motion, &motion_path, "t_s")?;
     let n = t.len();
     if !(fs_hz.is_finite() && fs_hz > 0.0) || n == 0 {
         return Err(Error::input(
@@ -153,62 +180,56 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
             "no samples, or the summary has no fs_hz",
         ));
     }
-    let t0 = t[0];
-    let index = |x: f64| {
-        let k = ((x - t0) * fs_hz).round();
-        (k >= 0.0 && (k as usize) < n).then_some(k as usize)
-    };
-    let f32_col = |name: &str, v: Vec<Option<f64>>| f32_column(name, v.into_iter());
+    let grid = Grid { t0: t[0], fs_hz, n };
     let mut cols = vec![Column::from(
-        Float64Chunked::from_vec("t_s".into(), t.clone()).into_series(),
+        Float64Chunked::from_vec("t_s".into(), t).into_series(),
     )];
     for name in &MOTION_COLUMNS[1..] {
-        cols.push(f32_col(
-            name,
-            get(&motion, &motion_path, name)?
-                .into_iter()
-                .map(Some)
-                .collect(),
-        ));
+        let v = column(&motion, &motion_path, name)?;
+        cols.push(f32_column(name, v.into_iter().map(Some)));
     }
-    let valid = get(&motion, &motion_path, "valid")?;
+    let valid = column(&motion, &motion_path, "valid")?;
     cols.push(Column::from(
         BooleanChunked::from_iter_values("valid".into(), valid.iter().map(|v| *v == 1.0))
             .into_series(),
     ));
-    // platform.csv holds `violation` as text: read it apart from the numbers.
-    let plat_path = dir.join("platform.csv");
+    Ok((grid, cols))
+}
+
+/// The platform's columns from `platform.csv` on `grid` (empty where it has no row, all
+/// empty without the file), then `violation`, which the file holds as text.
+fn platform_from_csv(path: &Path, grid: &Grid) -> Result<Vec<Column>> {
     let names = platform_columns();
-    let mut plat = vec![vec![None; n]; names.len()];
-    let mut violation: Vec<Option<String>> = vec![None; n];
-    if plat_path.exists() {
-        let mut rdr = csv::Reader::from_path(&plat_path)
-            .map_err(|e| Error::input(&plat_path, e.to_string()))?;
+    let mut plat = vec![vec![None; grid.n]; names.len()];
+    let mut violation: Vec<Option<String>> = vec![None; grid.n];
+    if path.exists() {
+        let mut rdr =
+            csv::Reader::from_path(path).map_err(|e| Error::input(path, e.to_string()))?;
         let header = rdr
             .headers()
-            .map_err(|e| Error::input(&plat_path, e.to_string()))?
+            .map_err(|e| Error::input(path, e.to_string()))?
             .clone();
         let pos = |name: &str| {
             header
                 .iter()
                 .position(|h| h == name)
-                .ok_or_else(|| Error::input(&plat_path, format!("no column '{name}'")))
+                .ok_or_else(|| Error::input(path, format!("no column '{name}'")))
         };
         let t_col = pos("t_s")?;
         let v_col = pos("violation")?;
         let cols_at: Vec<usize> = names.iter().map(|n| pos(n)).collect::<Result<_>>()?;
         for (row, rec) in rdr.records().enumerate() {
             let line = row + 2;
-            let rec = rec.map_err(|e| Error::input(&plat_path, format!("line {line}: {e}")))?;
+            let rec = rec.map_err(|e| Error::input(path, format!("line {line}: {e}")))?;
             let num = |c: usize| -> Result<f64> {
                 rec.get(c).and_then(|s| s.parse().ok()).ok_or_else(|| {
                     Error::input(
-                        &plat_path,
+                        path,
                         format!("line {line}, column '{}': not a number", &header[c]),
                     )
                 })
             };
-            let Some(k) = index(num(t_col)?) else {
+            let Some(k) = grid.index(num(t_col)?) else {
                 continue;
             };
             for (j, &c) in cols_at.iter().enumerate() {
@@ -217,17 +238,23 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
             violation[k] = rec.get(v_col).filter(|s| !s.is_empty()).map(str::to_string);
         }
     }
-    for (name, v) in names.iter().zip(plat) {
-        cols.push(f32_col(name, v));
-    }
+    let mut cols: Vec<Column> = names
+        .iter()
+        .zip(plat)
+        .map(|(name, v)| f32_column(name, v.into_iter()))
+        .collect();
     cols.push(Column::from(
         StringChunked::from_iter_options("violation".into(), violation.into_iter()).into_series(),
     ));
-    let cue_path = dir.join("cues.csv");
-    let mut cues = vec![vec![None; n]; cue_columns().len()];
-    if cue_path.exists() {
-        let table = crate::table::Table::read_csv(&cue_path)?;
-        let tc = get(&table, &cue_path, "t_s")?;
+    Ok(cols)
+}
+
+/// The cue columns from `cues.csv` on `grid` (all empty without the file).
+fn cues_from_csv(path: &Path, grid: &Grid) -> Result<Vec<Column>> {
+    let mut cues = vec![vec![None; grid.n]; cue_columns().len()];
+    if path.exists() {
+        let table = crate::table::Table::read_csv(path)?;
+        let tc = column(&table, path, "t_s")?;
         // cues.csv names the simulator's pose heave_m, roll_rad, pitch_rad.
         let csv_name = |c: &'static str| match c {
             "sim_heave_m" => "heave_m",
@@ -237,19 +264,18 @@ fn from_csv(dir: &Path, fs_hz: f64) -> Result<RunSeries> {
         };
         let sources: Vec<Vec<f64>> = cue_columns()
             .iter()
-            .map(|c| get(&table, &cue_path, csv_name(c)))
+            .map(|c| column(&table, path, csv_name(c)))
             .collect::<Result<_>>()?;
         for (row, &x) in tc.iter().enumerate() {
-            let Some(k) = index(x) else { continue };
+            let Some(k) = grid.index(x) else { continue };
             for (j, src) in sources.iter().enumerate() {
                 cues[j][k] = Some(src[row]);
             }
         }
     }
-    for (name, v) in cue_columns().iter().zip(cues) {
-        cols.push(f32_col(name, v));
-    }
-    let frame = DataFrame::new(n, cols)
-        .map_err(|e| Error::input(dir, format!("cannot build the series table: {e}")))?;
-    Ok(RunSeries { frame, fs_hz })
+    Ok(cue_columns()
+        .iter()
+        .zip(cues)
+        .map(|(name, v)| f32_column(name, v.into_iter()))
+        .collect())
 }

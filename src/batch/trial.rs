@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::checks::stats::{IMPACT_LOWPASS_HZ, IMPACT_THRESHOLD_G};
 use crate::checks::{RequirementSet, channel_stats, impact_stats};
 use crate::dsp::spec::FilterSpec;
 use crate::error::{Error, Result};
@@ -125,6 +126,100 @@ pub struct RunOutput {
     pub outputs: Outputs,
 }
 
+/// The motion of a trial's logs, and the options it was reconstructed with.
+fn motion_stage(
+    spec: &TrialSpec,
+    opts: &ProcessOptions,
+    data: &Ingested,
+) -> Result<(Motion, MotionOptions)> {
+    let motion_opts = motion_options(spec, opts)?;
+    let input = imu_input(spec, data)?;
+    let motion = motion::reconstruct(&input, &motion_opts).map_err(|e| {
+        Error::input(
+            trial_path(spec),
+            format!("cannot reconstruct the motion: {e}"),
+        )
+    })?;
+    Ok((motion, motion_opts))
+}
+
+/// The requirement checks over the statistics window `inner`, each channel judged with
+/// the validity of its samples.
+fn run_checks(
+    spec: &TrialSpec,
+    opts: &ProcessOptions,
+    t_s: &[f64],
+    motion: &Motion,
+    validity: &super::validity::RunValidity,
+    inner: std::ops::Range<usize>,
+) -> Result<Vec<crate::checks::CheckResult>> {
+    opts.requirements
+        .check_valid(
+            &t_s[inner.clone()],
+            |name| motion.channel(name).map(|x| &x[inner.clone()]),
+            |name| validity.of_channel(name),
+        )
+        .map_err(|m| Error::input(trial_path(spec), m))
+}
+
+/// The washout analysis of the boat's trajectory on platform `p` with spec `w`.
+fn washout_stage(
+    spec: &TrialSpec,
+    data: &Ingested,
+    traj: &Trajectory,
+    inner: std::ops::Range<usize>,
+    p: &Platform,
+    w: &WashoutSpec,
+) -> Result<washout::Outcome> {
+    let surge_sway = surge_sway(data, traj, inner, p);
+    let boat = BoatMotion {
+        trajectory: traj,
+        surge_sway_mps2: surge_sway.as_deref(),
+    };
+    washout::analyse(&boat, p, w)
+        .map_err(|e| Error::input(trial_path(spec), format!("washout analysis: {e}")))
+}
+
+/// What the platform stage leaves: its summary, its samples, the platform's name, and the
+/// washout analysis when it ran.
+type PlatformStages = (
+    PlatformSummary,
+    Vec<Sample>,
+    String,
+    Option<washout::Outcome>,
+);
+
+/// The platform stage and, with a washout spec, the washout analysis (both skipped
+/// without a platform); their wall times go into `timings`.
+fn platform_stages(
+    spec: &TrialSpec,
+    opts: &ProcessOptions,
+    data: &Ingested,
+    motion: &Motion,
+    inner: std::ops::Range<usize>,
+    validity: &super::validity::RunValidity,
+    timings: &mut StageTimes,
+) -> Result<PlatformStages> {
+    let Some((p, name)) = &opts.platform else {
+        return Ok((PlatformSummary::skipped(), Vec::new(), "none".into(), None));
+    };
+    let clock = std::time::Instant::now();
+    let traj = boat_trajectory(data.t_s(), motion, inner.clone());
+    let valid = validity.motion.all();
+    let (summary, samples) = platform_stage(p, &traj, data.fs_hz(), &valid[inner.clone()]);
+    timings.platform = clock.elapsed();
+    let clock = std::time::Instant::now();
+    let washed = opts
+        .washout
+        .as_ref()
+        .map(|(w, _)| washout_stage(spec, data, &traj, inner.clone(), p, w))
+        .transpose()?;
+    if washed.is_some() {
+        timings.washout = clock.elapsed();
+    }
+    Ok((summary, samples, name.clone(), washed))
+}
+
 /// Processes one trial.
 ///
 /// # Errors
@@ -139,14 +234,7 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
     };
     let data = ingest::load(spec).map_err(|e| Error::input(trial_path(spec), e.to_string()))?;
     lap(&mut timings.ingest);
-    let motion_opts = motion_options(spec, opts)?;
-    let input = imu_input(spec, &data)?;
-    let motion = motion::reconstruct(&input, &motion_opts).map_err(|e| {
-        Error::input(
-            trial_path(spec),
-            format!("cannot reconstruct the motion: {e}"),
-        )
-    })?;
+    let (motion, motion_opts) = motion_stage(spec, opts, &data)?;
     lap(&mut timings.motion);
     let t_s = data.t_s().to_vec();
     let fs = data.fs_hz();
@@ -156,43 +244,25 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
 
     let validity = assess_validity(spec, &data, &motion, &motion_opts, inner.clone());
     let stats = stats_of(&motion, inner.clone(), fs)?;
-    let impacts = impact_stats(&motion.a_up_mps2[inner.clone()], fs, 10.0, 0.5).ok();
-    let t_in = &t_s[inner.clone()];
-    let checks = opts
-        .requirements
-        .check_valid(
-            t_in,
-            |name| motion.channel(name).map(|x| &x[inner.clone()]),
-            |name| validity.of_channel(name),
-        )
-        .map_err(|m| Error::input(trial_path(spec), m))?;
+    let impacts = impact_stats(
+        &motion.a_up_mps2[inner.clone()],
+        fs,
+        IMPACT_LOWPASS_HZ,
+        IMPACT_THRESHOLD_G,
+    )
+    .ok();
+    let checks = run_checks(spec, opts, &t_s, &motion, &validity, inner.clone())?;
     let verdict = Status::combine(checks.iter().map(|c| c.status));
     lap(&mut timings.checks);
-    let (platform, platform_samples, platform_name, washed) = match &opts.platform {
-        Some((p, name)) => {
-            let traj = boat_trajectory(&t_s, &motion, inner.clone());
-            let valid = validity.motion.all();
-            let (summary, samples) = platform_stage(p, &traj, fs, &valid[inner.clone()]);
-            lap(&mut timings.platform);
-            let washed = match &opts.washout {
-                Some((w, _)) => {
-                    let surge_sway = surge_sway(&data, &traj, inner.clone(), p);
-                    let boat = BoatMotion {
-                        trajectory: &traj,
-                        surge_sway_mps2: surge_sway.as_deref(),
-                    };
-                    let outcome = washout::analyse(&boat, p, w).map_err(|e| {
-                        Error::input(trial_path(spec), format!("washout analysis: {e}"))
-                    })?;
-                    lap(&mut timings.washout);
-                    Some(outcome)
-                }
-                None => None,
-            };
-            (summary, samples, name.clone(), washed)
-        }
-        None => (PlatformSummary::skipped(), Vec::new(), "none".into(), None),
-    };
+    let (platform, platform_samples, platform_name, washed) = platform_stages(
+        spec,
+        opts,
+        &data,
+        &motion,
+        inner.clone(),
+        &validity,
+        &mut timings,
+    )?;
     let summary = RunSummary {
         schema: SCHEMA.into(),
         seakeep_version: env!("CARGO_PKG_VERSION").into(),

@@ -10,8 +10,8 @@ use crate::dsp::integrate::{FftIntegrator, Phase};
 use crate::ingest::trial::{Conditions, WaveHeading};
 use crate::ingest::{Ingested, TrialSpec};
 use crate::motion::validity::{
-    FaultKind, HeaveCoverage, Influence, InputFault, SeaConditions, Validity, angle_influence,
-    apply_faults, influence_of, motion_coverage,
+    FaultEffect, FaultKind, HeaveCoverage, Influence, InputFault, SeaConditions, Validity,
+    angle_influence, apply_faults, influence_of, motion_coverage,
 };
 use crate::motion::{AttitudeMethod, HeaveMethod, Motion, MotionOptions, heave};
 
@@ -45,6 +45,36 @@ pub struct RunValidity {
     fs_hz: f64,
 }
 
+/// The crossover of the attitude estimate, Hz: how far a fault's influence reaches.
+fn attitude_crossover_hz(motion: &Motion, opts: &MotionOptions) -> f64 {
+    match motion.info.attitude {
+        AttitudeMethod::Complementary(c) => c.crossover_hz,
+        AttitudeMethod::Gyro => opts.angle_drift.cutoff_hz.first().copied().unwrap_or(0.05),
+        // The filter's attitude corrections act over tens of seconds: as a 0.02 Hz
+        // crossover (a 20 % longer influence than the complementary filter's default).
+        AttitudeMethod::Ins(_) => 0.02,
+    }
+}
+
+/// The INS's mean normalised innovation squared when it is outside [`INS_NIS_RANGE`]: its
+/// innovations do not fit its noise model, and nothing of it is stood behind.
+fn ins_misfit(motion: &Motion) -> Option<f64> {
+    let nis = motion.info.ins.as_ref()?.nis_mean?;
+    (!(INS_NIS_RANGE[0]..=INS_NIS_RANGE[1]).contains(&nis)).then_some(nis)
+}
+
+/// Marks every sample of a quantity invalid because of the INS's misfit `nis`.
+fn invalidate_all(mask: &mut [bool], effect: &mut FaultEffect, window_len: usize, nis: f64) {
+    mask.iter_mut().for_each(|v| *v = false);
+    effect.invalid_samples = window_len;
+    effect.invalid_fraction = 1.0;
+    effect.error_bound = f64::INFINITY;
+    effect.summary.push(format!(
+        "the INS's mean normalised innovation squared is {nis:.3e}, outside {:?}: its noise model does not fit the data",
+        INS_NIS_RANGE
+    ));
+}
+
 /// Finds the input faults, spreads them through the estimators and estimates the heave
 /// coverage.
 pub fn assess_validity(
@@ -64,13 +94,7 @@ pub fn assess_validity(
     let mut heave_valid: Vec<bool> = (0..n).map(in_window).collect();
     let mut attitude_valid = heave_valid.clone();
     let heave_influence = heave_influence(motion, opts, n, fs);
-    let crossover = match motion.info.attitude {
-        AttitudeMethod::Complementary(c) => c.crossover_hz,
-        AttitudeMethod::Gyro => opts.angle_drift.cutoff_hz.first().copied().unwrap_or(0.05),
-        // The filter's attitude corrections act over tens of seconds: as a 0.02 Hz
-        // crossover (a 20 % longer influence than the complementary filter's default).
-        AttitudeMethod::Ins(_) => 0.02,
-    };
+    let crossover = attitude_crossover_hz(motion, opts);
     let mut heave_faults = apply_faults(
         &mut heave_valid,
         &window,
@@ -94,22 +118,12 @@ pub fn assess_validity(
         &raw,
         fs,
     );
-    // An INS whose innovations do not fit its noise model: nothing of it is stood behind.
-    if let Some(nis) = motion.info.ins.as_ref().and_then(|e| e.nis_mean)
-        && !(INS_NIS_RANGE[0]..=INS_NIS_RANGE[1]).contains(&nis)
-    {
+    if let Some(nis) = ins_misfit(motion) {
         for (mask, effect) in [
             (&mut heave_valid, &mut heave_faults),
             (&mut attitude_valid, &mut attitude_faults),
         ] {
-            mask.iter_mut().for_each(|v| *v = false);
-            effect.invalid_samples = window.len();
-            effect.invalid_fraction = 1.0;
-            effect.error_bound = f64::INFINITY;
-            effect.summary.push(format!(
-                "the INS's mean normalised innovation squared is {nis:.3e}, outside {:?}: its noise model does not fit the data",
-                INS_NIS_RANGE
-            ));
+            invalidate_all(mask, effect, window.len(), nis);
         }
     }
     let coverage = motion_coverage(

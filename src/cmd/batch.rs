@@ -116,6 +116,59 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// Runs the batch; returns whether a run failed processing and whether one failed its
 /// requirement.
+/// One line per finished run: on a progress bar when stderr is a terminal, else as
+/// `[n/total] line`.
+struct Progress {
+    total: usize,
+    done: Mutex<usize>,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Progress {
+    fn new(total: usize) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let pb = indicatif::ProgressBar::new(total as u64);
+            pb.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} runs {elapsed_precise} {msg}",
+                )
+                .expect("valid template"),
+            );
+            pb
+        });
+        Progress {
+            total,
+            done: Mutex::new(0),
+            bar,
+        }
+    }
+
+    fn done(&self, rec: &batch::RunRecord) {
+        let line = match &rec.status {
+            batch::RunStatus::Processed { verdict } => format!("{}: {}", rec.id, verdict.name()),
+            batch::RunStatus::Unchanged { verdict } => {
+                format!("{}: {} (unchanged, skipped)", rec.id, verdict.name())
+            }
+            batch::RunStatus::Failed { error } => format!("{}: FAILED: {error}", rec.id),
+        };
+        let mut n = self.done.lock().expect("not poisoned");
+        *n += 1;
+        match &self.bar {
+            Some(pb) => {
+                pb.set_message(line);
+                pb.inc(1);
+            }
+            None => eprintln!("[{}/{}] {line}", *n, self.total),
+        }
+    }
+
+    fn finish(self) {
+        if let Some(pb) = self.bar {
+            pb.finish_and_clear();
+        }
+    }
+}
+
 fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
     let campaign = Campaign::from_path(&args.manifest)?;
     let platform = platform_for(&campaign, &args.common);
@@ -148,38 +201,9 @@ fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
             .iter()
             .filter(|u| batch::in_shard(u.index, args.shard))
             .count();
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let pb = indicatif::ProgressBar::new(total as u64);
-        pb.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} runs {elapsed_precise} {msg}",
-            )
-            .expect("valid template"),
-        );
-        pb
-    });
-    let done = Mutex::new(0usize);
-    let records = batch::run_campaign(&campaign, &opts, |rec| {
-        let line = match &rec.status {
-            batch::RunStatus::Processed { verdict } => format!("{}: {}", rec.id, verdict.name()),
-            batch::RunStatus::Unchanged { verdict } => {
-                format!("{}: {} (unchanged, skipped)", rec.id, verdict.name())
-            }
-            batch::RunStatus::Failed { error } => format!("{}: FAILED: {error}", rec.id),
-        };
-        let mut n = done.lock().expect("not poisoned");
-        *n += 1;
-        match &bar {
-            Some(pb) => {
-                pb.set_message(line);
-                pb.inc(1);
-            }
-            None => eprintln!("[{}/{total}] {line}", *n),
-        }
-    });
-    if let Some(pb) = bar {
-        pb.finish_and_clear();
-    }
+    let progress = Progress::new(total);
+    let records = batch::run_campaign(&campaign, &opts, |rec| progress.done(rec));
+    progress.finish();
     for r in records.iter().filter(|r| r.failed()) {
         if let batch::RunStatus::Failed { error } = &r.status {
             eprintln!("seakeep: run {} failed: {error}", r.id);
