@@ -646,10 +646,7 @@ fn washout_section(
 
 /// A limit's name as `summary.json` writes it (`stroke_max`, `velocity`, ...).
 fn limit_name(k: crate::platform::LimitKind) -> String {
-    serde_json::to_value(k)
-        .ok()
-        .and_then(|v| v.as_str().map(String::from))
-        .unwrap_or_default()
+    json_cell(&k)
 }
 
 /// The smaller of the two stroke margins, m.
