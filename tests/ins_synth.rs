@@ -157,6 +157,30 @@ fn pitch_offset_deg(out: &batch::RunOutput, truth_csv: &std::path::Path) -> f64 
         / w.len() as f64
 }
 
+/// A 150-s fault-free run of the campaign's plan (seed `seed`) in a JONSWAP sea of
+/// `sea_state` at `speed_kn` on `heading`, with the IMU's log as SI CSV.
+fn sea_run(
+    seed: u64,
+    sea_state: u8,
+    speed_kn: f64,
+    heading: seakeep::synth::encounter::Heading,
+) -> seakeep::synth::campaign::RunSpec {
+    use seakeep::synth::campaign::{ImuFormat, plan, sea_state_hs_tp};
+    use seakeep::synth::sea::{DEFAULT_GAMMA, SpectrumKind};
+    let mut spec = plan(1, 150.0, 200.0, seed).remove(0);
+    let (hs, tp) = sea_state_hs_tp(sea_state);
+    spec.sea_state = sea_state;
+    spec.spectrum.kind = SpectrumKind::Jonswap {
+        gamma: DEFAULT_GAMMA,
+    };
+    (spec.spectrum.hs_m, spec.spectrum.tp_s) = (hs, tp);
+    spec.speed_kn = speed_kn;
+    spec.heading = heading;
+    spec.faults = Vec::new();
+    spec.imu_format = ImuFormat::CsvSi;
+    spec
+}
+
 /// A boat pitching as it heaves (sea state 4, 15 kn, head sea) logged by an MRU-class IMU
 /// with RTK height and velocity. The filter's rectangle-rule velocity step makes an error
 /// that rises and falls with the heave acceleration, which the smoother takes for a pitch
@@ -165,22 +189,12 @@ fn pitch_offset_deg(out: &batch::RunOutput, truth_csv: &std::path::Path) -> f64 
 /// ([`seakeep::motion::Strapdown`]) removes most of it.
 #[test]
 fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_boat() {
-    use seakeep::synth::campaign::{GpsFormat, ImuFormat, ImuGrade, plan, sea_state_hs_tp};
-    use seakeep::synth::sea::{DEFAULT_GAMMA, SpectrumKind};
+    use seakeep::synth::campaign::{GpsFormat, ImuGrade};
     let dir = std::env::temp_dir().join(format!("seakeep-ins-strapdown-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut spec = plan(1, 150.0, 200.0, 7).remove(0);
-    let (hs, tp) = sea_state_hs_tp(4);
-    spec.sea_state = 4;
-    spec.spectrum.kind = SpectrumKind::Jonswap {
-        gamma: DEFAULT_GAMMA,
-    };
-    (spec.spectrum.hs_m, spec.spectrum.tp_s) = (hs, tp);
-    spec.speed_kn = 15.0;
-    spec.heading = seakeep::synth::encounter::Heading::Head;
-    spec.faults = Vec::new();
+    let mut spec = sea_run(7, 4, 15.0, seakeep::synth::encounter::Heading::Head);
     spec.spreading_n = Some(2.0);
-    (spec.imu_format, spec.gps_format) = (ImuFormat::CsvSi, GpsFormat::Csv);
+    spec.gps_format = GpsFormat::Csv;
     (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mru);
     spec.id = "strapdown".into();
     seakeep::synth::generate_runs(&[spec], &dir, "strapdown", 7).unwrap();
@@ -234,22 +248,12 @@ fn rms_error_deg(
 /// the heave's coverage is the band's, not the GNSS's.
 #[test]
 fn an_nmea_course_aids_the_horizontal_channels_and_a_standalone_height_not_the_heave() {
-    use seakeep::synth::campaign::{GpsFormat, ImuFormat, ImuGrade, plan, sea_state_hs_tp};
-    use seakeep::synth::sea::{DEFAULT_GAMMA, SpectrumKind};
+    use seakeep::synth::campaign::{GpsFormat, ImuGrade};
     let dir = std::env::temp_dir().join(format!("seakeep-ins-nmea-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let run_spec = |gnss: GnssKind, id: &str| {
-        let mut spec = plan(1, 150.0, 200.0, 11).remove(0);
-        let (hs, tp) = sea_state_hs_tp(3);
-        spec.sea_state = 3;
-        spec.spectrum.kind = SpectrumKind::Jonswap {
-            gamma: DEFAULT_GAMMA,
-        };
-        (spec.spectrum.hs_m, spec.spectrum.tp_s) = (hs, tp);
-        spec.speed_kn = 30.0;
-        spec.heading = seakeep::synth::encounter::Heading::Beam;
-        spec.faults = Vec::new();
-        (spec.imu_format, spec.gps_format) = (ImuFormat::CsvSi, GpsFormat::Nmea);
+        let mut spec = sea_run(11, 3, 30.0, seakeep::synth::encounter::Heading::Beam);
+        spec.gps_format = GpsFormat::Nmea;
         (spec.gnss, spec.imu) = (gnss, ImuGrade::Mems);
         spec.id = id.into();
         spec
