@@ -242,9 +242,7 @@ pub(crate) fn check_channel(
 ) {
     let name = src.channels[ch].name.as_str();
     let file = src.file.as_path();
-    let t = &src.t_s;
     let bad = &src.channels[ch].parse_failed;
-    let span = |s: usize, len: usize| (Some(t[s]), Some(t[s + len - 1] - t[s]));
 
     // One pass first: a clean channel (the usual case) skips the NaN and range scans.
     let (lo, hi) = units::plausible_range(name);
@@ -265,13 +263,9 @@ pub(crate) fn check_channel(
         runs(values.iter().zip(&is_bad).map(|(v, b)| v.is_nan() && !b))
     };
     for (s, len) in nan_runs {
-        let (t0, d) = span(s, len);
         out.warning(FindingKind::NanRun, file)
             .channel(name)
-            .row(src.rows.get(s))
-            .rows(len as u64)
-            .t_start_s(t0)
-            .duration_s(d)
+            .samples(src, s, len)
             .message(format!(
                 "{len} NaN values from {}",
                 src.locate(src.rows.get(s))
@@ -281,14 +275,10 @@ pub(crate) fn check_channel(
     // An infinity (`inf`, `1e400` in a file) is out of every range, an unbounded one too.
     let implausible = |v: &f64| v.is_infinite() || (v.is_finite() && (*v < lo || *v > hi));
     for (s, len) in runs(values.iter().map(implausible)) {
-        let (t0, d) = span(s, len);
         let row = src.rows.get(s);
         out.error(FindingKind::OutOfRange, file)
             .channel(name)
-            .row(row)
-            .rows(len as u64)
-            .t_start_s(t0)
-            .duration_s(d)
+            .samples(src, s, len)
             .message(format!(
                 "{len} values outside the plausible range [{lo:.4}, {hi:.4}] (first {}) \
                  from {}; set to NaN",
@@ -439,7 +429,6 @@ fn check_extremes(
     let name = src.channels[ch].name.as_str();
     let file = src.file.as_path();
     let t = &src.t_s;
-    let span = |s: usize, len: usize| (Some(t[s]), Some(t[s + len - 1] - t[s]));
     // Saturation is an inertial sensor's: a GNSS course or speed repeats at its extreme when
     // it is quantised and slow, which is no clipping.
     let inertial = name.starts_with("accel_") || name.starts_with("gyro_");
@@ -452,14 +441,10 @@ fn check_extremes(
             for (s, len) in found {
                 if len >= settings.clip_min_run {
                     clipped.push((s, len));
-                    let (t0, d) = span(s, len);
                     let row = src.rows.get(s);
                     out.warning(FindingKind::Clipped, file)
                         .channel(name)
-                        .row(row)
-                        .rows(len as u64)
-                        .t_start_s(t0)
-                        .duration_s(d)
+                        .samples(src, s, len)
                         .message(format!(
                             "{len} identical samples at the series' extreme {extreme} \
                              from {}: sensor saturated",
@@ -688,10 +673,7 @@ fn stuck_runs(
             let row = src.rows.get(start);
             out.warning(FindingKind::Stuck, &src.file)
                 .channel("lat")
-                .row(row)
-                .rows((i - start) as u64)
-                .t_start_s(Some(t[start]))
-                .duration_s(Some(dur))
+                .samples(src, start, i - start)
                 .message(format!(
                     "position {}, {} unchanged for {dur:.2} s from {} while sog > {} m/s: \
                      GPS stuck; its {} repeated fixes set to NaN",

@@ -235,6 +235,16 @@ impl NewFinding<'_> {
         self
     }
 
+    /// Records `start..start + len` of `src` (`len` >= 1): the first record, their count,
+    /// the first one's time and the span to the last one's.
+    pub(crate) fn samples(self, src: &super::raw::RawSource, start: usize, len: usize) -> Self {
+        let t = &src.t_s;
+        self.row(src.rows.get(start))
+            .rows(len as u64)
+            .t_start_s(Some(t[start]))
+            .duration_s(Some(t[start + len - 1] - t[start]))
+    }
+
     /// What happened and what was done: adds the finding (or counts it, past the cap).
     pub fn message(mut self, message: impl Into<String>) {
         self.finding.message = message.into();
