@@ -377,7 +377,7 @@ impl NumericTable {
         }
         let mut columns = vec![Vec::new(); names.len()];
         while let Some(row) = reader.next_row()? {
-            for (k, col) in columns.iter_mut().enumerate().take(row.cells().count()) {
+            for (k, col) in columns.iter_mut().enumerate() {
                 col.push(row.number(k)?);
             }
         }

@@ -15,7 +15,6 @@
 
 /// `line L, column C: message` (1-based, columns in characters), one line.
 pub fn one_line(err: &toml::de::Error, text: Option<&str>) -> String {
-    let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
     let Some((text, span)) = text.zip(err.span()) else {
         return flat(&err.to_string());
     };
@@ -24,4 +23,9 @@ pub fn one_line(err: &toml::de::Error, text: Option<&str>) -> String {
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
     format!("line {line}, column {column}: {message}")
+}
+
+/// `text` on one line: every run of whitespace, line ends included, as one space.
+pub(crate) fn flat(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
 }

@@ -38,6 +38,15 @@ fn heave_error(out: &batch::RunOutput, truth_csv: &std::path::Path) -> (f64, f64
     )
 }
 
+/// Processing options of the INS with `o`, without the platform stage.
+fn ins_options(o: InsOptions) -> ProcessOptions {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut opts = ProcessOptions::new(root.join("filters"));
+    opts.platform = None;
+    opts.attitude = Some(AttitudeMethod::Ins(o));
+    opts
+}
+
 fn campaign(gnss: GnssKind, name: &str) -> (std::path::PathBuf, seakeep::ingest::Campaign) {
     let dir = std::env::temp_dir().join(format!("seakeep-ins-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -56,9 +65,7 @@ fn campaign(gnss: GnssKind, name: &str) -> (std::path::PathBuf, seakeep::ingest:
 #[test]
 fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut opts = ProcessOptions::new(root.join("filters"));
-    opts.platform = None;
-    opts.attitude = Some(AttitudeMethod::Ins(InsOptions::default()));
+    let opts = ins_options(InsOptions::default());
     // Head sea, following sea, beam-ish SS4: CSV logs with GNSS height and velocity.
     let ids = ["hsb-25", "hsb-33", "hsb-36"];
     let (dir, rtk) = campaign(GnssKind::Rtk, "rtk");
@@ -201,14 +208,11 @@ fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_b
     let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
     let run = &campaign.runs[0].spec;
     let truth = dir.join("strapdown/truth.csv");
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let offset = |strapdown| {
-        let mut opts = ProcessOptions::new(root.join("filters"));
-        opts.platform = None;
-        opts.attitude = Some(AttitudeMethod::Ins(InsOptions {
+        let opts = ins_options(InsOptions {
             strapdown,
             ..InsOptions::default()
-        }));
+        });
         let out = batch::process(run, &opts).unwrap();
         assert_eq!(
             out.motion.info.aiding.as_deref(),
@@ -264,10 +268,7 @@ fn an_nmea_course_aids_the_horizontal_channels_and_a_standalone_height_not_the_h
     ];
     seakeep::synth::generate_runs(&specs, &dir, "nmea", 11).unwrap();
     let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut opts = ProcessOptions::new(root.join("filters"));
-    opts.platform = None;
-    opts.attitude = Some(AttitudeMethod::Ins(InsOptions::default()));
+    let opts = ins_options(InsOptions::default());
 
     let rtk = batch::process(&campaign.runs[0].spec, &opts).unwrap();
     assert_eq!(
@@ -338,10 +339,7 @@ fn rtk_heave_keeps_a_following_seas_slow_encounters() {
     spec.id = "following".into();
     seakeep::synth::generate_runs(&[spec], &dir, "following", 39).unwrap();
     let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut opts = ProcessOptions::new(root.join("filters"));
-    opts.platform = None;
-    opts.attitude = Some(AttitudeMethod::Ins(InsOptions::default()));
+    let opts = ins_options(InsOptions::default());
     let out = batch::process(&campaign.runs[0].spec, &opts).unwrap();
     let truth = dir.join("following/truth.csv");
     // The truth's share of heave variance below 0.01 Hz, from its DFT in the window.

@@ -136,11 +136,14 @@ struct SchemaOnly {
 /// Reads a run's `summary.json`; `None` when there is none.
 ///
 /// # Errors
-/// The file is not a [`RunSummary`] of this version: one line naming the file, and either
-/// the schema it was written with or serde's message (the field, line and column).
+/// The file exists but cannot be read (the operating system's error), or is not a
+/// [`RunSummary`] of this version: one line naming the file, and either the schema it was
+/// written with or serde's message (the field, line and column).
 pub fn read_summary(path: &Path) -> Result<Option<RunSummary>> {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return Ok(None);
+    let text = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(Error::io(path, e)),
     };
     serde_json::from_str(&text).map(Some).map_err(|e| {
         let message = match serde_json::from_str::<SchemaOnly>(&text) {
@@ -305,7 +308,7 @@ pub fn summary_row(r: &RunEntry) -> Vec<String> {
 }
 
 /// `sea_state`, `hs_m`, `speed_kn`, `heading`.
-fn condition_cells(s: Option<&RunSummary>) -> [String; 4] {
+pub(super) fn condition_cells(s: Option<&RunSummary>) -> [String; 4] {
     let Some(c) = s.map(|s| &s.conditions) else {
         return Default::default();
     };

@@ -191,14 +191,9 @@ fn run_row(r: &RunEntry) -> Vec<Cell> {
 
 /// `SS3 35.0 kn head`; `-` for what the trial does not say.
 fn conditions_text(s: Option<&RunSummary>) -> String {
-    let c = s.map(|s| &s.conditions);
-    let cond = |text: String| if text.is_empty() { "-".into() } else { text };
-    format!(
-        "SS{} {} kn {}",
-        cond(json_cell(&c.and_then(|c| c.sea_state))),
-        cond(json_cell(&c.and_then(|c| c.speed_kn))),
-        cond(json_cell(&c.and_then(|c| c.heading))),
-    )
+    let [sea_state, _, speed_kn, heading] =
+        super::collate::condition_cells(s).map(|t| if t.is_empty() { "-".into() } else { t });
+    format!("SS{sea_state} {speed_kn} kn {heading}")
 }
 
 /// The largest actuator force magnitude over the legs, kN; `-` without a platform stage.

@@ -114,8 +114,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(exit_code(processing_failed, requirement_failed))
 }
 
-/// Runs the batch; returns whether a run failed processing and whether one failed its
-/// requirement.
 /// One line per finished run: on a progress bar when stderr is a terminal, else as
 /// `[n/total] line`.
 struct Progress {
@@ -169,6 +167,8 @@ impl Progress {
     }
 }
 
+/// Runs the batch; returns whether a run failed processing and whether one failed its
+/// requirement.
 fn run_batch(args: Args) -> anyhow::Result<(bool, bool)> {
     let campaign = Campaign::from_path(&args.manifest)?;
     let platform = platform_for(&campaign, &args.common);

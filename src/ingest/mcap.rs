@@ -228,20 +228,17 @@ impl<'a> TopicRead<'a> {
     fn message(&mut self, msg: &mcap::Message<'_>, out: &mut Findings) -> Result<(), IngestError> {
         self.total += 1;
         let ch = &msg.channel;
-        let schema = ch
-            .schema
-            .as_ref()
-            .map(|s| s.name.clone())
-            .unwrap_or_default();
-        self.seen
-            .entry(ch.topic.clone())
-            .or_insert_with(|| (schema.clone(), ch.message_encoding.clone()));
+        let schema = ch.schema.as_ref().map_or("", |s| s.name.as_str());
+        if !self.seen.contains_key(&ch.topic) {
+            let first = (schema.to_string(), ch.message_encoding.clone());
+            self.seen.insert(ch.topic.clone(), first);
+        }
         if ch.topic != self.topic {
             return Ok(());
         }
         let row = self.index;
         self.index += 1;
-        let k = self.kind_of_topic(&ch.message_encoding, &schema)?;
+        let k = self.kind_of_topic(&ch.message_encoding, schema)?;
         let log = msg.log_time as f64 * 1e-9;
         let decoded = if self.spec.channels.is_empty() {
             decode_struct(k, &msg.data, &mut self.collector)

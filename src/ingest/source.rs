@@ -297,8 +297,7 @@ pub(crate) fn sources_by_index<'de, D: serde::Deserializer<'de>>(
                     Ok(Some(s)) => sources.push(s),
                     Ok(None) => return Ok(sources),
                     Err(e) => {
-                        let message = e.to_string();
-                        let message = message.split_whitespace().collect::<Vec<_>>().join(" ");
+                        let message = crate::toml_error::flat(&e.to_string());
                         return Err(serde::de::Error::custom(format!("source[{i}]: {message}")));
                     }
                 }

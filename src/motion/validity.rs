@@ -357,14 +357,15 @@ pub fn motion_coverage(
     sea: Option<&SeaConditions>,
 ) -> HeaveCoverage {
     let band = motion.info.band_hz.unwrap_or(chain_band_hz);
-    if let Some(aid) = motion
+    // The INS's smoothed height is the heave (its 1σ is given) only when a GNSS height of
+    // RTK class aided it; with `(attitude only)` the heave is the band's.
+    let heave_is_ins = motion
         .info
-        .aiding
-        .as_deref()
-        .filter(|a| a.starts_with("gnss") && !a.ends_with(super::aided::ATTITUDE_ONLY))
-    {
-        // The INS's height, aided by a GNSS height or vertical velocity, observes heave
-        // down to zero frequency; with `(attitude only)` the heave is the band's.
+        .ins
+        .as_ref()
+        .is_some_and(|e| e.heave_std_m.is_some());
+    if let Some(aid) = motion.info.aiding.as_deref().filter(|_| heave_is_ins) {
+        // The INS's height, aided by a GNSS height, observes heave down to zero frequency.
         return HeaveCoverage {
             band_hz: band,
             from_conditions: None,

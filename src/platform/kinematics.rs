@@ -263,11 +263,12 @@ impl Platform {
     ) -> Result<(LegsIk, [LegGradients; 3])> {
         let mut ik = self.legs_ik(pose)?;
         let grads = leg_gradients(&ik);
-        let bound = self.bound_of(&grads);
+        let jac = self.homogenised(&grads);
+        let bound = bound_of(&jac);
         ik.condition_number = if bound * (1.0 + BOUND_SLACK) <= self.reach.max_condition_number {
             bound
         } else {
-            self.condition_number(&ik)
+            condition_of(&jac)
         };
         Ok((self.check_conditioning(ik)?, grads))
     }
@@ -412,7 +413,7 @@ impl Platform {
             j,
             k,
             g,
-            length: Matrix3::from_rows(&grads.map(|gr| gr.length.transpose())),
+            length: length_rows(&grads),
             theta: Matrix3::from_rows(&grads.map(|gr| gr.theta.transpose())),
             slider: Matrix3::from_rows(&grads.map(|gr| gr.slider.transpose())),
         }
@@ -465,9 +466,7 @@ impl Platform {
     /// Dividing the angle columns by `L` makes them lengths, so the number does not depend
     /// on the units chosen (Angeles, *Fundamentals of Robotic Mechanical Systems*, §4.9).
     pub fn condition_number(&self, ik: &LegsIk) -> f64 {
-        let sv = self.homogenised_jacobian(ik).singular_values();
-        let (max, min) = (sv.max(), sv.min());
-        if min <= 0.0 { f64::INFINITY } else { max / min }
+        condition_of(&self.homogenised_jacobian(ik))
     }
 
     /// An upper bound on [`Platform::condition_number`] from the Frobenius norm and the
@@ -487,13 +486,7 @@ impl Platform {
     /// assert!(exact <= bound && bound <= 3.0 * exact, "{exact} {bound}");
     /// ```
     pub fn condition_bound(&self, ik: &LegsIk) -> f64 {
-        self.bound_of(&leg_gradients(ik))
-    }
-
-    fn bound_of(&self, grads: &[LegGradients; 3]) -> f64 {
-        let jac = self.homogenised(grads);
-        let frobenius = jac.norm();
-        2.0 * frobenius.powi(3) / (3.0 * 3f64.sqrt() * jac.determinant().abs())
+        bound_of(&self.homogenised_jacobian(ik))
     }
 
     pub(crate) fn homogenised_jacobian(&self, ik: &LegsIk) -> Matrix3<f64> {
@@ -503,7 +496,7 @@ impl Platform {
     /// `[∂l/∂h, ∂l/∂roll / L, ∂l/∂pitch / L]` from the leg gradients.
     fn homogenised(&self, grads: &[LegGradients; 3]) -> Matrix3<f64> {
         let length_scale_m = (self.a_m[0] + self.a_m[1] + self.a_m[2]) / 3.0;
-        let mut jac = Matrix3::from_rows(&grads.map(|gr| gr.length.transpose()));
+        let mut jac = length_rows(grads);
         for row in 0..3 {
             jac[(row, 1)] /= length_scale_m;
             jac[(row, 2)] /= length_scale_m;
@@ -524,7 +517,7 @@ impl Platform {
     ) -> Result<(Pose, f64)> {
         let ik = self.inverse_kinematics(pose)?;
         let residual = Vector3::from_fn(|i, _| ik.legs[i].length_m - lengths_m[i]);
-        let jac = Matrix3::from_rows(&leg_gradients(&ik).map(|gr| gr.length.transpose()));
+        let jac = length_rows(&leg_gradients(&ik));
         let step = jac
             .lu()
             .solve(&residual)
@@ -594,6 +587,24 @@ impl Platform {
             det: self.homogenised_jacobian(ik).determinant(),
         }
     }
+}
+
+/// `∂l/∂q`: one row per leg, the gradient of its length by heave, roll and pitch.
+fn length_rows(grads: &[LegGradients; 3]) -> Matrix3<f64> {
+    Matrix3::from_rows(&grads.map(|gr| gr.length.transpose()))
+}
+
+/// The 2-norm condition number `s_max / s_min` of a homogenised Jacobian (infinite when it
+/// is singular): [`Platform::condition_number`].
+fn condition_of(jac: &Matrix3<f64>) -> f64 {
+    let sv = jac.singular_values();
+    let (max, min) = (sv.max(), sv.min());
+    if min <= 0.0 { f64::INFINITY } else { max / min }
+}
+
+/// The SVD-free upper bound of [`Platform::condition_bound`] on `jac`'s condition number.
+fn bound_of(jac: &Matrix3<f64>) -> f64 {
+    2.0 * jac.norm().powi(3) / (3.0 * 3f64.sqrt() * jac.determinant().abs())
 }
 
 /// Gradients of `l_i`, `θ_i`, `b_i` with respect to `q`, from the velocity relations of

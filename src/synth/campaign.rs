@@ -48,6 +48,19 @@ pub enum ImuFormat {
     Mcap,
 }
 
+impl ImuFormat {
+    /// The file the IMU log is written to in the run's folder.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            ImuFormat::Mcap => MCAP_LOG,
+            _ => "imu.csv",
+        }
+    }
+}
+
+/// The run's MCAP log: the IMU's, and the GNSS's when it is logged there too.
+const MCAP_LOG: &str = "log.mcap";
+
 /// How the GNSS log of a run is written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GpsFormat {
@@ -57,6 +70,17 @@ pub enum GpsFormat {
     Nmea,
     /// ROS 2 `sensor_msgs/msg/NavSatFix` on `/gps/fix` in the IMU's MCAP file.
     Mcap,
+}
+
+impl GpsFormat {
+    /// The file the GNSS log is written to in the run's folder.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            GpsFormat::Csv => "gps.csv",
+            GpsFormat::Nmea => "gps.nmea",
+            GpsFormat::Mcap => MCAP_LOG,
+        }
+    }
 }
 
 /// A sensor fault injected into a run.

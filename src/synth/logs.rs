@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use super::SynthError;
 use super::campaign::RunSpec;
-use super::campaign::{GpsFormat, ImuFormat};
+use super::campaign::ImuFormat;
 pub(super) use super::mcap_log::write_mcap;
 use super::run::{FaultRecord, RunData};
 use super::sensors::{GEOID_SEPARATION_M, GnssFix, GnssModel, Triad, m_s_to_kn};
@@ -426,12 +426,10 @@ pub(super) fn write_truth_json(
 impl FaultJson {
     /// A fault as the truth names it: kind, sensor, the file it is in, when.
     fn of(f: &FaultRecord, spec: &RunSpec) -> Self {
-        let file = match (f.source, spec.imu_format, spec.gps_format) {
-            ("imu", ImuFormat::Mcap, _) => "log.mcap",
-            ("imu", _, _) => "imu.csv",
-            (_, _, GpsFormat::Csv) => "gps.csv",
-            (_, _, GpsFormat::Nmea) => "gps.nmea",
-            (_, _, GpsFormat::Mcap) => "log.mcap",
+        let file = if f.source == "imu" {
+            spec.imu_format.file_name()
+        } else {
+            spec.gps_format.file_name()
         };
         FaultJson {
             kind: f.fault.as_str(),

@@ -50,16 +50,16 @@ pub fn write_run(run: &RunData, out_dir: &Path) -> Result<ManifestEntry, SynthEr
     std::fs::create_dir_all(&dir).map_err(|e| SynthError::io(&dir, e))?;
     let start_s = start_unix_s(spec);
     match spec.imu_format {
-        ImuFormat::Mcap => write_mcap(run, &dir.join("log.mcap"), start_s)?,
-        style => write_imu_csv(run, &dir.join("imu.csv"), style)?,
+        ImuFormat::Mcap => write_mcap(run, &dir.join(ImuFormat::Mcap.file_name()), start_s)?,
+        style => write_imu_csv(run, &dir.join(style.file_name()), style)?,
     }
     match (spec.gps_format, &run.gnss_model) {
         (_, None) | (GpsFormat::Mcap, _) => {}
         (GpsFormat::Csv, Some(model)) => {
-            write_gps_csv(&run.gnss, model, &dir.join("gps.csv"))?;
+            write_gps_csv(&run.gnss, model, &dir.join(GpsFormat::Csv.file_name()))?;
         }
         (GpsFormat::Nmea, Some(_)) => {
-            write_nmea(&run.gnss, &dir.join("gps.nmea"), start_s)?;
+            write_nmea(&run.gnss, &dir.join(GpsFormat::Nmea.file_name()), start_s)?;
         }
     }
     write_truth_csv(run, &dir.join("truth.csv"))?;
@@ -290,7 +290,12 @@ fn sources(spec: &RunSpec, start_s: i64) -> Vec<TrialSource> {
         GpsFormat::Mcap => {
             out.extend(["/gps/fix", "/gps/vel"].map(|topic| mcap_source(topic, R_REF_GNSS_M)))
         }
-        GpsFormat::Nmea => out.push(source("gps.nmea", "nmea", "FLU", R_REF_GNSS_M)),
+        GpsFormat::Nmea => out.push(source(
+            GpsFormat::Nmea.file_name(),
+            "nmea",
+            "FLU",
+            R_REF_GNSS_M,
+        )),
         GpsFormat::Csv => out.push(gps_csv_source()),
     }
     out
@@ -327,7 +332,7 @@ fn mcap_source(topic: &'static str, pos: [f64; 3]) -> TrialSource {
             unit: None,
             stamp: Some("header"),
         }),
-        ..source("log.mcap", "mcap", "FLU", pos)
+        ..source(ImuFormat::Mcap.file_name(), "mcap", "FLU", pos)
     }
 }
 
@@ -357,7 +362,7 @@ fn gps_csv_source() -> TrialSource {
             .into_iter()
             .map(|(ch, column, unit)| (ch, TrialChannel { column, unit }))
             .collect(),
-        ..source("gps.csv", "csv", "FLU", R_REF_GNSS_M)
+        ..source(GpsFormat::Csv.file_name(), "csv", "FLU", R_REF_GNSS_M)
     }
 }
 
@@ -387,7 +392,7 @@ fn imu_csv_source(style: ImuFormat, fs_hz: f64, offset_s: Option<i64>) -> TrialS
             stamp: None,
         }),
         channels: channels.collect(),
-        ..source("imu.csv", "csv", st.frame, R_REF_ACCEL_M)
+        ..source(style.file_name(), "csv", st.frame, R_REF_ACCEL_M)
     }
 }
 
