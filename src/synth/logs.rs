@@ -19,8 +19,8 @@ use chrono::Datelike;
 use serde::Serialize;
 
 use super::SynthError;
-use super::campaign::RunSpec;
 use super::campaign::ImuFormat;
+use super::campaign::RunSpec;
 pub(super) use super::mcap_log::write_mcap;
 use super::run::{FaultRecord, RunData};
 use super::sensors::{GEOID_SEPARATION_M, GnssFix, GnssModel, Triad, m_s_to_kn};
