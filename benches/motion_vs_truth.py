@@ -6,7 +6,8 @@ methods (default: the complementary filter and the aided INS), reads each run's
 ``motion.csv`` and the generator's ``truth.csv``, and prints per run and in all: heave
 RMS error (mean removed) against max(2 cm, 2 %) and max(5 cm, 5 %) of the truth's RMS,
 and the roll/pitch RMS errors, all inside the run's statistics window
-(``validity.window_s``). The figures of the README's aided-INS table come from it:
+(``validity.window_s``), and whether the run's check verdicts equal the truth's (a channel
+``truth.json`` lists in ``exceeds`` fails, the others pass). The figures of the README's aided-INS table come from it:
 
     cargo build --release
     target/release/seakeep synth --gnss rtk --out /tmp/camp-rtk
@@ -56,6 +57,13 @@ def errors(run: Path, out: Path):
     e["within_2"] = e["heave_m"] <= max(0.02, 0.02 * rms_truth)
     e["within_5"] = e["heave_m"] <= max(0.05, 0.05 * rms_truth)
     e["bound"] = tilt_bound_deg(run)
+    # The checks' verdicts against the truth's (a channel the truth lists in `exceeds`
+    # fails, the others pass).
+    exceeds = set(json.loads((run / "truth.json").read_text())["exceeds"])
+    e["verdicts"] = {c["channel"]: c["status"] for c in s["checks"]}
+    e["verdicts_equal"] = all(
+        st == ("fail" if ch in exceeds else "pass") for ch, st in e["verdicts"].items()
+    )
     # Normalised error squared per channel: (RMS error / the smoothed 1σ the INS reports)²,
     # 1 for a filter whose covariance matches its errors (an approximation of the NEES:
     # the record's RMS error against the median 1σ, three of the fifteen states).
@@ -107,6 +115,9 @@ def main():
             f" / {sum(c['pitch_rad'] <= args.tilt_target for c in col)}; aiding "
             f"{sorted({str(c['aiding']) for c in col})}"
         )
+        differ = [(name, r[m]["verdicts"]) for name, r in rows if not r[m]["verdicts_equal"]]
+        print(f"  verdicts equal to the truth's on {len(col) - len(differ)} of {len(col)}"
+              + "".join(f"; {name[:6]} {v}" for name, v in differ))
         # Against the unobservable level error each run's drawn accelerometer errors set.
         for i, axis in enumerate(("roll", "pitch")):
             k = axis + "_rad"

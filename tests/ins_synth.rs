@@ -379,3 +379,123 @@ fn rtk_heave_keeps_a_following_seas_slow_encounters() {
     assert!(err <= 0.02f64.max(0.02 * rms), "{err} of {rms}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The truth's verdict per channel (`fail` when `truth.json` lists it as exceeding).
+fn truth_verdict(truth_json: &std::path::Path, channel: &str) -> &'static str {
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(truth_json).unwrap()).unwrap();
+    let exceeds = t["exceeds"].as_array().unwrap();
+    if exceeds.iter().any(|c| c.as_str() == Some(channel)) {
+        "fail"
+    } else {
+        "pass"
+    }
+}
+
+/// Largest |estimate − truth| of `name` (heave with the window's mean error removed) over
+/// the window's samples that `valid` marks invalid, in SI units.
+fn worst_invalid_error(
+    out: &batch::RunOutput,
+    truth_csv: &std::path::Path,
+    est: &[f64],
+    name: &str,
+) -> f64 {
+    let truth = truth_column(truth_csv, name);
+    let w = out.window.clone();
+    let mean = if name == "heave_m" {
+        w.clone().map(|i| est[i] - truth[i]).sum::<f64>() / w.len() as f64
+    } else {
+        0.0
+    };
+    w.filter(|&i| !out.valid[i])
+        .map(|i| (est[i] - truth[i] - mean).abs())
+        .fold(0.0, f64::max)
+}
+
+/// A clipped accelerometer (the built-in campaign's hsb-27: ±2 g, its forward
+/// accelerometer clipping on most wave encounters, 11 % of the record) and half a
+/// second of missing IMU samples (hsb-34's logger stall), each with RTK height and
+/// velocity. The INS is told to doubt those samples
+/// ([`seakeep::motion::CLIP_EXCESS_STD`], [`seakeep::motion::MISSING_STD_OF_RANGE`]), so
+/// the aiding bridges them: before, the clipped run's INS diverged (heave 71 cm off,
+/// roll 12.6°, its innovations 1700 times their variance), and the gap's left a 0.7°
+/// pitch error and 9.5 cm of heave error. The validity rule judges the doubted samples
+/// by the smoother's own 1σ: the checks are no longer inconclusive, their verdicts are
+/// the truth's, and the true error of every doubted sample stays within the bound
+/// ([`seakeep::motion::validity::INS_BOUND_SIGMAS`] × 1σ).
+#[test]
+fn rtk_aiding_bridges_a_clipped_accelerometer_and_an_imu_gap() {
+    use seakeep::synth::campaign::{Fault, GpsFormat, ImuFormat, ImuGrade, plan};
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-faults-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut clipped = plan(40, 150.0, 200.0, 7).remove(26);
+    assert_eq!(clipped.faults, vec![Fault::Saturation]);
+    let mut gap = sea_run(5, 3, 40.0, seakeep::synth::encounter::Heading::Following);
+    gap.faults = vec![Fault::Gap];
+    for (spec, id) in [(&mut clipped, "clipped"), (&mut gap, "gap")] {
+        (spec.imu_format, spec.gps_format) = (ImuFormat::CsvSi, GpsFormat::Csv);
+        (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mems);
+        spec.id = id.into();
+    }
+    seakeep::synth::generate_runs(&[clipped, gap], &dir, "faults", 27).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let opts = ins_options(InsOptions::default());
+    for run in &campaign.runs {
+        let id = run.spec.id.clone();
+        let out = batch::process(&run.spec, &opts).unwrap();
+        let truth = dir.join(format!("{id}/truth.csv"));
+        let s = &out.summary;
+        let ins = s.methods.motion.ins.as_ref().unwrap();
+        let nis = ins.nis_mean.unwrap();
+        let (err, rms) = heave_error(&out, &truth);
+        let v = &s.validity;
+        eprintln!(
+            "{id}: heave error {err:.4} m of {rms:.3} m; NIS {nis:.2}; invalid heave {:.1} %, bound {:.3} m; attitude bound {:.3} deg",
+            100.0 * v.heave_faults.invalid_fraction,
+            v.heave_faults.error_bound,
+            v.attitude_faults.error_bound.to_degrees()
+        );
+        assert!(v.heave_faults.faults > 0, "{id}: the faults are found");
+        assert!(err <= 0.02f64.max(0.02 * rms), "{id}: {err} of {rms}");
+        assert!((0.1..=2.0).contains(&nis), "{id}: NIS {nis}");
+        assert!(v.heave_faults.invalid_fraction < 0.2, "{id}");
+        let m = &out.motion;
+        for (est, name, bound) in [
+            (&m.heave.position_m, "heave_m", v.heave_faults.error_bound),
+            (
+                &m.attitude.roll_rad,
+                "roll_rad",
+                v.attitude_faults.error_bound,
+            ),
+            (
+                &m.attitude.pitch_rad,
+                "pitch_rad",
+                v.attitude_faults.error_bound,
+            ),
+        ] {
+            let worst = worst_invalid_error(&out, &truth, est, name);
+            // Roll and pitch carry the level error no filter observes (a MEMS bias over
+            // g, up to 0.5°) besides what the fault adds.
+            let unobservable = if name == "heave_m" {
+                0.0
+            } else {
+                0.5f64.to_radians()
+            };
+            assert!(
+                worst <= bound + unobservable,
+                "{id} {name}: {worst} > {bound}"
+            );
+        }
+        let truth_json = dir.join(format!("{id}/truth.json"));
+        for c in &s.checks {
+            assert_eq!(
+                c.status.name(),
+                truth_verdict(&truth_json, &c.channel),
+                "{id} {}: {:?}",
+                c.channel,
+                c.reasons
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -131,6 +131,7 @@ fn run(tr: &Truth, opts: &MotionOptions) -> seakeep::motion::Motion {
         accel_position_m: tr.r,
         measured_attitude: None,
         gnss: None,
+        faults: &[],
     };
     reconstruct(&input, opts).unwrap()
 }
@@ -303,6 +304,7 @@ fn mismatched_and_empty_inputs_are_errors() {
         accel_position_m: [0.0; 3],
         measured_attitude: None,
         gnss: None,
+        faults: &[],
     };
     let e = reconstruct(&input, &MotionOptions::default())
         .unwrap_err()

@@ -54,6 +54,7 @@ fn every_run_of_the_campaign_is_reconstructed() {
             accel_position_m: R_REF_ACCEL_M,
             measured_attitude: None,
             gnss: None,
+            faults: &[],
         };
         let opts = MotionOptions {
             band: Band::Auto,

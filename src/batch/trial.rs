@@ -17,8 +17,9 @@ use crate::washout::{self, BoatMotion, WashoutSpec};
 use super::replay::{REPLAY_FILE, ReplayInput, write_replay};
 use super::series::{RunSeries, SeriesFormat};
 use super::summary::{Methods, NamedStats, PlatformSummary, RunSummary, SCHEMA};
-use super::validity::assess_validity;
+use super::validity::{assess_validity, input_faults};
 use crate::checks::Status;
+use crate::motion::validity::InputFault;
 
 /// What a run is processed with, beyond its trial description.
 #[derive(Debug, Clone)]
@@ -131,9 +132,10 @@ fn motion_stage(
     spec: &TrialSpec,
     opts: &ProcessOptions,
     data: &Ingested,
+    faults: &[InputFault],
 ) -> Result<(Motion, MotionOptions)> {
     let motion_opts = motion_options(spec, opts)?;
-    let input = imu_input(spec, data)?;
+    let input = imu_input(spec, data, faults)?;
     let motion = motion::reconstruct(&input, &motion_opts).map_err(|e| {
         Error::input(
             trial_path(spec),
@@ -234,7 +236,8 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
     };
     let data = ingest::load(spec).map_err(|e| Error::input(trial_path(spec), e.to_string()))?;
     lap(&mut timings.ingest);
-    let (motion, motion_opts) = motion_stage(spec, opts, &data)?;
+    let faults = input_faults(spec, &data);
+    let (motion, motion_opts) = motion_stage(spec, opts, &data, &faults)?;
     lap(&mut timings.motion);
     let t_s = data.t_s().to_vec();
     let fs = data.fs_hz();
@@ -242,7 +245,7 @@ pub fn process(spec: &TrialSpec, opts: &ProcessOptions) -> Result<RunOutput> {
     let edge = ((edge_s * fs) as usize).min(t_s.len() / 4);
     let inner = edge..t_s.len() - edge;
 
-    let validity = assess_validity(spec, &data, &motion, &motion_opts, inner.clone());
+    let validity = assess_validity(spec, &data, &faults, &motion, &motion_opts, inner.clone());
     let stats = stats_of(&motion, inner.clone(), fs)?;
     let impacts = impact_stats(
         &motion.a_up_mps2[inner.clone()],
@@ -371,7 +374,11 @@ fn motion_options(spec: &TrialSpec, opts: &ProcessOptions) -> Result<MotionOptio
 }
 
 /// The IMU channels of the ingested frame, with the accelerometer's position.
-fn imu_input<'a>(spec: &TrialSpec, data: &'a Ingested) -> Result<ImuInput<'a>> {
+fn imu_input<'a>(
+    spec: &TrialSpec,
+    data: &'a Ingested,
+    faults: &'a [InputFault],
+) -> Result<ImuInput<'a>> {
     let get = |name: &str| {
         data.channel(name).ok_or_else(|| {
             Error::input(
@@ -398,6 +405,7 @@ fn imu_input<'a>(spec: &TrialSpec, data: &'a Ingested) -> Result<ImuInput<'a>> {
         accel_position_m,
         measured_attitude,
         gnss: gnss_aiding(data),
+        faults,
     })
 }
 

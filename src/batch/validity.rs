@@ -11,7 +11,7 @@ use crate::ingest::trial::{Conditions, WaveHeading};
 use crate::ingest::{Ingested, TrialSpec};
 use crate::motion::validity::{
     FaultEffect, FaultKind, HeaveCoverage, Influence, InputFault, SeaConditions, Validity,
-    angle_influence, apply_faults, influence_of, motion_coverage,
+    angle_influence, apply_faults, apply_faults_aided, influence_of, motion_coverage,
 };
 use crate::motion::{AttitudeMethod, HeaveMethod, Motion, MotionOptions, heave};
 
@@ -31,8 +31,8 @@ const ATTITUDE_INPUTS: [usize; 3] = [3, 4, 5];
 const INS_ATTITUDE_INPUTS: [usize; 6] = [0, 1, 2, 3, 4, 5];
 /// The INS's outputs are judged unreliable when its mean normalised innovation squared
 /// leaves this band: its noise model then does not fit the data by an order of magnitude
-/// (a consistent filter gives 1; the built-in RTK runs give 0.02-2 but for the clipped
-/// run's 1700).
+/// (a consistent filter gives 1; the built-in RTK runs give 0.26-2.1; the clipped run
+/// gave 1700 before the INS was told to doubt its clipped samples, 0.40 since).
 pub const INS_NIS_RANGE: [f64; 2] = [0.01, 10.0];
 
 /// The validity of one run.
@@ -54,6 +54,71 @@ fn attitude_crossover_hz(motion: &Motion, opts: &MotionOptions) -> f64 {
         // crossover (a 20 % longer influence than the complementary filter's default).
         AttitudeMethod::Ins(_) => 0.02,
     }
+}
+
+/// The faults' effects on heave and on roll/pitch, marking their invalid samples: by the
+/// GNSS-aided INS's smoothed 1σ for what it estimated (when it fits its data), else by
+/// the estimators' impulse responses.
+fn fault_effects(
+    (heave_valid, attitude_valid): (&mut [bool], &mut [bool]),
+    window: &Range<usize>,
+    faults: &[InputFault],
+    motion: &Motion,
+    opts: &MotionOptions,
+    raw: &[&[f64]; 6],
+) -> (FaultEffect, FaultEffect) {
+    let (n, fs) = (motion.len(), motion.fs_hz);
+    // A GNSS-aided INS that fits its data doubted the faulty samples and bridged them
+    // with its aiding: its smoothed 1σ says how far a fault spoils what it estimated.
+    let aided = motion
+        .ins_std
+        .as_ref()
+        .filter(|_| ins_misfit(motion).is_none());
+    let heave_faults = match aided.and_then(|s| s.heave_m.as_deref()) {
+        Some(std) => apply_faults_aided(heave_valid, window, faults, &INS_ATTITUDE_INPUTS, std, fs),
+        None => apply_faults(
+            heave_valid,
+            window,
+            faults,
+            &HEAVE_INPUTS,
+            heave_influence(motion, opts, n, fs),
+            raw,
+            fs,
+        ),
+    };
+    let ins = matches!(motion.info.attitude, AttitudeMethod::Ins(_));
+    let attitude_faults = match aided {
+        Some(s) => {
+            let std: Vec<f64> = s
+                .roll_rad
+                .iter()
+                .zip(&s.pitch_rad)
+                .map(|(r, p)| r.max(*p))
+                .collect();
+            apply_faults_aided(
+                attitude_valid,
+                window,
+                faults,
+                &INS_ATTITUDE_INPUTS,
+                &std,
+                fs,
+            )
+        }
+        None => apply_faults(
+            attitude_valid,
+            window,
+            faults,
+            if ins {
+                &INS_ATTITUDE_INPUTS
+            } else {
+                &ATTITUDE_INPUTS
+            },
+            angle_influence(attitude_crossover_hz(motion, opts), fs),
+            raw,
+            fs,
+        ),
+    };
+    (heave_faults, attitude_faults)
 }
 
 /// The INS's mean normalised innovation squared when it is outside [`INS_NIS_RANGE`]: its
@@ -80,43 +145,24 @@ fn invalidate_all(mask: &mut [bool], effect: &mut FaultEffect, window_len: usize
 pub fn assess_validity(
     spec: &TrialSpec,
     data: &Ingested,
+    faults: &[InputFault],
     motion: &Motion,
     opts: &MotionOptions,
     window: Range<usize>,
 ) -> RunValidity {
     let n = motion.len();
     let fs = motion.fs_hz;
-    let empty: &[f64] = &[];
-    let raw: [&[f64]; 6] = IMU.map(|c| data.channel(c).unwrap_or(empty));
-    let clip_min_run = spec.quality.clip_min_run;
-    let faults = input_faults(&raw, clip_min_run);
+    let raw = imu_channels(data);
     let in_window = |i: usize| window.contains(&i);
     let mut heave_valid: Vec<bool> = (0..n).map(in_window).collect();
     let mut attitude_valid = heave_valid.clone();
-    let heave_influence = heave_influence(motion, opts, n, fs);
-    let crossover = attitude_crossover_hz(motion, opts);
-    let mut heave_faults = apply_faults(
-        &mut heave_valid,
+    let (mut heave_faults, mut attitude_faults) = fault_effects(
+        (&mut heave_valid, &mut attitude_valid),
         &window,
-        &faults,
-        &HEAVE_INPUTS,
-        heave_influence,
+        faults,
+        motion,
+        opts,
         &raw,
-        fs,
-    );
-    let ins = matches!(motion.info.attitude, AttitudeMethod::Ins(_));
-    let mut attitude_faults = apply_faults(
-        &mut attitude_valid,
-        &window,
-        &faults,
-        if ins {
-            &INS_ATTITUDE_INPUTS
-        } else {
-            &ATTITUDE_INPUTS
-        },
-        angle_influence(crossover, fs),
-        &raw,
-        fs,
     );
     if let Some(nis) = ins_misfit(motion) {
         for (mask, effect) in [
@@ -187,8 +233,15 @@ impl RunValidity {
     }
 }
 
-/// Missing (NaN) and clipped runs of the six IMU channels on the trial's time base.
-fn input_faults(raw: &[&[f64]; 6], clip_min_run: usize) -> Vec<InputFault> {
+/// The six IMU channels as ingested (empty where a channel is absent).
+fn imu_channels(data: &Ingested) -> [&[f64]; 6] {
+    IMU.map(|c| data.channel(c).unwrap_or(&[]))
+}
+
+/// Missing (NaN) and clipped runs of the six IMU channels on the trial's time base, by
+/// ingest's rules with the trial's `[quality]` settings.
+pub fn input_faults(spec: &TrialSpec, data: &Ingested) -> Vec<InputFault> {
+    let (raw, clip_min_run) = (imu_channels(data), spec.quality.clip_min_run);
     let mut out = Vec::new();
     for (channel, x) in raw.iter().enumerate() {
         let mut i = 0;

@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::validity::{FaultKind, InputFault, LOCAL_RANGE_S};
 use super::{Attitude, AttitudeMethod, ins};
 use crate::ingest::units::STANDARD_GRAVITY_MPS2;
 
@@ -165,6 +166,106 @@ pub enum Strapdown {
     Rectangle,
 }
 
+/// A clipped sample's unknown excess beyond the clip, 1σ, as a multiple of how far the
+/// clip lies from the channel's mean within [`LOCAL_RANGE_S`]: 1, a pulse that goes on
+/// beyond the clip as far again as it rose to it.
+pub const CLIP_EXCESS_STD: f64 = 1.0;
+/// A missing, interpolated sample's unknown error, 1σ, as a fraction of the channel's
+/// range within [`LOCAL_RANGE_S`]: 0.5, the interpolation anywhere in that range.
+pub const MISSING_STD_OF_RANGE: f64 = 0.5;
+
+/// An IMU step the filter is told to doubt ([`ins::AidedIns::doubt_next_sample`]): the
+/// variances of its specific force's and rate's unknown errors, body axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Doubt {
+    /// The step (sample) it applies to.
+    pub step: usize,
+    /// Accelerometer error variance, (m/s²)².
+    pub accel_var: ins::Vec3,
+    /// Gyro error variance, (rad/s)².
+    pub gyro_var: ins::Vec3,
+}
+
+/// The doubtful steps of `faults` on the six (gap-filled) IMU series `x` (`accel_x..z`
+/// m/s², `gyro_x..z` rad/s), sorted by step. A fault's error is one pulse over its run,
+/// not white noise: its per-sample variance is `σ² · len`, so that the `len` steps'
+/// sum reaches the run's full `(σ len dt)²` of a constant error. A fault at sample `k`
+/// also spoils step `k - 1`, whose trapezoid ([`Strapdown::Trapezoid`]) averages it in.
+pub(super) fn doubts(faults: &[InputFault], x: [&[f64]; 6], fs: f64) -> Vec<Doubt> {
+    let mut by_step = std::collections::BTreeMap::<usize, (ins::Vec3, ins::Vec3)>::new();
+    let w = (LOCAL_RANGE_S * fs) as usize;
+    for f in faults.iter().filter(|f| f.channel < 6 && f.len > 0) {
+        let s = x[f.channel];
+        let (lo, hi) = (
+            f.start.saturating_sub(w),
+            (f.start + f.len + w).min(s.len()),
+        );
+        if f.start >= s.len() {
+            continue;
+        }
+        let around = &s[lo..hi];
+        let std = match f.kind {
+            FaultKind::Clipped => {
+                let mean = around.iter().sum::<f64>() / around.len() as f64;
+                CLIP_EXCESS_STD * (s[f.start] - mean).abs()
+            }
+            FaultKind::Missing => {
+                let (mn, mx) = around
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                        (a.min(*v), b.max(*v))
+                    });
+                MISSING_STD_OF_RANGE * (mx - mn)
+            }
+        };
+        let var = std * std * f.len as f64;
+        if !var.is_finite() {
+            continue;
+        }
+        let end = (f.start + f.len).min(s.len());
+        for k in f.start.saturating_sub(1)..end {
+            let e = by_step
+                .entry(k)
+                .or_insert((ins::Vec3::zeros(), ins::Vec3::zeros()));
+            let slot = if f.channel < 3 { &mut e.0 } else { &mut e.1 };
+            slot[f.channel % 3] = slot[f.channel % 3].max(var);
+        }
+    }
+    by_step
+        .into_iter()
+        .map(|(step, (accel_var, gyro_var))| Doubt {
+            step,
+            accel_var,
+            gyro_var,
+        })
+        .collect()
+}
+
+/// Runs the filter over the samples, telling it of each doubtful step before it: `step`
+/// gives the aiding of sample `k` (and may read the filter).
+fn run_filter<const N: usize>(
+    smoother: &mut ins::Smoother<N>,
+    (f, w): ([&[f64]; 3], [&[f64]; 3]),
+    how: Strapdown,
+    doubts: &[Doubt],
+    mut step: impl FnMut(usize, &ins::ImuSample, &ins::Smoother<N>) -> ins::Aiding,
+    mut after: impl FnMut(usize, &ins::Aiding, &ins::Smoother<N>),
+) {
+    let mut next = doubts.iter().peekable();
+    for k in 0..f[0].len() {
+        let imu = strapdown_sample(f, w, k, how);
+        let aid = step(k, &imu, smoother);
+        while next.peek().is_some_and(|d| d.step < k) {
+            next.next();
+        }
+        if let Some(d) = next.peek().filter(|d| d.step == k) {
+            smoother.doubt_next_sample(d.accel_var, d.gyro_var);
+        }
+        smoother.update(&imu, &aid);
+        after(k, &aid, smoother);
+    }
+}
+
 /// The IMU sample that drives the strapdown step from `k` (see [`Strapdown`]); the last
 /// sample, with no successor, as it is.
 fn strapdown_sample(f: [&[f64]; 3], w: [&[f64]; 3], k: usize, how: Strapdown) -> ins::ImuSample {
@@ -208,17 +309,21 @@ pub(super) fn ins_attitude(
     fs: f64,
     g: f64,
     o: &InsOptions,
+    doubts: &[Doubt],
 ) -> (Attitude, InsEstimates) {
     let params = ins_params(fs, g, o, [1.0, 1.0, o.accel.bias_stability]);
     let n = f[0].len();
     let filter = ins::AidedIns12::new(&params, ins::NominalState::default())
         .expect("12 error states are built");
     let mut smoother = ins::Smoother::new(filter, n, true);
-    let vru = ins::Aiding::vru();
-    for k in 0..n {
-        let imu = strapdown_sample(f, w, k, o.strapdown);
-        smoother.update(&imu, &vru);
-    }
+    run_filter(
+        &mut smoother,
+        (f, w),
+        o.strapdown,
+        doubts,
+        |_, _, _| ins::Aiding::vru(),
+        |_, _, _| {},
+    );
     let smoothed = smoother.smooth();
     let (roll_rad, pitch_rad) = smoothed
         .states
@@ -248,6 +353,7 @@ pub(super) fn ins_aided(
     g: f64,
     o: &InsOptions,
     gnss: &GnssAiding<'_>,
+    doubts: &[Doubt],
 ) -> Option<Aided> {
     let n = f[0].len();
     let step = ((fs / gnss.rate_hz).round() as usize).clamp(1, n);
@@ -285,8 +391,7 @@ pub(super) fn ins_aided(
     let (mut used_h, mut used_v, mut rtk_class_h) = (false, false, false);
     // Normalised innovations squared of the GNSS epochs' scalar updates: (sum, count).
     let mut nis = (0.0, 0usize);
-    for k in 0..n {
-        let imu = strapdown_sample(f, w, k, o.strapdown);
+    let epoch_aiding = |k: usize, imu: &ins::ImuSample, s: &ins::Smoother<15>| {
         // Without GNSS velocity the horizontal channels get the VRU's pseudo-measurements
         // (zero position and velocity, loosely): a boat at a steady speed has no
         // horizontal acceleration to integrate, and without them the level drifts.
@@ -295,44 +400,56 @@ pub(super) fn ins_aided(
         } else {
             ins::Aiding::default()
         };
-        if k % step == 0 {
-            let std =
-                finite(gnss.alt_std_m, k).unwrap_or_else(|| default_alt_std_m(finite(gnss.fix, k)));
-            // A standalone receiver's height wanders by metres over minutes: modelled as
-            // white it would pull the heave along; with a Doppler vertical velocity it is
-            // left out (without one it is all the vertical channel has).
-            let height_helps = std <= MAX_ALT_STD_WITH_VELOCITY_M || !vertical_velocity;
-            if let Some(h) = finite(gnss.alt_m, k).filter(|_| height_helps) {
-                let mut pos = aid.pos.unwrap_or(ins::VecAiding {
-                    value: ins::Vec3::repeat(f64::NAN),
-                    var: ins::Vec3::repeat(f64::NAN),
-                });
-                pos.value[2] = h;
-                pos.var[2] = std * std;
-                aid.pos = Some(pos);
-                used_h = true;
-                rtk_class_h |= std <= MAX_ALT_STD_WITH_VELOCITY_M;
-            }
-            if let Some(v_ant) = vel(k) {
-                // The antenna's velocity less the rotation's share, ω × l in the world.
-                let r = smoother.ins().state().rot();
-                let v = v_ant - r * imu.w.cross(&lever);
-                let std = finite(gnss.vel_std_mps, k).unwrap_or(DEFAULT_GNSS_VEL_STD_MPS);
-                aid.vel = Some(ins::VecAiding {
-                    value: v,
-                    var: ins::Vec3::repeat(std * std),
-                });
-                used_v = true;
-            }
+        if !k.is_multiple_of(step) {
+            return aid;
         }
-        smoother.update(&imu, &aid);
-        if k % step == 0 && (aid.pos.is_some() || aid.vel.is_some()) {
-            let (sum, m) = smoother.ins().nis();
+        let std =
+            finite(gnss.alt_std_m, k).unwrap_or_else(|| default_alt_std_m(finite(gnss.fix, k)));
+        // A standalone receiver's height wanders by metres over minutes: modelled as
+        // white it would pull the heave along; with a Doppler vertical velocity it is
+        // left out (without one it is all the vertical channel has).
+        let height_helps = std <= MAX_ALT_STD_WITH_VELOCITY_M || !vertical_velocity;
+        if let Some(h) = finite(gnss.alt_m, k).filter(|_| height_helps) {
+            let mut pos = aid.pos.unwrap_or(ins::VecAiding {
+                value: ins::Vec3::repeat(f64::NAN),
+                var: ins::Vec3::repeat(f64::NAN),
+            });
+            pos.value[2] = h;
+            pos.var[2] = std * std;
+            aid.pos = Some(pos);
+            used_h = true;
+            rtk_class_h |= std <= MAX_ALT_STD_WITH_VELOCITY_M;
+        }
+        if let Some(v_ant) = vel(k) {
+            // The antenna's velocity less the rotation's share, ω × l in the world.
+            let r = s.ins().state().rot();
+            let v = v_ant - r * imu.w.cross(&lever);
+            let std = finite(gnss.vel_std_mps, k).unwrap_or(DEFAULT_GNSS_VEL_STD_MPS);
+            aid.vel = Some(ins::VecAiding {
+                value: v,
+                var: ins::Vec3::repeat(std * std),
+            });
+            used_v = true;
+        }
+        aid
+    };
+    let count_nis = |k: usize, aid: &ins::Aiding, s: &ins::Smoother<15>| {
+        if k.is_multiple_of(step) && (aid.pos.is_some() || aid.vel.is_some()) {
+            let (sum, m) = s.ins().nis();
             nis.0 += sum;
             nis.1 += m;
         }
-    }
+    };
+    run_filter(
+        &mut smoother,
+        (f, w),
+        o.strapdown,
+        doubts,
+        epoch_aiding,
+        count_nis,
+    );
     let smoothed = smoother.smooth();
+    let std = InsStd::of(&smoothed, rtk_class_h);
     let mut roll = Vec::with_capacity(n);
     let mut pitch = Vec::with_capacity(n);
     let mut z = Vec::with_capacity(n);
@@ -361,6 +478,7 @@ pub(super) fn ins_aided(
         estimates: InsEstimates::of(&smoothed, rtk_class_h.then_some(9)).with_nis(nis),
         height_m: rtk_class_h.then_some(z),
         aiding: what,
+        std,
     })
 }
 
@@ -374,6 +492,32 @@ pub(super) struct Aided {
     pub height_m: Option<Vec<f64>>,
     /// What aided it.
     pub aiding: String,
+    /// The smoothed 1σ per sample.
+    pub std: InsStd,
+}
+
+/// The aided INS's smoothed 1σ per sample: what the validity rule judges a fault's
+/// effect by when GNSS aided the filter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InsStd {
+    /// Of the height, m, when heave is the INS's.
+    pub heave_m: Option<Vec<f64>>,
+    /// Of roll (the body-x attitude error), rad.
+    pub roll_rad: Vec<f64>,
+    /// Of pitch, rad.
+    pub pitch_rad: Vec<f64>,
+}
+
+impl InsStd {
+    /// From a smoothed 15-state trajectory; the height's when `heave` (it is the INS's).
+    fn of(t: &ins::Trajectory<15>, heave: bool) -> Self {
+        let col = |k: usize| t.p_diag.iter().map(|p| p[k].max(0.0).sqrt()).collect();
+        InsStd {
+            heave_m: heave.then(|| col(2)),
+            roll_rad: col(6),
+            pitch_rad: col(7),
+        }
+    }
 }
 
 /// What the INS estimated besides the motion, for the summary: the sensor biases and the
@@ -465,4 +609,54 @@ fn horizontal_vru() -> ins::Aiding {
         a.var[2] = f64::NAN;
     }
     vru
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A clipped run doubts its samples by the clip's height above the local mean, a
+    /// missing one by half the local range, both as one pulse over the run, and each
+    /// also the step before it (whose trapezoid averages the first sample in).
+    #[test]
+    fn doubts_follow_the_faults() {
+        let fs = 10.0;
+        let mut az = vec![1.0; 40];
+        az[20..24].iter_mut().for_each(|v| *v = 3.0);
+        let gx: Vec<f64> = (0..40)
+            .map(|k| if k % 2 == 0 { 0.2 } else { -0.2 })
+            .collect();
+        let zero = vec![0.0; 40];
+        let x = [&zero[..], &zero[..], &az[..], &gx[..], &zero[..], &zero[..]];
+        let faults = [
+            InputFault {
+                channel: 2,
+                kind: FaultKind::Clipped,
+                start: 20,
+                len: 4,
+            },
+            InputFault {
+                channel: 3,
+                kind: FaultKind::Missing,
+                start: 30,
+                len: 2,
+            },
+        ];
+        let d = doubts(&faults, x, fs);
+        let steps: Vec<usize> = d.iter().map(|d| d.step).collect();
+        assert_eq!(steps, vec![19, 20, 21, 22, 23, 29, 30, 31]);
+        // Mean within ±1 s (samples 10..34): (20 · 1 + 4 · 3) / 24; the clip 3 above it.
+        let sigma = 3.0 - 32.0 / 24.0;
+        assert!(
+            (d[0].accel_var[2] - sigma * sigma * 4.0).abs() < 1e-12,
+            "{:?}",
+            d[0]
+        );
+        assert_eq!(d[0].accel_var[0], 0.0);
+        assert_eq!(d[0].gyro_var, ins::Vec3::zeros());
+        // Range 0.4 within ±1 s: σ = 0.2, over 2 samples.
+        assert!((d[5].gyro_var[0] - 0.04 * 2.0).abs() < 1e-12, "{:?}", d[5]);
+        assert_eq!(d[5].accel_var, ins::Vec3::zeros());
+        assert!(doubts(&[], x, fs).is_empty());
+    }
 }

@@ -505,6 +505,15 @@ pub struct AidedIns<const N: usize> {
     meas: [ScalarMeas<N>; MAX_SCALAR_UPDATES],
     /// Normalised innovation squared of the last update, and its dimension.
     nis: (f64, usize),
+    /// Variances of the next sample's unknown IMU error, accelerometer (m/s²)² and gyro
+    /// (rad/s)² per body axis ([`AidedIns::doubt_next_sample`]), added to the next
+    /// propagation's `Q` and then cleared.
+    doubt: Option<(Vec3, Vec3)>,
+    /// Whether `p_prior` is `Φ P Φᵀ + Q` exactly (no doubt added), so that the smoother
+    /// can rebuild it from the last `P`.
+    p_prior_plain: bool,
+    /// Whether the last update started from a plain `p_prior`.
+    step_prior_plain: bool,
 }
 
 /// Where `Φ` was evaluated: attitude (body → nav) and bias-compensated IMU
@@ -572,6 +581,9 @@ impl<const N: usize> AidedIns<N> {
             },
             meas: [ScalarMeas::zero(); MAX_SCALAR_UPDATES],
             nis: (0.0, 0),
+            doubt: None,
+            p_prior_plain: true,
+            step_prior_plain: true,
         })
     }
 
@@ -611,6 +623,18 @@ impl<const N: usize> AidedIns<N> {
     /// sequential scalar updates of the last step, and their number.
     pub fn nis(&self) -> (f64, usize) {
         self.nis
+    }
+
+    /// Declares the IMU sample of the next [`update`](Self::update) doubtful (a clipped
+    /// or a missing, interpolated sample): its specific force and rate carry an unknown
+    /// error of variance `accel_var` ((m/s²)², body axes) and `gyro_var` ((rad/s)²),
+    /// white over the sample, so that the propagation from it adds
+    /// `dt² R diag(accel_var) Rᵀ` to the velocity block of `Q` and `dt² diag(gyro_var)`
+    /// to the attitude block. The aiding then corrects what the sample got wrong instead
+    /// of the filter trading it into the attitude and the biases. Not a part of
+    /// smsfusion's filter: without a call the filter is exactly its.
+    pub fn doubt_next_sample(&mut self, accel_var: Vec3, gyro_var: Vec3) {
+        self.doubt = Some((accel_var, gyro_var));
     }
 
     /// `Φ` at a linearisation point.
@@ -679,6 +703,7 @@ impl<const N: usize> AidedIns<N> {
         let r = rot_from_q(&q);
         let mut dx = SVector::<f64, N>::zeros();
         self.p = self.p_prior;
+        self.step_prior_plain = self.p_prior_plain;
         let p = &mut self.p;
         let mut nis = 0.0;
         let mut n_meas = 0;
@@ -765,6 +790,25 @@ impl<const N: usize> AidedIns<N> {
         let w_new = imu.w - self.ins.bias_gyro;
         strapdown(&mut self.ins, &f_ins, &w_new, &self.g_n, self.dt);
         self.p_prior = self.propagate(&phi, &r, &self.p);
+        self.add_doubt(&r);
+    }
+
+    /// Adds a doubted sample's noise ([`Self::doubt_next_sample`]) at attitude `r` to
+    /// `p_prior`, and notes whether `p_prior` is plain.
+    #[inline(always)]
+    fn add_doubt(&mut self, r: &Matrix3<f64>) {
+        self.p_prior_plain = self.doubt.is_none();
+        let Some((acc, gyro)) = self.doubt.take() else {
+            return;
+        };
+        let dt2 = self.dt * self.dt;
+        let v = (r * Matrix3::from_diagonal(&(acc * dt2))) * r.transpose();
+        for i in 0..3 {
+            for j in 0..3 {
+                self.p_prior[(3 + i, 3 + j)] += v[(i, j)];
+            }
+            self.p_prior[(6 + i, 6 + i)] += dt2 * gyro[i];
+        }
     }
 
     /// `Φ P Φᵀ + Q` with `Q` at attitude `r` (the smoother repeats it bit for
@@ -1224,7 +1268,7 @@ pub struct Smoother<const N: usize> {
     /// Diagonal of the a-posteriori `P` of each step.
     p_diags: Vec<SVector<f64, N>>,
     /// Steps whose a-posteriori `P` is stored: every step with a measurement
-    /// update, and at least every [`CHECKPOINT_EVERY`] steps. In between,
+    /// update or after a doubtful sample, and at least every [`CHECKPOINT_EVERY`] steps. In between,
     /// `P_{k+1} = Φ_k P_k Φ_kᵀ + Q_k` exactly, and the sweep recomputes it.
     checkpoints: Vec<usize>,
     /// `P` at each checkpoint, packed ([`packed_len`] entries each).
@@ -1284,6 +1328,11 @@ impl<const N: usize> Smoother<N> {
         self.meas_end.clear();
     }
 
+    /// See [`AidedIns::doubt_next_sample`].
+    pub fn doubt_next_sample(&mut self, accel_var: Vec3, gyro_var: Vec3) {
+        self.ins.doubt_next_sample(accel_var, gyro_var);
+    }
+
     /// Forward filter step (see [`AidedIns::update`]) and buffer it.
     pub fn update(&mut self, imu: &ImuSample, aid: &Aiding) {
         self.ins.update(imu, aid);
@@ -1307,7 +1356,9 @@ impl<const N: usize> Smoother<N> {
             Some(&c) => k - c >= CHECKPOINT_EVERY,
             None => true,
         };
-        if n_meas > 0 || due {
+        // A step whose prior had a doubtful sample's noise added cannot be rebuilt by
+        // propagation from the one before: its `P` is stored.
+        if n_meas > 0 || due || !ins.step_prior_plain {
             self.checkpoints.push(k);
             pack(&ins.p, &mut self.ps);
         }
@@ -1704,6 +1755,19 @@ mod tests {
         n: usize,
         vector_builds: bool,
     ) -> (Smoother<N>, Vec<SMatrix<f64, N, N>>) {
+        synthetic_run_doubting(n, vector_builds, &(0..0))
+    }
+
+    /// Variances of the doubted samples of [`synthetic_run_doubting`]: accelerometer
+    /// (m/s²)², gyro (rad/s)².
+    const DOUBT: (f64, f64) = (4.0, 0.1);
+
+    /// [`synthetic_run`] with the samples of `doubted` declared doubtful ([`DOUBT`]).
+    fn synthetic_run_doubting<const N: usize>(
+        n: usize,
+        vector_builds: bool,
+        doubted: &std::ops::Range<usize>,
+    ) -> (Smoother<N>, Vec<SMatrix<f64, N, N>>) {
         let mut ps = Vec::new();
         let mut p = InsParams::new(100.0).with_p0_std(1.0, 0.1, 0.05, 0.01, 0.001);
         p.lever_arm = Vec3::new(0.5, -0.2, -1.0);
@@ -1732,6 +1796,9 @@ mod tests {
             }
             if k % 100 == 0 {
                 aid.gravity_ref_var = Some(Vec3::repeat(1e-3));
+            }
+            if doubted.contains(&k) {
+                sm.doubt_next_sample(Vec3::repeat(DOUBT.0), Vec3::repeat(DOUBT.1));
             }
             if vector_builds {
                 sm.update(&imu, &aid);
@@ -1772,7 +1839,29 @@ mod tests {
     /// on the same forward run.
     #[test]
     fn bryson_frazier_equals_dense_rts() {
-        let (sm, p_fwd) = synthetic_run::<15>(400, true);
+        dense_rts_check(&(0..0));
+    }
+
+    /// The same with a run of doubted samples between two aiding epochs (their extra
+    /// `Q` in the dense pass; the smoother stores each of their `P`s instead of
+    /// rebuilding it).
+    #[test]
+    fn bryson_frazier_equals_dense_rts_over_doubted_samples() {
+        let doubted = 153..178;
+        let (plain, _) = synthetic_run::<15>(400, true);
+        let (sm, _) = synthetic_run_doubting::<15>(400, true, &doubted);
+        // The step after each doubted one is a checkpoint.
+        assert!((154..=178).all(|k| sm.checkpoints.contains(&k)));
+        assert!(!(154..=178).all(|k| plain.checkpoints.contains(&k)));
+        // The doubt raises the velocity and attitude uncertainty over the run.
+        let (fp, fd) = (plain.forward(), sm.forward());
+        assert!(fd.p_diag[177][5] > 10.0 * fp.p_diag[177][5]);
+        assert!(fd.p_diag[177][6] > 2.0 * fp.p_diag[177][6]);
+        dense_rts_check(&doubted);
+    }
+
+    fn dense_rts_check(doubted: &std::ops::Range<usize>) {
+        let (sm, p_fwd) = synthetic_run_doubting::<15>(400, true, doubted);
         let n = sm.len();
         let s = sm.smooth();
         let q = |k: usize| {
@@ -1789,6 +1878,16 @@ mod tests {
                 qd[(6 + i, 6 + i)] = ins.dt * ins.psd_gyro;
                 qd[(9 + i, 9 + i)] = ins.dt * ins.psd_bacc;
                 qd[(12 + i, 12 + i)] = ins.dt * ins.psd_bgyro;
+            }
+            if doubted.contains(&k) {
+                let dt2 = ins.dt * ins.dt;
+                let v = r * (dt2 * DOUBT.0) * r.transpose();
+                for i in 0..3 {
+                    for j in 0..3 {
+                        qd[(3 + i, 3 + j)] += v[(i, j)];
+                    }
+                    qd[(6 + i, 6 + i)] += dt2 * DOUBT.1;
+                }
             }
             qd
         };

@@ -30,11 +30,11 @@ use crate::dsp::DspError;
 use crate::dsp::design::{BandType, Family, IirSpec};
 use crate::dsp::integrate::{FftIntegrator, Phase};
 
-use aided::{ATTITUDE_ONLY, ins_aided, ins_attitude};
+use aided::{ATTITUDE_ONLY, Doubt, doubts, ins_aided, ins_attitude};
 pub use aided::{
-    DEFAULT_GNSS_ALT_STD_M, DEFAULT_GNSS_VEL_STD_MPS, GnssAiding, INS_HEAVE_LOW_HZ, InsEstimates,
-    InsOptions, MAX_ALT_STD_WITH_VELOCITY_M, MIN_SPEED_FOR_COURSE_MPS, Strapdown,
-    default_alt_std_m,
+    CLIP_EXCESS_STD, DEFAULT_GNSS_ALT_STD_M, DEFAULT_GNSS_VEL_STD_MPS, GnssAiding,
+    INS_HEAVE_LOW_HZ, InsEstimates, InsOptions, InsStd, MAX_ALT_STD_WITH_VELOCITY_M,
+    MIN_SPEED_FOR_COURSE_MPS, MISSING_STD_OF_RANGE, Strapdown, default_alt_std_m,
 };
 pub use attitude::{Attitude, Complementary};
 pub use heave::{AutoBand, ChainFilters, Heave, HeaveMethod};
@@ -86,6 +86,11 @@ pub struct ImuInput<'a> {
     /// GNSS height and velocity on the same time base, for the aided INS
     /// ([`AttitudeMethod::Ins`]); `None` when the trial has none.
     pub gnss: Option<GnssAiding<'a>>,
+    /// The input faults (clipped and missing runs, found by ingest's rules): the INS
+    /// doubts those samples ([`CLIP_EXCESS_STD`], [`MISSING_STD_OF_RANGE`]) and lets its
+    /// aiding bridge them; the other methods do not use them (validity judges their
+    /// effect).
+    pub faults: &'a [validity::InputFault],
 }
 
 /// How roll and pitch are estimated.
@@ -260,6 +265,8 @@ pub struct Motion {
     pub pitch_accel_radps2: Vec<f64>,
     /// World-vertical acceleration before integration, m/s².
     pub a_up_mps2: Vec<f64>,
+    /// The smoothed 1σ per sample when a GNSS-aided INS gave the attitude.
+    pub ins_std: Option<InsStd>,
     /// How it was computed.
     pub info: MotionInfo,
 }
@@ -333,11 +340,17 @@ pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion,
     let rate_hi = opts.rate_band_hi_hz.min(0.4 * fs);
     let f = reference_force(&raw, fs, rate_hi, input.accel_position_m)?;
     let f_ref = [&f[0][..], &f[1][..], &f[2][..]];
-    let (attitude, a_up, ins) = attitude_and_vertical(f_ref, gyro, fs, opts, &opts.attitude)?;
+    let doubted = match opts.attitude {
+        AttitudeMethod::Ins(_) => doubts(input.faults, raw.each_ref().map(|x| &x[..]), fs),
+        _ => Vec::new(),
+    };
+    let (attitude, a_up, ins) =
+        attitude_and_vertical(f_ref, gyro, fs, opts, &opts.attitude, &doubted)?;
     let mut est = Estimate {
         attitude,
         a_up,
         ins,
+        ins_std: None,
         method: opts.attitude,
     };
     let choice = choose_band(f_ref, gyro, fs, opts, &mut est)?;
@@ -347,6 +360,7 @@ pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion,
     let aiding = aid_with_gnss(
         input,
         (f_ref, gyro),
+        &doubted,
         opts,
         &mut est,
         &mut heave,
@@ -365,6 +379,7 @@ pub fn reconstruct(input: &ImuInput<'_>, opts: &MotionOptions) -> Result<Motion,
         roll_accel_radps2: roll_accel,
         pitch_accel_radps2: pitch_accel,
         a_up_mps2: est.a_up,
+        ins_std: est.ins_std,
         info: MotionInfo {
             attitude: est.method,
             heave: opts.heave,
@@ -441,6 +456,7 @@ struct Estimate {
     attitude: Attitude,
     a_up: Vec<f64>,
     ins: Option<InsEstimates>,
+    ins_std: Option<InsStd>,
     method: AttitudeMethod,
 }
 
@@ -487,7 +503,8 @@ fn choose_band(
                 crossover_hz: limit,
                 ..c
             });
-            (est.attitude, est.a_up, _) = attitude_and_vertical(f_ref, gyro, fs, opts, &slower)?;
+            (est.attitude, est.a_up, _) =
+                attitude_and_vertical(f_ref, gyro, fs, opts, &slower, &[])?;
             est.method = slower;
             b = heave::auto_band(&est.a_up, fs).map_err(at("automatic band"))?;
         }
@@ -531,6 +548,7 @@ fn integrate_heave(
 fn aid_with_gnss(
     input: &ImuInput<'_>,
     (f_ref, gyro): ([&[f64]; 3], [&[f64]; 3]),
+    doubted: &[Doubt],
     opts: &MotionOptions,
     est: &mut Estimate,
     heave: &mut Heave,
@@ -541,11 +559,12 @@ fn aid_with_gnss(
     let (AttitudeMethod::Ins(o), Some(gnss)) = (est.method, input.gnss.as_ref()) else {
         return Ok(aiding);
     };
-    let Some(aided) = ins_aided(f_ref, gyro, fs, opts.g_mps2, &o, gnss) else {
+    let Some(aided) = ins_aided(f_ref, gyro, fs, opts.g_mps2, &o, gnss, doubted) else {
         return Ok(aiding);
     };
     let what = aided.aiding;
     est.ins = Some(aided.estimates);
+    est.ins_std = Some(aided.std);
     est.attitude = aided.attitude;
     est.a_up = vertical::world_vertical(f_ref, &est.attitude, opts.g_mps2);
     match aided.height_m {
@@ -604,6 +623,7 @@ fn attitude_and_vertical(
     fs: f64,
     opts: &MotionOptions,
     method: &AttitudeMethod,
+    doubted: &[Doubt],
 ) -> Result<(Attitude, Vec<f64>, Option<InsEstimates>), MotionError> {
     let mut estimates = None;
     let attitude = match method {
@@ -615,7 +635,7 @@ fn attitude_and_vertical(
             .digital_sos(fs)
             .and_then(|hp| attitude::gyro_integration(gyro, fs, &hp)),
         AttitudeMethod::Ins(o) => {
-            let (attitude, e) = ins_attitude(f_ref, gyro, fs, opts.g_mps2, o);
+            let (attitude, e) = ins_attitude(f_ref, gyro, fs, opts.g_mps2, o, doubted);
             estimates = Some(e);
             Ok(attitude)
         }

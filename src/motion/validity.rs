@@ -15,7 +15,12 @@
 //!   `gain × hidden impulse`: for a missing run, the hidden impulse is at most the
 //!   channel's range within a second around it times the run's duration; for a clipped
 //!   run it is unbounded (the pulse beyond the clip is unknown, and can push an
-//!   integrated heave either way).
+//!   integrated heave either way). A GNSS-aided INS is told to doubt the faulty samples
+//!   and bridges them with its aiding; what it estimated (heave from its height, roll and
+//!   pitch) is then judged by its own smoothed 1σ instead ([`apply_faults_aided`]): the
+//!   samples over the fault and around it while the 1σ stays above
+//!   [`INS_RAISED_STD`] times its median are invalid, with an error bound of
+//!   [`INS_BOUND_SIGMAS`] times the largest 1σ there.
 //! - **Observability of heave** ([`heave_coverage`]): the fraction of the heave that lies
 //!   inside the integration band, from the sea conditions (encounter frequency of a
 //!   JONSWAP sea with cos² spreading) when the trial gives them, and from the
@@ -198,7 +203,7 @@ pub fn apply_faults(
     let n = valid.len();
     let mut bound = 0.0f64;
     let mut count = 0;
-    let mut per_kind: Vec<(usize, FaultKind, usize, usize)> = Vec::new();
+    let mut used = Vec::new();
     for f in faults.iter().filter(|f| depends_on.contains(&f.channel)) {
         count += 1;
         let lo = f.start.saturating_sub(influence.half_width);
@@ -220,6 +225,25 @@ pub fn apply_faults(
             }
         };
         bound += influence.gain * hidden;
+        used.push(*f);
+    }
+    let invalid = valid[window.clone()].iter().filter(|v| !**v).count();
+    let summary = fault_summary(&used, fs_hz);
+    FaultEffect {
+        faults: count,
+        invalid_samples: invalid,
+        invalid_fraction: invalid as f64 / window.len().max(1) as f64,
+        influence_s: influence.half_width as f64 / fs_hz,
+        error_bound: bound,
+        summary,
+    }
+}
+
+/// `accel_z clipped: 148 runs, 1.9 s` per channel and kind of `faults`, in order of
+/// first appearance.
+fn fault_summary(faults: &[InputFault], fs_hz: f64) -> Vec<String> {
+    let mut per_kind: Vec<(usize, FaultKind, usize, usize)> = Vec::new();
+    for f in faults {
         match per_kind
             .iter_mut()
             .find(|(c, k, _, _)| *c == f.channel && *k == f.kind)
@@ -231,8 +255,7 @@ pub fn apply_faults(
             None => per_kind.push((f.channel, f.kind, 1, f.len)),
         }
     }
-    let invalid = valid[window.clone()].iter().filter(|v| !**v).count();
-    let summary = per_kind
+    per_kind
         .iter()
         .map(|&(c, k, runs, len)| {
             format!(
@@ -246,14 +269,62 @@ pub fn apply_faults(
                 len as f64 / fs_hz
             )
         })
-        .collect();
+        .collect()
+}
+
+/// Around a fault, the aided INS's smoothed 1σ counts as raised by it while it stays
+/// above this multiple of its median over the window.
+pub const INS_RAISED_STD: f64 = 2.0;
+/// The error bound of the samples an aided INS doubted, in smoothed 1σ: 3 (99.7 % of a
+/// normal error).
+pub const INS_BOUND_SIGMAS: f64 = 3.0;
+
+/// The effect of `faults` on a quantity the GNSS-aided INS estimated, which was told to
+/// doubt the faulty samples and bridged them with its aiding: its smoothed 1σ `std`
+/// says how far the fault spoils it. Marks `valid[i] = false` over each fault of a
+/// channel in `depends_on` and on both sides of it while `std` stays above
+/// [`INS_RAISED_STD`] times its median over `window`, and bounds the error by
+/// [`INS_BOUND_SIGMAS`] times the largest `std` there (instead of [`apply_faults`]'s
+/// impulse rule, which assumes no aiding).
+pub fn apply_faults_aided(
+    valid: &mut [bool],
+    window: &Range<usize>,
+    faults: &[InputFault],
+    depends_on: &[usize],
+    std: &[f64],
+    fs_hz: f64,
+) -> FaultEffect {
+    let n = valid.len().min(std.len());
+    let mut in_window: Vec<f64> = std[window.start.min(n)..window.end.min(n)].to_vec();
+    in_window.sort_by(f64::total_cmp);
+    let median = in_window.get(in_window.len() / 2).copied().unwrap_or(0.0);
+    let raised = |i: usize| std[i] > INS_RAISED_STD * median;
+    let (mut worst, mut reach) = (0.0f64, 0usize);
+    let mut used = Vec::new();
+    for f in faults.iter().filter(|f| depends_on.contains(&f.channel)) {
+        used.push(*f);
+        let mut lo = f.start.saturating_sub(1).min(n);
+        let mut hi = (f.start + f.len).min(n);
+        while lo > 0 && raised(lo - 1) {
+            lo -= 1;
+        }
+        while hi < n && raised(hi) {
+            hi += 1;
+        }
+        valid[lo..hi].iter_mut().for_each(|v| *v = false);
+        worst = std[lo..hi].iter().fold(worst, |a, &b| a.max(b));
+        reach = reach
+            .max(f.start.saturating_sub(lo))
+            .max(hi.saturating_sub(f.start + f.len));
+    }
+    let invalid = valid[window.clone()].iter().filter(|v| !**v).count();
     FaultEffect {
-        faults: count,
+        faults: used.len(),
         invalid_samples: invalid,
         invalid_fraction: invalid as f64 / window.len().max(1) as f64,
-        influence_s: influence.half_width as f64 / fs_hz,
-        error_bound: bound,
-        summary,
+        influence_s: reach as f64 / fs_hz,
+        error_bound: INS_BOUND_SIGMAS * worst,
+        summary: fault_summary(&used, fs_hz),
     }
 }
 
