@@ -113,7 +113,7 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     let chosen = dir.join("hsb-33-ss3-30kn-following/chosen.toml");
     std::fs::write(
         &chosen,
-        format!("{text}\n[processing]\nmotion = \"ins\"\n\n[sensors]\ngyro_noise_density = 2e-4\n"),
+        format!("{text}\n[processing]\nmotion = \"ins\"\n\n[sensors]\ngyro_noise_density = 2e-4\naccel_turn_on_bias = 1e-3\n"),
     )
     .unwrap();
     let spec = seakeep::ingest::TrialSpec::from_path(&chosen).unwrap();
@@ -121,6 +121,7 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     let att = serde_json::to_value(out.summary.methods.motion.attitude).unwrap();
     assert_eq!(att["method"], "ins");
     assert_eq!(att["gyro"]["white_noise_density"], 2e-4);
+    assert_eq!(att["accel_bias_std_mps2"], 1e-3);
     assert_eq!(
         out.motion.info.aiding.as_deref(),
         Some("gnss height+velocity")

@@ -205,6 +205,9 @@ pub struct Sensors {
     /// Correlation time of the accelerometer bias, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub accel_bias_corr_s: Option<f64>,
+    /// Accelerometer turn-on bias (1σ), m/s².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_turn_on_bias: Option<f64>,
     /// Gyro white-noise density (angle random walk), rad/s/√Hz.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro_noise_density: Option<f64>,
@@ -221,11 +224,12 @@ pub struct Sensors {
 
 impl Sensors {
     /// The keys with their values, for validation and merging.
-    pub fn entries(&self) -> [(&'static str, Option<f64>); 7] {
+    pub fn entries(&self) -> [(&'static str, Option<f64>); 8] {
         [
             ("accel_noise_density", self.accel_noise_density),
             ("accel_bias_instability", self.accel_bias_instability),
             ("accel_bias_corr_s", self.accel_bias_corr_s),
+            ("accel_turn_on_bias", self.accel_turn_on_bias),
             ("gyro_noise_density", self.gyro_noise_density),
             ("gyro_bias_instability", self.gyro_bias_instability),
             ("gyro_bias_corr_s", self.gyro_bias_corr_s),

@@ -94,6 +94,7 @@ impl AttitudeMethod {
         set(&mut o.gyro.bias_stability, s.gyro_bias_instability);
         set(&mut o.gyro.bias_corr_time, s.gyro_bias_corr_s);
         set(&mut o.gyro_bias_std_radps, s.gyro_turn_on_bias);
+        set(&mut o.accel_bias_std_mps2, s.accel_turn_on_bias);
         AttitudeMethod::Ins(o)
     }
 }
@@ -113,6 +114,10 @@ pub struct InsOptions {
     pub attitude_std_rad: f64,
     /// Initial gyro-bias uncertainty (1σ), rad/s: the turn-on bias of the data sheet.
     pub gyro_bias_std_radps: f64,
+    /// Initial accelerometer-bias uncertainty (1σ), m/s²: the turn-on bias of the data
+    /// sheet (estimated only with GNSS aiding).
+    #[serde(default = "default_accel_bias_std")]
+    pub accel_bias_std_mps2: f64,
     /// How the samples drive the strapdown step.
     #[serde(default)]
     pub strapdown: Strapdown,
@@ -122,7 +127,8 @@ impl Default for InsOptions {
     /// A MEMS IMU of the paper's class (the built-in campaign's model, whose figures are
     /// those of a consumer MEMS data sheet): accelerometer 150 µg/√Hz, 0.1 mg bias
     /// stability over 100 s; gyro 0.01 °/s/√Hz, 10 °/h bias stability over 300 s,
-    /// 0.2 °/s turn-on bias; tilt known to 0.1 rad at the start.
+    /// 0.2 °/s turn-on bias; accelerometer turn-on bias 5 mg; tilt known to 0.1 rad at the
+    /// start.
     fn default() -> Self {
         InsOptions {
             accel: ins::SensorNoise {
@@ -137,9 +143,16 @@ impl Default for InsOptions {
             },
             attitude_std_rad: 0.1,
             gyro_bias_std_radps: 0.2f64.to_radians(),
+            accel_bias_std_mps2: default_accel_bias_std(),
             strapdown: Strapdown::Trapezoid,
         }
     }
+}
+
+/// The MEMS default of [`InsOptions::accel_bias_std_mps2`]: 5 mg, a consumer MEMS data
+/// sheet's turn-on bias.
+fn default_accel_bias_std() -> f64 {
+    5e-3 * STANDARD_GRAVITY_MPS2
 }
 
 /// How the IMU samples drive the filter's strapdown step from sample `k` to `k + 1`.
@@ -368,9 +381,14 @@ pub(super) fn ins_aided(
         .step_by(step)
         .find(|&k| finite(gnss.alt_m, k).is_some() || vel(k).is_some())?;
     let lever = ins::Vec3::from(gnss.antenna_m);
-    // The accelerometer's turn-on bias (5 mg, a MEMS data sheet's) is what the height
-    // aiding observes on the vertical axis.
-    let mut params = ins_params(fs, g, o, [DEFAULT_GNSS_ALT_STD_M, 0.5, 5e-3 * g]);
+    // The accelerometer's turn-on bias is what the height aiding observes on the
+    // vertical axis.
+    let mut params = ins_params(
+        fs,
+        g,
+        o,
+        [DEFAULT_GNSS_ALT_STD_M, 0.5, o.accel_bias_std_mps2],
+    );
     params.lever_arm = lever;
     let mut x0 = ins::NominalState::default();
     if let Some(h) = finite(gnss.alt_m, first) {
