@@ -4,10 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use num_complex::Complex64 as C64;
-use seakeep::dsp::design::{BandType, IirSpec};
+use seakeep::dsp::design::{BandType, FamilyKind, IirSpec, Zpk};
 use seakeep::dsp::response::{analog_response, sos_response};
 use seakeep::dsp::sos::{Sos, sosfilt, sosfilt_zi, sosfiltfilt};
-use seakeep::dsp::spec::family_from;
 use seakeep::dsp::spectral::welch;
 use serde_json::Value;
 
@@ -38,12 +37,10 @@ fn raw_f64(name: &str) -> Vec<f64> {
 }
 
 fn spec_of(d: &Value, cutoff_key: &str, scale: f64) -> IirSpec {
-    let family = family_from(
-        d["family"].as_str().unwrap(),
-        d["ripple_db"].as_f64(),
-        d["stopband_db"].as_f64(),
-    )
-    .unwrap();
+    let kind: FamilyKind = d["family"].as_str().unwrap().parse().unwrap();
+    let family = kind
+        .with(d["ripple_db"].as_f64(), d["stopband_db"].as_f64())
+        .unwrap();
     let btype: BandType = d["btype"].as_str().unwrap().parse().unwrap();
     let cutoff: Vec<f64> = f64s(&d[cutoff_key]).iter().map(|c| c * scale).collect();
     IirSpec::new(
@@ -101,6 +98,23 @@ fn assert_roots(name: &str, what: &str, got: &[C64], want: &[C64], tol: f64) {
     }
 }
 
+/// Gain, zeros and poles of `zpk` equal scipy's in `case` (`k`, `z_re`/`z_im`,
+/// `p_re`/`p_im`) to 1e-9 relative.
+fn assert_zpk(name: &str, zpk: &Zpk, case: &Value) {
+    let k_ref = case["k"].as_f64().unwrap();
+    assert!(
+        (zpk.k - k_ref).abs() <= 1e-9 * k_ref.abs(),
+        "{name}: gain {} vs {k_ref}",
+        zpk.k
+    );
+    for (what, roots, re, im) in [
+        ("zeros", &zpk.z, "z_re", "z_im"),
+        ("poles", &zpk.p, "p_re", "p_im"),
+    ] {
+        assert_roots(name, what, roots, &complex(&case[re], &case[im]), 1e-9);
+    }
+}
+
 #[test]
 fn digital_designs_match_scipy() {
     let d = json("dsp_designs.json");
@@ -111,27 +125,7 @@ fn digital_designs_match_scipy() {
         let name = case["name"].as_str().unwrap();
         let fs = case["fs_hz"].as_f64().unwrap();
         let spec = spec_of(case, "cutoff_hz", 1.0);
-        let zpk = spec.digital_zpk(fs).unwrap();
-        let k_ref = case["k"].as_f64().unwrap();
-        assert!(
-            (zpk.k - k_ref).abs() <= 1e-9 * k_ref.abs(),
-            "{name}: gain {} vs {k_ref}",
-            zpk.k
-        );
-        assert_roots(
-            name,
-            "zeros",
-            &zpk.z,
-            &complex(&case["z_re"], &case["z_im"]),
-            1e-9,
-        );
-        assert_roots(
-            name,
-            "poles",
-            &zpk.p,
-            &complex(&case["p_re"], &case["p_im"]),
-            1e-9,
-        );
+        assert_zpk(name, &spec.digital_zpk(fs).unwrap(), case);
 
         // Same sections in the same order (scipy's 'nearest' pairing).
         let sos = spec.digital_sos(fs).unwrap();
@@ -184,26 +178,7 @@ fn analog_designs_match_scipy() {
         let name = case["name"].as_str().unwrap();
         let spec = spec_of(case, "cutoff_radps", 1.0 / two_pi);
         let zpk = spec.analog_zpk().unwrap();
-        let k_ref = case["k"].as_f64().unwrap();
-        assert!(
-            (zpk.k - k_ref).abs() <= 1e-9 * k_ref.abs(),
-            "{name}: gain {} vs {k_ref}",
-            zpk.k
-        );
-        assert_roots(
-            name,
-            "zeros",
-            &zpk.z,
-            &complex(&case["z_re"], &case["z_im"]),
-            1e-9,
-        );
-        assert_roots(
-            name,
-            "poles",
-            &zpk.p,
-            &complex(&case["p_re"], &case["p_im"]),
-            1e-9,
-        );
+        assert_zpk(name, &zpk, case);
         let freq: Vec<f64> = f64s(&case["w_radps"]).iter().map(|w| w / two_pi).collect();
         let h: Vec<C64> = analog_response(&zpk, &freq).iter().map(|p| p.h).collect();
         let rel = max_rel(&h, &complex(&case["h_re"], &case["h_im"]));

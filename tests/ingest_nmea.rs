@@ -103,7 +103,7 @@ fn receiver_log_converts_and_reports_bad_checksums() {
     assert_eq!((garbage.len(), garbage[0].row), (1, Some(200)));
     // Fix 10 lost its GGA but keeps its RMC position; fix 30 lost its VTG but keeps RMC sog.
     assert!(lat[10].is_finite() && sog[30].is_finite());
-    assert_eq!(t.meta.channels["sog"].unit, "knots");
+    assert_eq!(t.meta.channels["sog"].unit, Unit::Knot);
 }
 
 #[test]

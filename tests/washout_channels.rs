@@ -43,10 +43,7 @@ fn heave_step(spec: &WashoutSpec, fs: f64, a: f64) -> Vec<(f64, f64)> {
 fn heave_third_order_step_matches_the_inverse_laplace_transform() {
     let (fs, a) = (200.0, 1.5);
     let spec = spec();
-    assert_eq!(
-        (spec.heave.order, spec.heave.family.as_str()),
-        (3, "butter")
-    );
+    assert_eq!((spec.heave.order, spec.heave.family.name()), (3, "butter"));
     let w = TAU * spec.heave.cutoff_hz;
     let z = heave_step(&spec, fs, a);
     // The trapezoid rule sees the step as a ramp over the first sample: the analytic
@@ -293,7 +290,7 @@ fn channels_equal_scipy_highpass_then_trapezoid_integration() {
         let name = case["name"].as_str().unwrap();
         let mut spec = spec();
         spec.heave.limit_mps2 = 1e9;
-        let family = case["family"].as_str().unwrap().to_string();
+        let family = case["family"].as_str().unwrap().parse().unwrap();
         let order = case["order"].as_u64().unwrap() as usize;
         let cutoff_hz = case["cutoff_hz"].as_f64().unwrap();
         let ripple_db = case["ripple_db"].as_f64();

@@ -247,7 +247,7 @@ fn envelope_section(doc: &mut Document, result: &CampaignResult) -> Result<()> {
             .find_map(|r| r.check(ch).map(|c| c.limit));
         let fig = Figure::Bars(Bars {
             title: format!("Peak {ch} per run"),
-            y_axis: Axis::new(format!("peak {ch}"), unit.name()),
+            y_axis: Axis::new(format!("peak {ch}"), unit.symbol()),
             categories: ids.clone(),
             groups: vec![BarGroup {
                 name: format!("peak {ch}"),
@@ -296,7 +296,7 @@ fn actuator_bars(doc: &mut Document, result: &CampaignResult, ids: &[String]) ->
     for (title, unit, vals, caption) in [
         (
             "Actuator stroke used per run",
-            "m",
+            Unit::Metre.symbol(),
             strokes,
             "Actuator stroke used per run".to_string(),
         ),

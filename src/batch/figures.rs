@@ -119,7 +119,7 @@ fn check_scale(checks: &[CheckResult], channel: &str, fallback: Unit) -> (f64, U
     let unit = checks
         .iter()
         .find(|c| c.channel == channel)
-        .and_then(|c| Unit::parse(&c.unit))
+        .map(|c| c.unit)
         .filter(|u| matches!(u, Unit::Millimetre | Unit::Metre | Unit::Rad | Unit::Deg))
         .unwrap_or(fallback);
     let scale = match unit {
@@ -191,13 +191,13 @@ impl<'a> RunFigures<'a> {
             vec![
                 panel(
                     "raw (world vertical)",
-                    Axis::new("a_up", "m/s²"),
+                    Axis::new("a_up", Unit::MetrePerSecond2.symbol()),
                     vec![self.series("a_up", &m.a_up_mps2, 1.0)],
                     (vec![], vec![]),
                 ),
                 panel(
                     "band-limited",
-                    Axis::new("heave acceleration", "m/s²"),
+                    Axis::new("heave acceleration", Unit::MetrePerSecond2.symbol()),
                     vec![self.series("heave accel", &m.heave.accel_mps2, 1.0)],
                     (vec![], vec![]),
                 ),
@@ -214,13 +214,13 @@ impl<'a> RunFigures<'a> {
             vec![
                 panel(
                     "velocity",
-                    Axis::new("heave velocity", "m/s"),
+                    Axis::new("heave velocity", Unit::MetrePerSecond.symbol()),
                     vec![self.series("velocity", &m.heave.velocity_mps, 1.0)],
                     (vec![], vec![]),
                 ),
                 panel(
                     "position",
-                    Axis::new("heave", hu.name()),
+                    Axis::new("heave", hu.symbol()),
                     vec![self.series("heave", &m.heave.position_m, hs)],
                     limit_of(self.checks, "heave"),
                 ),
@@ -236,13 +236,13 @@ impl<'a> RunFigures<'a> {
             vec![
                 panel(
                     "rate",
-                    Axis::new(format!("{name} rate"), Unit::DegPerSecond.name()),
+                    Axis::new(format!("{name} rate"), Unit::DegPerSecond.symbol()),
                     vec![self.series("rate", rate, DEG)],
                     (vec![], vec![]),
                 ),
                 panel(
                     "angle",
-                    Axis::new(name, u.name()),
+                    Axis::new(name, u.symbol()),
                     vec![self.series(name, angle, s)],
                     limit_of(self.checks, name),
                 ),
@@ -273,7 +273,7 @@ impl<'a> RunFigures<'a> {
         Some(Figure::Spectrum(Spectrum {
             title: format!("{}: spectrum of the vertical acceleration", self.id),
             x_axis: Axis::new("frequency", "Hz"),
-            y_axis: Axis::new("PSD", "(m/s²)²/Hz"),
+            y_axis: Axis::new("PSD", format!("({})²/Hz", Unit::MetrePerSecond2.symbol())),
             series: vec![s],
             band,
         }))
@@ -313,7 +313,7 @@ impl<'a> RunFigures<'a> {
             panels: vec![
                 panel(
                     "lengths",
-                    Axis::new("length", Unit::Metre.name()),
+                    Axis::new("length", Unit::Metre.symbol()),
                     legs("l", &|d| d.length_m),
                     (
                         lines(&[("stroke min", lim[0]), ("stroke max", lim[1])], 1.0),
@@ -348,7 +348,7 @@ impl<'a> RunFigures<'a> {
         let req = |ch: &str| {
             self.checks
                 .iter()
-                .find(|c| c.channel == ch && c.unit == Unit::Deg.name())
+                .find(|c| c.channel == ch && c.unit == Unit::Deg)
                 .map(|c| c.limit)
         };
         let requirement = match (req("pitch"), req("roll")) {
@@ -361,8 +361,8 @@ impl<'a> RunFigures<'a> {
         };
         Figure::Envelope(Envelope {
             title: format!("{}: roll against pitch", self.id),
-            x_axis: Axis::new("pitch", Unit::Deg.name()),
-            y_axis: Axis::new("roll", Unit::Deg.name()),
+            x_axis: Axis::new("pitch", Unit::Deg.symbol()),
+            y_axis: Axis::new("roll", Unit::Deg.symbol()),
             polygons: self.run.platform_envelope.clone().into_iter().collect(),
             points: vec![pts],
             requirement,
@@ -433,20 +433,25 @@ fn cue_figure(id: &str, o: &crate::washout::Outcome) -> Figure {
         panels: vec![
             panel(
                 "specific force, vertical",
-                Axis::new("f_z", "m/s²"),
+                Axis::new("f_z", Unit::MetrePerSecond2.symbol()),
                 pair(2, 1.0),
                 none(),
             ),
             panel(
                 "specific force, surge",
-                Axis::new("f_x", "m/s²"),
+                Axis::new("f_x", Unit::MetrePerSecond2.symbol()),
                 pair(0, 1.0),
                 none(),
             ),
-            panel("roll rate", Axis::new("ω_x", "deg/s"), pair(3, deg), none()),
+            panel(
+                "roll rate",
+                Axis::new("ω_x", Unit::DegPerSecond.symbol()),
+                pair(3, deg),
+                none(),
+            ),
             panel(
                 "pitch rate",
-                Axis::new("ω_y", "deg/s"),
+                Axis::new("ω_y", Unit::DegPerSecond.symbol()),
                 pair(4, deg),
                 none(),
             ),

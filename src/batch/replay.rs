@@ -22,6 +22,7 @@ use polars::prelude::DataFrame;
 
 use super::series::RunSeries;
 use crate::error::{Error, Result};
+use crate::ingest::units::Unit;
 use crate::platform::Platform;
 use crate::report::replay::{Cube, Entity, LineKind, Lines, ReplayWriter, Rgba, nanoseconds};
 
@@ -228,18 +229,10 @@ impl Group {
     }
 }
 
+/// A field's description: its name and the unit its name ends in (`1` for none).
 fn describe(name: &str) -> String {
-    let unit = match name.rsplit('_').next() {
-        Some("m") => "m",
-        Some("radps") => "rad/s",
-        Some("mps") => "m/s",
-        Some("mps2") => "m/s²",
-        Some("deg") => "deg",
-        Some("degps") => "deg/s",
-        Some("n") => "N",
-        _ => "1",
-    };
-    format!("{name} ({unit})")
+    let unit = Unit::of_column(name).unwrap_or(Unit::One);
+    format!("{name} ({})", unit.symbol())
 }
 
 /// Writes `path` from `input`; returns the messages written per topic.

@@ -29,6 +29,7 @@ use polars::prelude::{
 
 use super::trial::{MOTION_COLUMNS, RunOutput, motion_series};
 use crate::error::{Error, Result};
+use crate::platform::{LEG_COLUMNS, LegColumn, leg_column_names};
 
 /// The schema name in the Parquet file's key-value metadata (`seakeep.schema`).
 pub const SERIES_SCHEMA: &str = "seakeep.series/1";
@@ -50,24 +51,20 @@ pub enum Precision {
     F32,
 }
 
-/// The platform's column groups (each `{group}{1,2,3}_{unit}`), in order; `power` is
-/// left out of the table: it is exactly `force × velocity` of the same leg (the platform
-/// layer computes it so), and a float column costs 4 bytes a sample whatever it holds.
-pub const PLATFORM_GROUPS: [(&str, &str); 6] = [
-    ("length", "m"),
-    ("velocity", "mps"),
-    ("accel", "mps2"),
-    ("force", "n"),
-    ("theta", "rad"),
-    ("slider", "m"),
-];
+/// The platform's leg quantities in the table: the platform layer's [`LEG_COLUMNS`] but
+/// `power`, which is exactly `force × velocity` of the same leg (the platform layer
+/// computes it so), and a float column costs 4 bytes a sample whatever it holds.
+fn table_leg_columns() -> impl Iterator<Item = LegColumn> {
+    LEG_COLUMNS
+        .into_iter()
+        .filter(|(group, _, _)| *group != "power")
+}
 
 /// The platform's columns of the table, in order (then `violation`, a string).
 pub fn platform_columns() -> Vec<String> {
-    let mut names = Vec::with_capacity(3 * PLATFORM_GROUPS.len() + 1);
-    for (group, unit) in PLATFORM_GROUPS {
-        names.extend((1..=3).map(|i| format!("{group}{i}_{unit}")));
-    }
+    let mut names: Vec<String> = table_leg_columns()
+        .flat_map(|(group, unit, _)| leg_column_names(group, unit))
+        .collect();
     names.push("condition_number".into());
     names
 }
@@ -121,22 +118,12 @@ impl RunSeries {
         let mut violation: Vec<Option<String>> = vec![None; n];
         for s in &run.platform_samples {
             let Some(k) = index(s.row.t_s) else { continue };
-            let legs = &s.dynamics.legs;
-            for i in 0..3 {
-                let d = &legs[i];
-                let values = [
-                    d.length_m,
-                    d.velocity_mps,
-                    d.accel_mps2,
-                    d.force_n,
-                    d.theta_rad,
-                    d.slider_m,
-                ];
-                for (g, v) in values.into_iter().enumerate() {
-                    plat[3 * g + i][k] = Some(v);
+            for (g, (_, _, get)) in table_leg_columns().enumerate() {
+                for (i, d) in s.dynamics.legs.iter().enumerate() {
+                    plat[3 * g + i][k] = Some(get(d));
                 }
             }
-            plat[3 * PLATFORM_GROUPS.len()][k] = Some(s.condition_number);
+            plat[names.len() - 1][k] = Some(s.condition_number);
             violation[k] = s.violation.map(|v| v.to_string());
         }
         for (name, v) in names.iter().zip(&plat) {

@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::ChecksError;
+use crate::ingest::units::Unit;
 
 /// A named set of symmetric limits on motion channels.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,44 +32,37 @@ pub struct Limit {
     pub channel: String,
     /// Largest allowed magnitude, in `unit`.
     pub max_abs: f64,
-    /// `m`, `mm`, `deg`, `rad`, `m/s`, `deg/s`, `rad/s`, `m/s^2`, `g`, `deg/s^2`, `rad/s^2`.
-    pub unit: String,
+    /// A unit of the channel's quantity: `m`, `mm`, `deg`, `rad`, `m/s`, `knots`, `km/h`,
+    /// `deg/s`, `rad/s`, `m/s^2`, `g`, `deg/s^2`, `rad/s^2`.
+    pub unit: Unit,
 }
 
 /// The channels a limit may name, with the SI unit of their series.
-pub const CHANNELS: [(&str, &str); 9] = [
-    ("heave", "m"),
-    ("roll", "rad"),
-    ("pitch", "rad"),
-    ("heave_velocity", "m/s"),
-    ("roll_rate", "rad/s"),
-    ("pitch_rate", "rad/s"),
-    ("heave_accel", "m/s^2"),
-    ("roll_accel", "rad/s^2"),
-    ("pitch_accel", "rad/s^2"),
+pub const CHANNELS: [(&str, Unit); 9] = [
+    ("heave", Unit::Metre),
+    ("roll", Unit::Rad),
+    ("pitch", Unit::Rad),
+    ("heave_velocity", Unit::MetrePerSecond),
+    ("roll_rate", Unit::RadPerSecond),
+    ("pitch_rate", Unit::RadPerSecond),
+    ("heave_accel", Unit::MetrePerSecond2),
+    ("roll_accel", Unit::RadPerSecond2),
+    ("pitch_accel", Unit::RadPerSecond2),
 ];
 
 /// Factor from `unit` to the SI unit `si`, if they measure the same quantity.
-fn to_si(unit: &str, si: &str) -> Option<f64> {
-    let deg = std::f64::consts::PI / 180.0;
-    let f = match (si, unit) {
-        ("m", "m") | ("rad", "rad") | ("m/s", "m/s") | ("rad/s", "rad/s") => 1.0,
-        ("m/s^2", "m/s^2") | ("rad/s^2", "rad/s^2") => 1.0,
-        ("m", "mm") => 1e-3,
-        ("rad", "deg") | ("rad/s", "deg/s") | ("rad/s^2", "deg/s^2") => deg,
-        ("m/s^2", "g") => crate::ingest::units::STANDARD_GRAVITY_MPS2,
-        _ => return None,
-    };
-    Some(f)
+fn to_si(unit: Unit, si: Unit) -> Option<f64> {
+    let (base, factor) = unit.si();
+    (base == si).then_some(factor)
 }
 
 impl RequirementSet {
     /// The paper's requirement (section 3): roll ±15°, pitch ±15°, heave ±250 mm.
     pub fn paper() -> Self {
-        let limit = |channel: &str, max_abs: f64, unit: &str| Limit {
+        let limit = |channel: &str, max_abs: f64, unit: Unit| Limit {
             channel: channel.into(),
             max_abs,
-            unit: unit.into(),
+            unit,
         };
         RequirementSet {
             name: "paper".into(),
@@ -76,9 +70,9 @@ impl RequirementSet {
                 "The motion the HSB simulator must reach (seed paper, section 3)".into(),
             ),
             limits: vec![
-                limit("roll", 15.0, "deg"),
-                limit("pitch", 15.0, "deg"),
-                limit("heave", 250.0, "mm"),
+                limit("roll", 15.0, Unit::Deg),
+                limit("pitch", 15.0, Unit::Deg),
+                limit("heave", 250.0, Unit::Millimetre),
             ],
         }
     }
@@ -105,7 +99,7 @@ impl RequirementSet {
                     CHANNELS.map(|c| c.0).join(", ")
                 )
             })?;
-            to_si(&l.unit, si).ok_or_else(|| {
+            to_si(l.unit, si).ok_or_else(|| {
                 format!(
                     "limit {i}: unit '{}' does not fit channel '{}' ({si})",
                     l.unit, l.channel
@@ -154,7 +148,7 @@ impl RequirementSet {
                 let x = channel(&l.channel)
                     .ok_or_else(|| format!("the motion has no channel '{}'", l.channel))?;
                 let si = si_unit(&l.channel).expect("validated");
-                let factor = to_si(&l.unit, si).expect("validated");
+                let factor = to_si(l.unit, si).expect("validated");
                 Ok(judge(
                     check_one(l, t_s, x, factor, &validity(&l.channel)),
                     x,
@@ -166,7 +160,7 @@ impl RequirementSet {
     }
 }
 
-fn si_unit(channel: &str) -> Option<&'static str> {
+fn si_unit(channel: &str) -> Option<Unit> {
     CHANNELS.iter().find(|c| c.0 == channel).map(|c| c.1)
 }
 
@@ -187,7 +181,7 @@ pub struct CheckResult {
     /// The channel.
     pub channel: String,
     /// The limit's unit (peak, limit and margin are in it).
-    pub unit: String,
+    pub unit: Unit,
     /// The limit.
     pub limit: f64,
     /// Largest magnitude of the channel.
@@ -297,7 +291,7 @@ fn check_one(l: &Limit, t: &[f64], x: &[f64], factor: f64, v: &ChannelValidity) 
     let peak_u = peak / factor;
     CheckResult {
         channel: l.channel.clone(),
-        unit: l.unit.clone(),
+        unit: l.unit,
         limit: l.max_abs,
         peak: peak_u,
         peak_time_s: t.get(peak_i).copied().unwrap_or(0.0),

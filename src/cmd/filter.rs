@@ -4,10 +4,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand, ValueEnum};
-use seakeep::dsp::design::{BandType, IirSpec, Zpk};
+use seakeep::dsp::design::{BandType, FamilyKind, IirSpec, Zpk};
 use seakeep::dsp::integrate::{Phase, apply};
 use seakeep::dsp::response::{Point, analog_response, log_grid, sos_response};
-use seakeep::dsp::spec::{FilterSpec, family_from};
+use seakeep::dsp::spec::FilterSpec;
 use seakeep::table::NumericTable;
 use serde_json::json;
 
@@ -104,7 +104,9 @@ impl DesignArgs {
         if self.cutoff.is_empty() {
             bail!("--cutoff is required (one value, or two for bandpass/bandstop)");
         }
-        let family = family_from(family, self.ripple_db, self.stopband_db)?;
+        let family = family
+            .parse::<FamilyKind>()?
+            .with(self.ripple_db, self.stopband_db)?;
         let btype: BandType = btype.parse()?;
         Ok(IirSpec::new(family, order, btype, &self.cutoff))
     }

@@ -53,13 +53,100 @@ pub enum Family {
 }
 
 impl Family {
+    /// The family without its parameter.
+    pub fn kind(&self) -> FamilyKind {
+        match self {
+            Family::Butter => FamilyKind::Butter,
+            Family::Cheby1 { .. } => FamilyKind::Cheby1,
+            Family::Cheby2 { .. } => FamilyKind::Cheby2,
+        }
+    }
+
     /// The scipy name of the family.
     pub fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+}
+
+/// A family by its scipy name alone, as a filter file's `family` key or `--family` names
+/// it (read and written as that name); with its ripple parameter it is a [`Family`].
+///
+/// ```
+/// use seakeep::dsp::design::{Family, FamilyKind};
+/// let kind: FamilyKind = "cheby1".parse().unwrap();
+/// assert_eq!(kind.with(Some(0.5), None).unwrap(), Family::Cheby1 { ripple_db: 0.5 });
+/// assert!(kind.with(None, None).is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", try_from = "String")]
+pub enum FamilyKind {
+    /// `butter`.
+    Butter,
+    /// `cheby1`.
+    Cheby1,
+    /// `cheby2`.
+    Cheby2,
+}
+
+impl FamilyKind {
+    /// The scipy name: `butter`, `cheby1` or `cheby2`.
+    pub fn name(self) -> &'static str {
         match self {
-            Family::Butter => "butter",
-            Family::Cheby1 { .. } => "cheby1",
-            Family::Cheby2 { .. } => "cheby2",
+            FamilyKind::Butter => "butter",
+            FamilyKind::Cheby1 => "cheby1",
+            FamilyKind::Cheby2 => "cheby2",
         }
+    }
+
+    /// The family with the ripple parameter it needs (the other is ignored).
+    ///
+    /// # Errors
+    /// cheby1 without a ripple, cheby2 without an attenuation.
+    pub fn with(
+        self,
+        ripple_db: Option<f64>,
+        stopband_db: Option<f64>,
+    ) -> Result<Family, DspError> {
+        match self {
+            FamilyKind::Butter => Ok(Family::Butter),
+            FamilyKind::Cheby1 => ripple_db
+                .map(|ripple_db| Family::Cheby1 { ripple_db })
+                .ok_or_else(|| {
+                    DspError::invalid("a cheby1 filter needs a pass-band ripple (ripple_db)")
+                }),
+            FamilyKind::Cheby2 => stopband_db
+                .map(|stopband_db| Family::Cheby2 { stopband_db })
+                .ok_or_else(|| {
+                    DspError::invalid("a cheby2 filter needs a stop-band attenuation (stopband_db)")
+                }),
+        }
+    }
+}
+
+impl std::str::FromStr for FamilyKind {
+    type Err = DspError;
+    fn from_str(s: &str) -> Result<Self, DspError> {
+        let all = [FamilyKind::Butter, FamilyKind::Cheby1, FamilyKind::Cheby2];
+        all.into_iter().find(|k| k.name() == s).ok_or_else(|| {
+            DspError::invalid(format!(
+                "unknown filter family '{s}' (expected butter, cheby1 or cheby2)"
+            ))
+        })
+    }
+}
+
+impl fmt::Display for FamilyKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.name())
+    }
+}
+
+/// Serde reads a family through [`FromStr`](std::str::FromStr), so that a filter file's
+/// unknown family is named as `--family`'s is.
+impl TryFrom<String> for FamilyKind {
+    type Error = DspError;
+    fn try_from(name: String) -> Result<Self, DspError> {
+        name.parse()
     }
 }
 

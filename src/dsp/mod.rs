@@ -30,7 +30,7 @@ mod sos_block;
 pub mod spec;
 pub mod spectral;
 
-pub use design::{BandType, Family, IirSpec, Zpk, butter, cheby1, cheby2};
+pub use design::{BandType, Family, FamilyKind, IirSpec, Zpk, butter, cheby1, cheby2};
 pub use integrate::{FftIntegrator, Phase, cumulative_trapezoid, integrate_chain};
 pub use sos::{Sos, SosFilter, sosfilt, sosfilt_zi, sosfiltfilt};
 pub use spectral::{Psd, dominant_frequency, welch};

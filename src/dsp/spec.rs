@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::DspError;
-use super::design::{BandType, Family, IirSpec};
+use super::design::{BandType, FamilyKind, IirSpec};
 
 /// One filter file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,7 +32,7 @@ pub struct FilterSpec {
     #[serde(default)]
     pub description: Option<String>,
     /// `butter`, `cheby1` or `cheby2`.
-    pub family: String,
+    pub family: FamilyKind,
     /// Order N (band designs have 2N poles).
     pub order: usize,
     /// Band type.
@@ -86,41 +86,14 @@ impl FilterSpec {
     /// The design request, with the family's ripple parameter checked.
     ///
     /// # Errors
-    /// An unknown family, a missing or misplaced ripple/attenuation.
+    /// A missing ripple or attenuation.
     pub fn to_iir(&self) -> Result<IirSpec, DspError> {
-        let family = family_from(&self.family, self.ripple_db, self.stopband_db)?;
+        let family = self.family.with(self.ripple_db, self.stopband_db)?;
         Ok(IirSpec::new(
             family,
             self.order,
             self.btype,
             &self.cutoff_hz,
         ))
-    }
-}
-
-/// The family from its scipy name and the ripple parameter it needs.
-///
-/// # Errors
-/// An unknown family name, cheby1 without a ripple, cheby2 without an attenuation.
-pub fn family_from(
-    name: &str,
-    ripple_db: Option<f64>,
-    stopband_db: Option<f64>,
-) -> Result<Family, DspError> {
-    match name {
-        "butter" => Ok(Family::Butter),
-        "cheby1" => ripple_db
-            .map(|ripple_db| Family::Cheby1 { ripple_db })
-            .ok_or_else(|| {
-                DspError::invalid("a cheby1 filter needs a pass-band ripple (ripple_db)")
-            }),
-        "cheby2" => stopband_db
-            .map(|stopband_db| Family::Cheby2 { stopband_db })
-            .ok_or_else(|| {
-                DspError::invalid("a cheby2 filter needs a stop-band attenuation (stopband_db)")
-            }),
-        other => Err(DspError::invalid(format!(
-            "unknown filter family '{other}' (expected butter, cheby1 or cheby2)"
-        ))),
     }
 }

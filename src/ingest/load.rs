@@ -432,7 +432,7 @@ impl FrameBuilder {
             file: raw.file.clone(),
             format: raw.format,
             source: ch.source.clone(),
-            unit: ch.unit.name().into(),
+            unit: ch.unit,
             scale,
             frame: if ch.flu { Frame::Flu } else { p.spec.frame() },
             frame_sign,

@@ -136,7 +136,7 @@ pub struct ChannelMeta {
     /// Column, field or sentence.
     pub source: String,
     /// Unit in the file.
-    pub unit: String,
+    pub unit: Unit,
     /// Factor applied to reach the canonical unit.
     pub scale: f64,
     /// Axes of the source.

@@ -1,5 +1,7 @@
-//! Units and frames of the canonical channels: which unit a channel may be declared in, the
-//! factor to SI, and the sign change from FRD to FLU. Reading files is the readers' job.
+//! The toolkit's units and the frames of the canonical channels: [`Unit`] is the one
+//! vocabulary every layer names a unit in (a source's columns, requirement limits,
+//! statistics, figure axes); which unit a channel may be declared in, the factor to SI,
+//! and the sign change from FRD to FLU. Reading files is the readers' job.
 
 use serde::{Deserialize, Serialize};
 
@@ -77,74 +79,91 @@ impl Quantity {
     }
 }
 
-/// A unit a source may declare for a channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// A unit of the toolkit: the units a source may declare for a channel, and those results
+/// are stated in (requirement limits, statistics, figure axes, replay fields). Written and
+/// read as its [`Unit::name`] (`m/s^2`, `deg/s`); drawn as its [`Unit::symbol`] (`m/s²`).
+///
+/// # Example
+/// ```
+/// use seakeep::ingest::units::Unit;
+/// let u: Unit = "deg/s^2".parse().unwrap();
+/// assert_eq!((u.name(), u.symbol()), ("deg/s^2", "deg/s²"));
+/// assert_eq!(u.si(), (Unit::RadPerSecond2, std::f64::consts::PI / 180.0));
+/// assert_eq!(Unit::of_column("heave_accel_mps2"), Some(Unit::MetrePerSecond2));
+/// assert!("furlong".parse::<Unit>().unwrap_err().contains("unknown unit 'furlong'"));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "&'static str")]
 pub enum Unit {
     /// m/s².
-    #[serde(rename = "m/s^2")]
     MetrePerSecond2,
     /// Standard gravity, 9.80665 m/s².
-    #[serde(rename = "g")]
     G,
     /// rad/s.
-    #[serde(rename = "rad/s")]
     RadPerSecond,
     /// deg/s.
-    #[serde(rename = "deg/s")]
     DegPerSecond,
+    /// rad/s² (an angular acceleration: results only, no source channel is one).
+    RadPerSecond2,
+    /// deg/s² (results only).
+    DegPerSecond2,
     /// rad.
-    #[serde(rename = "rad")]
     Rad,
     /// deg.
-    #[serde(rename = "deg")]
     Deg,
     /// m/s.
-    #[serde(rename = "m/s")]
     MetrePerSecond,
     /// International knot, 0.514444 m/s.
-    #[serde(rename = "knots")]
     Knot,
     /// km/h.
-    #[serde(rename = "km/h")]
     KmPerHour,
     /// m.
-    #[serde(rename = "m")]
     Metre,
     /// mm.
-    #[serde(rename = "mm")]
     Millimetre,
+    /// Newton (actuator forces: results only).
+    Newton,
+    /// Watt (actuator power: results only).
+    Watt,
     /// Dimensionless.
-    #[serde(rename = "1")]
     One,
 }
 
 impl Unit {
+    /// Every unit, in declaration order.
+    pub const ALL: [Unit; 16] = [
+        Unit::MetrePerSecond2,
+        Unit::G,
+        Unit::RadPerSecond,
+        Unit::DegPerSecond,
+        Unit::RadPerSecond2,
+        Unit::DegPerSecond2,
+        Unit::Rad,
+        Unit::Deg,
+        Unit::MetrePerSecond,
+        Unit::Knot,
+        Unit::KmPerHour,
+        Unit::Metre,
+        Unit::Millimetre,
+        Unit::Newton,
+        Unit::Watt,
+        Unit::One,
+    ];
+
     /// Parses a unit name as written in a trial file (case-sensitive).
     pub fn parse(name: &str) -> Option<Unit> {
-        Some(match name {
-            "m/s^2" => Unit::MetrePerSecond2,
-            "g" => Unit::G,
-            "rad/s" => Unit::RadPerSecond,
-            "deg/s" => Unit::DegPerSecond,
-            "rad" => Unit::Rad,
-            "deg" => Unit::Deg,
-            "m/s" => Unit::MetrePerSecond,
-            "knots" => Unit::Knot,
-            "km/h" => Unit::KmPerHour,
-            "m" => Unit::Metre,
-            "mm" => Unit::Millimetre,
-            "1" => Unit::One,
-            _ => return None,
-        })
+        Unit::ALL.into_iter().find(|u| u.name() == name)
     }
 
-    /// The unit's name as written in a trial file.
+    /// The unit's name as written in a trial, requirement or summary file.
     pub fn name(self) -> &'static str {
         match self {
             Unit::MetrePerSecond2 => "m/s^2",
             Unit::G => "g",
             Unit::RadPerSecond => "rad/s",
             Unit::DegPerSecond => "deg/s",
+            Unit::RadPerSecond2 => "rad/s^2",
+            Unit::DegPerSecond2 => "deg/s^2",
             Unit::Rad => "rad",
             Unit::Deg => "deg",
             Unit::MetrePerSecond => "m/s",
@@ -152,7 +171,66 @@ impl Unit {
             Unit::KmPerHour => "km/h",
             Unit::Metre => "m",
             Unit::Millimetre => "mm",
+            Unit::Newton => "N",
+            Unit::Watt => "W",
             Unit::One => "1",
+        }
+    }
+
+    /// The suffix that names the unit in a column or field name (`heave_accel_mps2`,
+    /// `roll_rate_degps`, `force1_n`); `None` for a dimensionless value, whose name has
+    /// no unit.
+    pub fn suffix(self) -> Option<&'static str> {
+        Some(match self {
+            Unit::MetrePerSecond2 => "mps2",
+            Unit::G => "g",
+            Unit::RadPerSecond => "radps",
+            Unit::DegPerSecond => "degps",
+            Unit::RadPerSecond2 => "radps2",
+            Unit::DegPerSecond2 => "degps2",
+            Unit::Rad => "rad",
+            Unit::Deg => "deg",
+            Unit::MetrePerSecond => "mps",
+            Unit::Knot => "kn",
+            Unit::KmPerHour => "kmh",
+            Unit::Metre => "m",
+            Unit::Millimetre => "mm",
+            Unit::Newton => "n",
+            Unit::Watt => "w",
+            Unit::One => return None,
+        })
+    }
+
+    /// The unit a column or field name ends in (`_` then [`Unit::suffix`]), or `None`.
+    pub fn of_column(name: &str) -> Option<Unit> {
+        let (_, suffix) = name.rsplit_once('_')?;
+        Unit::ALL.into_iter().find(|u| u.suffix() == Some(suffix))
+    }
+
+    /// The unit as drawn on a figure's axis or in a field's description: the name with
+    /// `^2` as `²` (`m/s²`).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Unit::MetrePerSecond2 => "m/s²",
+            Unit::RadPerSecond2 => "rad/s²",
+            Unit::DegPerSecond2 => "deg/s²",
+            other => other.name(),
+        }
+    }
+
+    /// The SI unit of the same quantity (rad for angles), and the factor that takes a
+    /// value in this unit to it: `(Unit::Metre, 1e-3)` for mm.
+    pub fn si(self) -> (Unit, f64) {
+        let deg = std::f64::consts::PI / 180.0;
+        match self {
+            Unit::G => (Unit::MetrePerSecond2, STANDARD_GRAVITY_MPS2),
+            Unit::DegPerSecond => (Unit::RadPerSecond, deg),
+            Unit::DegPerSecond2 => (Unit::RadPerSecond2, deg),
+            Unit::Deg => (Unit::Rad, deg),
+            Unit::Knot => (Unit::MetrePerSecond, KNOT_MPS),
+            Unit::KmPerHour => (Unit::MetrePerSecond, KMH_MPS),
+            Unit::Millimetre => (Unit::Metre, 1e-3),
+            si => (si, 1.0),
         }
     }
 
@@ -192,15 +270,44 @@ impl Unit {
         if !self.fits(quantity) {
             return None;
         }
-        Some(match self {
-            Unit::G => STANDARD_GRAVITY_MPS2,
-            Unit::DegPerSecond => std::f64::consts::PI / 180.0,
-            Unit::Deg if quantity == Quantity::Angle => std::f64::consts::PI / 180.0,
-            Unit::Knot => KNOT_MPS,
-            Unit::KmPerHour => KMH_MPS,
-            Unit::Millimetre => 1e-3,
-            _ => 1.0,
+        // Latitude and longitude stay in degrees; every other channel is SI.
+        Some(if quantity == Quantity::Position {
+            1.0
+        } else {
+            self.si().1
         })
+    }
+}
+
+impl std::fmt::Display for Unit {
+    /// The name (`m/s^2`), padded to a width when one is given.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.name())
+    }
+}
+
+impl std::str::FromStr for Unit {
+    type Err = String;
+    /// # Errors
+    /// An unknown name: `unknown unit 'furlong' (expected m/s^2, g, ...)`.
+    fn from_str(name: &str) -> Result<Unit, String> {
+        Unit::parse(name).ok_or_else(|| {
+            let names: Vec<&str> = Unit::ALL.iter().map(|u| u.name()).collect();
+            format!("unknown unit '{name}' (expected {})", names.join(", "))
+        })
+    }
+}
+
+impl TryFrom<String> for Unit {
+    type Error = String;
+    fn try_from(name: String) -> Result<Unit, String> {
+        name.parse()
+    }
+}
+
+impl From<Unit> for &'static str {
+    fn from(unit: Unit) -> &'static str {
+        unit.name()
     }
 }
 

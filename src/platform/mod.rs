@@ -45,8 +45,9 @@ pub use nalgebra::{Matrix3, Matrix3x6, Matrix6x3, Vector3};
 pub use reach::{Reach, ReachLimit, ReachViolation};
 pub use spans::{Unreachable, ViolationSpan, trajectory_from_columns, violation_spans};
 pub use trajectory::{
-    DEFAULT_SMOOTHING_HALF_WINDOW, DerivativeSource, LegNeeds, Needs, Sample, SampleViolation,
-    Trajectory, TrajectoryRow, read_trajectory_csv, write_samples_csv,
+    DEFAULT_SMOOTHING_HALF_WINDOW, DerivativeSource, LEG_COLUMNS, LegColumn, LegNeeds, Needs,
+    Sample, SampleViolation, Trajectory, TrajectoryRow, leg_column_names, read_trajectory_csv,
+    write_samples_csv,
 };
 pub use workspace::{
     Binding, DEFAULT_ENVELOPE_MAX_ANGLE_RAD, DEFAULT_ENVELOPE_TOL_RAD, Envelope, EnvelopeRow,

@@ -11,10 +11,11 @@ use nalgebra::{SMatrix, SVector, Vector3};
 use serde::Serialize;
 
 use super::config::Platform;
-use super::dynamics::{Dynamics, Wrench};
+use super::dynamics::{Dynamics, LegDynamics, Wrench};
 use super::kinematics::Pose;
 use super::workspace::Violation;
 use super::{PlatformError, Result};
+use crate::ingest::units::Unit;
 use crate::table::{NumericReader, NumericWriter, TableError};
 
 /// Default half-width of the smoothing differentiator's window, samples: a quartic
@@ -472,19 +473,8 @@ pub fn write_samples_csv(path: &Path, samples: &[Sample], valid: Option<&[bool]>
         fields.clear();
         let r = &s.row;
         fields.extend([r.t_s, r.heave_m, r.roll_rad, r.pitch_rad]);
-        let legs = &s.dynamics.legs;
-        type Field = fn(&super::dynamics::LegDynamics) -> f64;
-        let groups: [Field; 7] = [
-            |d| d.length_m,
-            |d| d.velocity_mps,
-            |d| d.accel_mps2,
-            |d| d.force_n,
-            |d| d.power_w,
-            |d| d.theta_rad,
-            |d| d.slider_m,
-        ];
-        for get in groups {
-            fields.extend(legs.iter().map(get));
+        for (_, _, get) in LEG_COLUMNS {
+            fields.extend(s.dynamics.legs.iter().map(get));
         }
         fields.push(s.condition_number);
         writer.numbers(fields.iter().copied()).map_err(err)?;
@@ -497,21 +487,32 @@ pub fn write_samples_csv(path: &Path, samples: &[Sample], valid: Option<&[bool]>
     writer.finish().map_err(err)
 }
 
+/// A leg quantity of the sample tables: its column group, its unit and its value.
+pub type LegColumn = (&'static str, Unit, fn(&LegDynamics) -> f64);
+
+/// The leg quantities of the sample tables, in column order; each is three columns
+/// ([`leg_column_names`]).
+pub const LEG_COLUMNS: [LegColumn; 7] = [
+    ("length", Unit::Metre, |d| d.length_m),
+    ("velocity", Unit::MetrePerSecond, |d| d.velocity_mps),
+    ("accel", Unit::MetrePerSecond2, |d| d.accel_mps2),
+    ("force", Unit::Newton, |d| d.force_n),
+    ("power", Unit::Watt, |d| d.power_w),
+    ("theta", Unit::Rad, |d| d.theta_rad),
+    ("slider", Unit::Metre, |d| d.slider_m),
+];
+
+/// The three columns of a leg quantity, `{group}{leg}_{unit suffix}` (`length1_m`).
+pub fn leg_column_names(group: &str, unit: Unit) -> impl Iterator<Item = String> + '_ {
+    let suffix = unit.suffix().map_or(String::new(), |s| format!("_{s}"));
+    (1..=3).map(move |i| format!("{group}{i}{suffix}"))
+}
+
 /// The header of [`write_samples_csv`].
 fn sample_columns() -> Vec<String> {
     let mut header: Vec<String> = POSE_COLUMNS.iter().map(|s| s.to_string()).collect();
-    for group in [
-        "length", "velocity", "accel", "force", "power", "theta", "slider",
-    ] {
-        let unit = match group {
-            "length" | "slider" => "m",
-            "velocity" => "mps",
-            "accel" => "mps2",
-            "force" => "n",
-            "power" => "w",
-            _ => "rad",
-        };
-        header.extend((1..=3).map(|i| format!("{group}{i}_{unit}")));
+    for (group, unit, _) in LEG_COLUMNS {
+        header.extend(leg_column_names(group, unit));
     }
     header.extend([
         "condition_number".to_string(),

@@ -11,6 +11,7 @@ use super::config::Platform;
 use super::dynamics::LegDynamics;
 use super::kinematics::{LegsIk, Pose};
 use super::{PlatformError, Result};
+use crate::ingest::units::Unit;
 
 /// Envelope searches stop at this tilt, rad (85°): close to the slider singularity at
 /// 90°, far beyond any motion platform.
@@ -84,11 +85,11 @@ impl fmt::Display for Violation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let (value, bound, unit) = match self.limit {
             LimitKind::ThetaMin | LimitKind::ThetaMax => {
-                (self.value.to_degrees(), self.bound.to_degrees(), "deg")
+                (self.value.to_degrees(), self.bound.to_degrees(), Unit::Deg)
             }
-            LimitKind::Velocity => (self.value, self.bound, "m/s"),
-            LimitKind::ForceMin | LimitKind::ForceMax => (self.value, self.bound, "N"),
-            _ => (self.value, self.bound, "m"),
+            LimitKind::Velocity => (self.value, self.bound, Unit::MetrePerSecond),
+            LimitKind::ForceMin | LimitKind::ForceMax => (self.value, self.bound, Unit::Newton),
+            _ => (self.value, self.bound, Unit::Metre),
         };
         write!(
             f,

@@ -25,24 +25,25 @@ pub(super) use super::mcap_log::write_mcap;
 use super::run::{FaultRecord, RunData};
 use super::sensors::{GEOID_SEPARATION_M, GnssFix, GnssModel, Triad, m_s_to_kn};
 use super::write::utc;
-use crate::ingest::units::STANDARD_GRAVITY_MPS2;
+use crate::ingest::source::TimeUnit;
+use crate::ingest::units::{Frame, STANDARD_GRAVITY_MPS2, Unit};
 
 /// Column names, units, delimiter and frame of each CSV logger style.
 pub(super) struct CsvStyle {
     pub(super) delimiter: char,
-    pub(super) frame: &'static str,
-    pub(super) time: Option<(&'static str, &'static str)>,
+    pub(super) frame: Frame,
+    pub(super) time: Option<(&'static str, TimeUnit)>,
     pub(super) columns: [&'static str; 6],
-    pub(super) accel_unit: &'static str,
-    pub(super) gyro_unit: &'static str,
+    pub(super) accel_unit: Unit,
+    pub(super) gyro_unit: Unit,
 }
 
 pub(super) fn csv_style(style: ImuFormat) -> CsvStyle {
     match style {
         ImuFormat::CsvMarine => CsvStyle {
             delimiter: ';',
-            frame: "FRD",
-            time: Some(("t_ms", "ms")),
+            frame: Frame::Frd,
+            time: Some(("t_ms", TimeUnit::Ms)),
             columns: [
                 "acc_x_g",
                 "acc_y_g",
@@ -51,24 +52,24 @@ pub(super) fn csv_style(style: ImuFormat) -> CsvStyle {
                 "rate_y_dps",
                 "rate_z_dps",
             ],
-            accel_unit: "g",
-            gyro_unit: "deg/s",
+            accel_unit: Unit::G,
+            gyro_unit: Unit::DegPerSecond,
         },
         ImuFormat::CsvNoTime => CsvStyle {
             delimiter: ',',
-            frame: "FLU",
+            frame: Frame::Flu,
             time: None,
             columns: ["AccX", "AccY", "AccZ", "GyrX", "GyrY", "GyrZ"],
-            accel_unit: "g",
-            gyro_unit: "deg/s",
+            accel_unit: Unit::G,
+            gyro_unit: Unit::DegPerSecond,
         },
         _ => CsvStyle {
             delimiter: ',',
-            frame: "FLU",
-            time: Some(("time", "s")),
+            frame: Frame::Flu,
+            time: Some(("time", TimeUnit::S)),
             columns: ["ax", "ay", "az", "gx", "gy", "gz"],
-            accel_unit: "m/s^2",
-            gyro_unit: "rad/s",
+            accel_unit: Unit::MetrePerSecond2,
+            gyro_unit: Unit::RadPerSecond,
         },
     }
 }
@@ -89,13 +90,17 @@ pub(super) fn write_imu_csv(
     }
     line.extend_from_slice(st.columns.join(&st.delimiter.to_string()).as_bytes());
     line.push(b'\n');
-    let frd = st.frame == "FRD";
-    let (acc_scale, gyro_scale) = if st.accel_unit == "g" {
+    let frd = st.frame == Frame::Frd;
+    let (acc_scale, gyro_scale) = if st.accel_unit == Unit::G {
         (1.0 / STANDARD_GRAVITY_MPS2, 1f64.to_degrees())
     } else {
         (1.0, 1.0)
     };
-    let (acc_dec, gyro_dec) = if st.accel_unit == "g" { (6, 4) } else { (5, 6) };
+    let (acc_dec, gyro_dec) = if st.accel_unit == Unit::G {
+        (6, 4)
+    } else {
+        (5, 6)
+    };
     for k in 0..run.accel.values.len() {
         if let Some((a, b)) = run.imu_gap
             && (a..b).contains(&k)
@@ -104,7 +109,7 @@ pub(super) fn write_imu_csv(
         }
         let t_s = k as f64 / run.spec.fs_hz;
         match st.time {
-            Some((_, "ms")) => push_fixed(&mut line, t_s * 1e3, 3),
+            Some((_, TimeUnit::Ms)) => push_fixed(&mut line, t_s * 1e3, 3),
             Some(_) => push_fixed(&mut line, t_s, 6),
             None => {}
         }
@@ -283,7 +288,7 @@ struct SensorsJson {
 /// One triad: its model and the constant errors drawn (unit: m/s² or rad/s).
 #[derive(Serialize)]
 struct TriadJson {
-    unit: &'static str,
+    unit: Unit,
     noise_density: f64,
     bias_sigma: f64,
     bias_instability: f64,
@@ -299,7 +304,7 @@ struct TriadJson {
 }
 
 impl TriadJson {
-    fn of(t: &Triad, unit: &'static str) -> Self {
+    fn of(t: &Triad, unit: Unit) -> Self {
         let m = &t.model;
         let r = |x: f64| round_to(x, 12);
         TriadJson {
@@ -409,8 +414,8 @@ pub(super) fn write_truth_json(
             .collect(),
         sensors: SensorsJson {
             imu_grade: run.spec.imu.as_str(),
-            accel: TriadJson::of(&run.accel_sensor, "m/s^2"),
-            gyro: TriadJson::of(&run.gyro_sensor, "rad/s"),
+            accel: TriadJson::of(&run.accel_sensor, Unit::MetrePerSecond2),
+            gyro: TriadJson::of(&run.gyro_sensor, Unit::RadPerSecond),
             gnss: GnssJson {
                 kind: run.spec.gnss.as_str(),
                 model: run.gnss_model.map(|m| GnssModelJson::of(&m, &run.gnss)),

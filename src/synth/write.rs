@@ -19,6 +19,9 @@ use super::logs::{
 };
 use super::run::RunData;
 use crate::checks::RequirementSet;
+use crate::ingest::Format;
+use crate::ingest::source::{Stamp, TimeUnit};
+use crate::ingest::units::{Frame, Unit};
 
 /// Unix time of the first campaign day, 2026-06-01T06:00:00Z, s.
 const CAMPAIGN_START_UNIX_S: i64 = 1_780_293_600;
@@ -209,8 +212,8 @@ struct TrialReference {
 #[derive(Serialize)]
 struct TrialSource {
     path: &'static str,
-    format: &'static str,
-    frame: &'static str,
+    format: Format,
+    frame: Frame,
     position_m: [f64; 3],
     #[serde(skip_serializing_if = "Option::is_none")]
     time_offset_s: Option<f64>,
@@ -233,15 +236,15 @@ struct TrialTime {
     #[serde(skip_serializing_if = "Option::is_none")]
     column: Option<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    unit: Option<&'static str>,
+    unit: Option<TimeUnit>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    stamp: Option<&'static str>,
+    stamp: Option<Stamp>,
 }
 
 #[derive(Serialize)]
 struct TrialChannel {
     column: &'static str,
-    unit: &'static str,
+    unit: Unit,
 }
 
 /// `x` rounded to `decimals` as the decimal text the trial file always had: the value
@@ -292,8 +295,8 @@ fn sources(spec: &RunSpec, start_s: i64) -> Vec<TrialSource> {
         }
         GpsFormat::Nmea => out.push(source(
             GpsFormat::Nmea.file_name(),
-            "nmea",
-            "FLU",
+            Format::Nmea,
+            Frame::Flu,
             R_REF_GNSS_M,
         )),
         GpsFormat::Csv => out.push(gps_csv_source()),
@@ -302,12 +305,7 @@ fn sources(spec: &RunSpec, start_s: i64) -> Vec<TrialSource> {
 }
 
 /// A source with only its file, format, frame and position (mm-rounded) set.
-fn source(
-    path: &'static str,
-    format: &'static str,
-    frame: &'static str,
-    pos: [f64; 3],
-) -> TrialSource {
+fn source(path: &'static str, format: Format, frame: Frame, pos: [f64; 3]) -> TrialSource {
     TrialSource {
         path,
         format,
@@ -330,39 +328,44 @@ fn mcap_source(topic: &'static str, pos: [f64; 3]) -> TrialSource {
         time: Some(TrialTime {
             column: None,
             unit: None,
-            stamp: Some("header"),
+            stamp: Some(Stamp::Header),
         }),
-        ..source(ImuFormat::Mcap.file_name(), "mcap", "FLU", pos)
+        ..source(ImuFormat::Mcap.file_name(), Format::Mcap, Frame::Flu, pos)
     }
 }
 
 /// `gps.csv` with its columns.
 fn gps_csv_source() -> TrialSource {
     let channels = [
-        ("lat", "lat", "deg"),
-        ("lon", "lon", "deg"),
-        ("sog", "sog_kn", "knots"),
-        ("cog", "cog_deg", "deg"),
-        ("alt", "h_ell_m", "m"),
-        ("vel_e", "vel_e", "m/s"),
-        ("vel_n", "vel_n", "m/s"),
-        ("vel_u", "vel_u", "m/s"),
-        ("alt_std", "vacc_m", "m"),
-        ("gps_fix", "fix", "1"),
+        ("lat", "lat", Unit::Deg),
+        ("lon", "lon", Unit::Deg),
+        ("sog", "sog_kn", Unit::Knot),
+        ("cog", "cog_deg", Unit::Deg),
+        ("alt", "h_ell_m", Unit::Metre),
+        ("vel_e", "vel_e", Unit::MetrePerSecond),
+        ("vel_n", "vel_n", Unit::MetrePerSecond),
+        ("vel_u", "vel_u", Unit::MetrePerSecond),
+        ("alt_std", "vacc_m", Unit::Metre),
+        ("gps_fix", "fix", Unit::One),
     ];
     TrialSource {
         delimiter: Some(",".into()),
         header: Some(true),
         time: Some(TrialTime {
             column: Some("time"),
-            unit: Some("s"),
+            unit: Some(TimeUnit::S),
             stamp: None,
         }),
         channels: channels
             .into_iter()
             .map(|(ch, column, unit)| (ch, TrialChannel { column, unit }))
             .collect(),
-        ..source(GpsFormat::Csv.file_name(), "csv", "FLU", R_REF_GNSS_M)
+        ..source(
+            GpsFormat::Csv.file_name(),
+            Format::Csv,
+            Frame::Flu,
+            R_REF_GNSS_M,
+        )
     }
 }
 
@@ -392,7 +395,7 @@ fn imu_csv_source(style: ImuFormat, fs_hz: f64, offset_s: Option<i64>) -> TrialS
             stamp: None,
         }),
         channels: channels.collect(),
-        ..source(style.file_name(), "csv", st.frame, R_REF_ACCEL_M)
+        ..source(style.file_name(), Format::Csv, st.frame, R_REF_ACCEL_M)
     }
 }
 

@@ -8,8 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::WashoutError;
-use crate::dsp::design::{BandType, Family, IirSpec};
-use crate::dsp::spec::family_from;
+use crate::dsp::design::{BandType, Family, FamilyKind, IirSpec};
 
 /// One washout file. Every key is required except `name` and `description`; unknown keys
 /// are errors naming the key and the file.
@@ -44,7 +43,7 @@ pub struct WashoutSpec {
 #[serde(deny_unknown_fields)]
 pub struct ChannelSpec {
     /// `butter` or `cheby1` (a washout needs zeros at DC, which `cheby2` lacks).
-    pub family: String,
+    pub family: FamilyKind,
     /// Filter order.
     pub order: usize,
     /// Cut-off frequency, Hz.
@@ -59,7 +58,7 @@ pub struct ChannelSpec {
 #[serde(deny_unknown_fields)]
 pub struct HeaveSpec {
     /// `butter` or `cheby1`.
-    pub family: String,
+    pub family: FamilyKind,
     /// Filter order, at least 2 (the position is the acceleration integrated twice).
     pub order: usize,
     /// Cut-off frequency, Hz.
@@ -77,7 +76,7 @@ pub struct HeaveSpec {
 #[serde(deny_unknown_fields)]
 pub struct TiltSpec {
     /// Low-pass family, `butter` or `cheby1`.
-    pub family: String,
+    pub family: FamilyKind,
     /// Low-pass order.
     pub order: usize,
     /// Low-pass cut-off, Hz.
@@ -180,7 +179,7 @@ impl WashoutSpec {
             return Err(bad("head_position_m", x.to_string(), "must be finite, m"));
         }
         self.heave_design(self.heave.cutoff_hz)
-            .map_err(|e| bad("heave", self.heave.family.clone(), &e))?;
+            .map_err(|e| bad("heave", self.heave.family.to_string(), &e))?;
         if self.heave.order < 2 {
             return Err(bad(
                 "heave.order",
@@ -194,9 +193,9 @@ impl WashoutSpec {
             "must be a positive acceleration, m/s^2",
         )?;
         self.rotation_design(self.rotation.cutoff_hz)
-            .map_err(|e| bad("rotation", self.rotation.family.clone(), &e))?;
+            .map_err(|e| bad("rotation", self.rotation.family.to_string(), &e))?;
         self.tilt_design()
-            .map_err(|e| bad("tilt", self.tilt.family.clone(), &e))?;
+            .map_err(|e| bad("tilt", self.tilt.family.to_string(), &e))?;
         let t = &self.tilt;
         positive(
             "tilt.rate_limit_deg_s",
@@ -230,7 +229,7 @@ impl WashoutSpec {
     pub(crate) fn heave_design(&self, cutoff_hz: f64) -> Result<IirSpec, String> {
         let h = &self.heave;
         washout_design(
-            &h.family,
+            h.family,
             h.order,
             cutoff_hz,
             h.ripple_db,
@@ -242,7 +241,7 @@ impl WashoutSpec {
     pub(crate) fn rotation_design(&self, cutoff_hz: f64) -> Result<IirSpec, String> {
         let r = &self.rotation;
         washout_design(
-            &r.family,
+            r.family,
             r.order,
             cutoff_hz,
             r.ripple_db,
@@ -254,7 +253,7 @@ impl WashoutSpec {
     pub(crate) fn tilt_design(&self) -> Result<IirSpec, String> {
         let t = &self.tilt;
         washout_design(
-            &t.family,
+            t.family,
             t.order,
             t.cutoff_hz,
             t.ripple_db,
@@ -317,16 +316,16 @@ impl FitSpec {
 /// A washout design of the DSP layer; `cheby2` is refused because it has no zeros at DC
 /// (a high-pass) or a non-zero gain at Nyquist (a low-pass), which a washout cannot use.
 fn washout_design(
-    family: &str,
+    kind: FamilyKind,
     order: usize,
     cutoff_hz: f64,
     ripple_db: Option<f64>,
     btype: BandType,
 ) -> Result<IirSpec, String> {
-    let family = family_from(family, ripple_db, None).map_err(|e| e.to_string())?;
-    if let Family::Cheby2 { .. } = family {
+    if kind == FamilyKind::Cheby2 {
         return Err("a washout filter must be butter or cheby1".into());
     }
+    let family = kind.with(ripple_db, None).map_err(|e| e.to_string())?;
     if family == Family::Butter && ripple_db.is_some() {
         return Err("ripple_db is only for cheby1".into());
     }
