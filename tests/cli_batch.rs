@@ -5,6 +5,16 @@
 use crate::common::seakeep;
 use std::path::Path;
 
+/// `seakeep batch MANIFEST --out OUT`.
+fn batch(manifest: &Path, out: &Path) -> std::process::Output {
+    seakeep(&[
+        "batch",
+        manifest.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 fn csv_rows(path: &Path) -> usize {
     std::fs::read_to_string(path).unwrap().lines().count() - 1
 }
@@ -160,12 +170,7 @@ fn a_campaign_with_unreadable_trials_processes_the_others_and_exits_3() {
     std::fs::write(&manifest, text).unwrap();
     std::fs::create_dir_all(camp.join("bad")).unwrap();
     std::fs::write(camp.join("bad/trial.toml"), "id = \"bad\"\nnot toml\n").unwrap();
-    let o = seakeep(&[
-        "batch",
-        manifest.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = batch(&manifest, &out);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{stderr}");
     let summary: serde_json::Value =
@@ -203,12 +208,7 @@ fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() 
     let (dir, manifest) = crate::common::small_campaign("faults", "31", "20");
     let camp = dir.join("camp");
     let clean_out = dir.join("clean");
-    let o = seakeep(&[
-        "batch",
-        manifest.to_str().unwrap(),
-        "--out",
-        clean_out.to_str().unwrap(),
-    ]);
+    let o = batch(&manifest, &clean_out);
     assert!(
         matches!(o.status.code(), Some(0 | 1)),
         "{}",
@@ -317,12 +317,7 @@ fn a_fault_campaign_keeps_the_good_runs_byte_identical_and_reports_the_broken() 
     std::fs::write(&manifest, first + &extra).unwrap();
 
     let out = dir.join("faults");
-    let o = seakeep(&[
-        "batch",
-        manifest.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = batch(&manifest, &out);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");

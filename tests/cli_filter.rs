@@ -1,6 +1,6 @@
 //! The `seakeep filter` command line: its contract (JSON, CSV in and out) and its errors.
 
-use crate::common::seakeep;
+use crate::common::{assert_fails, seakeep, seakeep_ok};
 use std::path::{Path, PathBuf};
 
 use seakeep::dsp::design::{BandType, cheby1};
@@ -13,45 +13,22 @@ fn tmp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// A failing run: exit code 2, one line on stderr naming `needle`, no panic.
-fn assert_fails(args: &[&str], needle: &str) {
-    let out = seakeep(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: '{err}' lacks '{needle}'");
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: one line expected: {err}"
-    );
+/// `filter design --json` of an order-2 cheby1 with 0.5 dB ripple.
+fn cheby1_json(
+    btype: &'static str,
+    cutoff: &[&'static str],
+    fs: &'static str,
+) -> Vec<&'static str> {
+    let head = [
+        "filter", "design", "--family", "cheby1", "--order", "2", "--btype", btype, "--cutoff",
+    ];
+    let tail = ["--ripple-db", "0.5", "--fs", fs, "--json"];
+    [&head[..], cutoff, &tail].concat()
 }
 
 #[test]
 fn design_json_has_the_sections_of_the_library() {
-    let out = seakeep(&[
-        "filter",
-        "design",
-        "--family",
-        "cheby1",
-        "--order",
-        "2",
-        "--btype",
-        "bandpass",
-        "--cutoff",
-        "0.5",
-        "5",
-        "--ripple-db",
-        "0.5",
-        "--fs",
-        "200",
-        "--json",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = seakeep_ok(&cheby1_json("bandpass", &["0.5", "5"], "200"));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let want = cheby1(2, 0.5, &[0.5, 5.0], BandType::Bandpass, 200.0).unwrap();
     let rows = v["sos"].as_array().unwrap();
@@ -79,23 +56,7 @@ fn design_from_a_spec_file_equals_the_flags() {
         "100",
         "--json",
     ]);
-    let flags = seakeep(&[
-        "filter",
-        "design",
-        "--family",
-        "cheby1",
-        "--order",
-        "2",
-        "--btype",
-        "lowpass",
-        "--cutoff",
-        "5",
-        "--ripple-db",
-        "0.5",
-        "--fs",
-        "100",
-        "--json",
-    ]);
+    let flags = seakeep(&cheby1_json("lowpass", &["5"], "100"));
     let a: serde_json::Value = serde_json::from_slice(&spec.stdout).unwrap();
     let b: serde_json::Value = serde_json::from_slice(&flags.stdout).unwrap();
     assert_eq!(a["sos"], b["sos"]);
@@ -112,7 +73,7 @@ fn every_shipped_filter_file_designs() {
             .file_name()
             .is_some_and(|n| n.to_string_lossy().starts_with("washout-"));
         if path.extension().is_some_and(|e| e == "toml") && !washout {
-            let out = seakeep(&[
+            seakeep_ok(&[
                 "filter",
                 "design",
                 "--spec",
@@ -120,12 +81,6 @@ fn every_shipped_filter_file_designs() {
                 "--fs",
                 "200",
             ]);
-            assert!(
-                out.status.success(),
-                "{}: {}",
-                path.display(),
-                String::from_utf8_lossy(&out.stderr)
-            );
             n += 1;
         }
     }
@@ -159,7 +114,7 @@ fn apply_filters_every_column_but_t() {
         ("causal", sosfilt),
     ] {
         let output = tmp(&format!("out-{mode}.csv"));
-        let out = seakeep(&[
+        seakeep_ok(&[
             "filter",
             "apply",
             "--spec",
@@ -173,11 +128,6 @@ fn apply_filters_every_column_but_t() {
             "--output",
             output.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         let got = NumericTable::read_csv(&output).unwrap();
         assert_eq!(got.names(), ["t", "a", "b"]);
         assert_eq!(got.column("t").unwrap(), t.as_slice());
@@ -189,7 +139,7 @@ fn apply_filters_every_column_but_t() {
 
 #[test]
 fn response_table_has_digital_and_analog_columns() {
-    let out = seakeep(&[
+    let out = seakeep_ok(&[
         "filter",
         "response",
         "--spec",
@@ -200,11 +150,6 @@ fn response_table_has_digital_and_analog_columns() {
         "--points",
         "50",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let t = NumericTable::from_reader(out.stdout.as_slice(), "stdout").unwrap();
     assert_eq!(t.n_rows(), 50);
     let f = t.column("f_hz").unwrap();
@@ -228,69 +173,73 @@ fn response_table_has_digital_and_analog_columns() {
 
 #[test]
 fn bad_designs_fail_with_the_value_named() {
-    let base = [
-        "filter", "design", "--family", "cheby1", "--btype", "lowpass", "--fs", "200",
-    ];
-    let with = |extra: &[&'static str]| [base.as_slice(), extra].concat();
-    assert_fails(
-        &with(&["--order", "0", "--cutoff", "5", "--ripple-db", "0.5"]),
-        "order 0",
-    );
-    assert_fails(
-        &with(&["--order", "2", "--cutoff", "100", "--ripple-db", "0.5"]),
-        "cutoff 100 Hz is at or above Nyquist 100 Hz",
-    );
-    assert_fails(
-        &with(&["--order", "2", "--cutoff", "0", "--ripple-db", "0.5"]),
-        "cutoff 0 Hz",
-    );
-    assert_fails(
-        &with(&["--order", "2", "--cutoff", "5", "--ripple-db", "-1"]),
-        "ripple -1 dB",
-    );
-    assert_fails(
-        &with(&["--order", "2", "--cutoff", "5"]),
-        "needs a pass-band ripple",
-    );
-    assert_fails(
-        &[
-            "filter", "design", "--family", "butter", "--order", "2", "--btype", "bandpass",
-            "--cutoff", "5", "1", "--fs", "200",
-        ],
-        "band edges must be increasing; got 5 Hz >= 1 Hz",
-    );
-    assert_fails(
-        &[
-            "filter", "design", "--family", "butter", "--order", "2", "--btype", "bandpass",
-            "--cutoff", "2", "2", "--fs", "200",
-        ],
-        "band edges must be increasing",
-    );
-    assert_fails(
-        &[
-            "filter", "design", "--family", "ellip", "--order", "2", "--btype", "lowpass",
-            "--cutoff", "5", "--fs", "200",
-        ],
-        "unknown filter family 'ellip'",
-    );
-    assert_fails(
-        &[
-            "filter", "design", "--family", "butter", "--order", "2", "--btype", "notch",
-            "--cutoff", "5", "--fs", "200",
-        ],
-        "unknown band type 'notch'",
-    );
-    assert_fails(
-        &[
-            "filter",
-            "design",
-            "--spec",
+    let design = |family: &'static str, btype: &'static str, extra: &[&'static str]| {
+        let base = [
+            "filter", "design", "--family", family, "--btype", btype, "--fs", "200",
+        ];
+        [base.as_slice(), extra].concat()
+    };
+    let cheby1 = |extra: &[&'static str]| design("cheby1", "lowpass", extra);
+    let cases = [
+        (
+            cheby1(&["--order", "0", "--cutoff", "5", "--ripple-db", "0.5"]),
+            "order 0",
+        ),
+        (
+            cheby1(&["--order", "2", "--cutoff", "100", "--ripple-db", "0.5"]),
+            "cutoff 100 Hz is at or above Nyquist 100 Hz",
+        ),
+        (
+            cheby1(&["--order", "2", "--cutoff", "0", "--ripple-db", "0.5"]),
+            "cutoff 0 Hz",
+        ),
+        (
+            cheby1(&["--order", "2", "--cutoff", "5", "--ripple-db", "-1"]),
+            "ripple -1 dB",
+        ),
+        (
+            cheby1(&["--order", "2", "--cutoff", "5"]),
+            "needs a pass-band ripple",
+        ),
+        (
+            design(
+                "butter",
+                "bandpass",
+                &["--order", "2", "--cutoff", "5", "1"],
+            ),
+            "band edges must be increasing; got 5 Hz >= 1 Hz",
+        ),
+        (
+            design(
+                "butter",
+                "bandpass",
+                &["--order", "2", "--cutoff", "2", "2"],
+            ),
+            "band edges must be increasing",
+        ),
+        (
+            design("ellip", "lowpass", &["--order", "2", "--cutoff", "5"]),
+            "unknown filter family 'ellip'",
+        ),
+        (
+            design("butter", "notch", &["--order", "2", "--cutoff", "5"]),
+            "unknown band type 'notch'",
+        ),
+        (
+            vec![
+                "filter",
+                "design",
+                "--spec",
+                "filters/missing.toml",
+                "--fs",
+                "200",
+            ],
             "filters/missing.toml",
-            "--fs",
-            "200",
-        ],
-        "filters/missing.toml",
-    );
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_fails(&args, needle);
+    }
 }
 
 #[test]

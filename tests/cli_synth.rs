@@ -1,6 +1,6 @@
 //! The `seakeep synth` command line: a campaign, a single run, and its errors.
 
-use crate::common::seakeep;
+use crate::common::{assert_fails, seakeep_ok};
 use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
@@ -9,21 +9,11 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-/// A failing run: exit code 2, one line on stderr naming `needle`, no panic.
-fn assert_fails(args: &[&str], needle: &str) {
-    let out = seakeep(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: '{err}' lacks '{needle}'");
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-}
-
 #[test]
 fn campaign_writes_runs_and_manifest() {
     let dir = tmp("campaign");
     let d = dir.to_str().unwrap();
-    let out = seakeep(&[
+    let out = seakeep_ok(&[
         "synth",
         "--out",
         d,
@@ -34,11 +24,6 @@ fn campaign_writes_runs_and_manifest() {
         "--seed",
         "3",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("wrote 4 run(s)"), "{stdout}");
     let manifest: toml::Table = std::fs::read_to_string(dir.join("campaign.toml"))
@@ -65,7 +50,7 @@ fn campaign_writes_runs_and_manifest() {
 fn one_run_with_chosen_conditions() {
     let dir = tmp("one");
     let d = dir.to_str().unwrap();
-    let out = seakeep(&[
+    seakeep_ok(&[
         "synth",
         "--one",
         "--out",
@@ -82,11 +67,6 @@ fn one_run_with_chosen_conditions() {
         "100",
         "--nmea",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let run = dir.join("one-ss4-20kn-beam");
     let trial: toml::Table = std::fs::read_to_string(run.join("trial.toml"))
         .unwrap()
@@ -107,7 +87,7 @@ fn one_run_with_chosen_conditions() {
 fn one_run_with_rtk_gnss_and_an_mru() {
     let dir = tmp("rtk-mru");
     let d = dir.to_str().unwrap();
-    let out = seakeep(&[
+    seakeep_ok(&[
         "synth",
         "--one",
         "--out",
@@ -122,11 +102,6 @@ fn one_run_with_rtk_gnss_and_an_mru() {
         "--imu",
         "mru",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let run = dir.join("one-ss3-30kn-head");
     let nmea = std::fs::read_to_string(run.join("gps.nmea")).unwrap();
     let gga = nmea.lines().find(|l| l.starts_with("$GPGGA")).unwrap();

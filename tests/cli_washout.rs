@@ -2,7 +2,8 @@
 
 use crate::common::seakeep;
 use std::f64::consts::TAU;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Output;
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("seakeep-cli-washout-{}", std::process::id()));
@@ -36,19 +37,22 @@ fn write_trajectory(name: &str, a_h: f64, a_r_deg: f64, surge: Option<f64>) -> P
 const PLATFORM: &str = "trials/hsb-platform.toml";
 const SPEC: &str = "filters/washout-classical.toml";
 
+/// `seakeep washout --spec SPEC --trajectory TRAJECTORY`, then `extra`.
+fn washout(spec: &str, trajectory: &Path, extra: &[&str]) -> Output {
+    let base = [
+        "washout",
+        "--spec",
+        spec,
+        "--trajectory",
+        trajectory.to_str().unwrap(),
+    ];
+    seakeep(&[base.as_slice(), extra].concat())
+}
+
 #[test]
 fn small_motion_fits_raw_with_exit_0_and_json() {
     let traj = write_trajectory("small.csv", 0.02, 2.0, None);
-    let out = seakeep(&[
-        "washout",
-        "--config",
-        PLATFORM,
-        "--spec",
-        SPEC,
-        "--trajectory",
-        traj.to_str().unwrap(),
-        "--json",
-    ]);
+    let out = washout(SPEC, &traj, &["--config", PLATFORM, "--json"]);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -65,17 +69,11 @@ fn small_motion_fits_raw_with_exit_0_and_json() {
 fn large_motion_is_washed_out_and_the_cue_csv_is_written() {
     let traj = write_trajectory("large.csv", 0.45, 20.0, Some(0.5));
     let cues = tmp("cues.csv");
-    let out = seakeep(&[
-        "washout",
-        "--config",
-        PLATFORM,
-        "--spec",
+    let out = washout(
         SPEC,
-        "--trajectory",
-        traj.to_str().unwrap(),
-        "--output",
-        cues.to_str().unwrap(),
-    ]);
+        &traj,
+        &["--config", PLATFORM, "--output", cues.to_str().unwrap()],
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(
         out.status.code(),
@@ -104,13 +102,7 @@ fn bad_input_exits_2_naming_the_file() {
     let text =
         std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(SPEC)).unwrap();
     std::fs::write(&bad_spec, text.replace("cutoff_hz = 0.3", "cutof_hz = 0.3")).unwrap();
-    let out = seakeep(&[
-        "washout",
-        "--spec",
-        bad_spec.to_str().unwrap(),
-        "--trajectory",
-        traj.to_str().unwrap(),
-    ]);
+    let out = washout(bad_spec.to_str().unwrap(), &traj, &[]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
@@ -124,13 +116,7 @@ fn bad_input_exits_2_naming_the_file() {
         "t_s,heave_m,roll_rad,pitch_rad,surge_mps2\n0,0,0,0,1\n",
     )
     .unwrap();
-    let out = seakeep(&[
-        "washout",
-        "--spec",
-        SPEC,
-        "--trajectory",
-        half.to_str().unwrap(),
-    ]);
+    let out = washout(SPEC, &half, &[]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("half.csv"), "{err}");

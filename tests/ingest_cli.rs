@@ -5,12 +5,7 @@ use std::process::Command;
 
 use polars::prelude::{ParquetReader, SerReader};
 
-fn fixture(name: &str) -> String {
-    format!(
-        "{}/tests/fixtures/ingest/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
+use crate::common::ingest_fixture as fixture;
 
 fn seakeep(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_seakeep"))
@@ -25,10 +20,7 @@ fn seakeep(args: &[&str]) -> (i32, String, String) {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("seakeep-ingest-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::scratch("ingest-cli", name)
 }
 
 #[test]

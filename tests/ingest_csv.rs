@@ -8,47 +8,17 @@ use std::path::PathBuf;
 
 use seakeep::ingest::{FindingKind, Ingested, Severity, TrialSpec, load};
 
+use crate::common::{ingest_fixture as fixture, trial_in};
+
 const G: f64 = 9.80665;
 
-fn fixture(name: &str) -> String {
-    format!(
-        "{}/tests/fixtures/ingest/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
-
 fn trial(name: &str, body: &str) -> TrialSpec {
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("seakeep-ingest-csv-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("trial.toml");
-    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
-    TrialSpec::from_path(&p).unwrap()
+    trial_in("ingest-csv", name, body)
 }
 
-fn frd_imu(extra: &str) -> String {
-    format!(
-        r#"
-[[source]]
-path = "{}"
-format = "csv"
-delimiter = ";"
-frame = "FRD"
-position_m = [1.2, 0.0, -0.4]
-time = {{ column = "time_ms", unit = "ms" }}
-[source.channels]
-accel_x = {{ column = "ax_g", unit = "g" }}
-accel_y = {{ column = "ay_g", unit = "g" }}
-accel_z = {{ column = "az_g", unit = "g" }}
-gyro_x = {{ column = "p_dps", unit = "deg/s" }}
-gyro_y = {{ column = "q_dps", unit = "deg/s" }}
-gyro_z = {{ column = "r_dps", unit = "deg/s" }}
-roll = {{ column = "roll_deg", unit = "deg" }}
-pitch = {{ column = "pitch_deg", unit = "deg" }}
-yaw = {{ column = "yaw_deg", unit = "deg" }}
-{extra}"#,
-        fixture("imu_frd.csv")
-    )
+/// The FRD IMU CSV source, its sensor 1.2 m forward of and 0.4 m below the reference.
+fn frd_imu() -> String {
+    crate::common::frd_imu_source("position_m = [1.2, 0.0, -0.4]\n")
 }
 
 fn max_err(a: &[f64], b: impl Fn(usize) -> f64) -> f64 {
@@ -103,7 +73,7 @@ fn truth(name: &str, t: f64) -> f64 {
 
 #[test]
 fn frd_g_degps_ms_csv_converts_to_si_flu() {
-    let t: Ingested = load(&trial("frd", &frd_imu(""))).unwrap();
+    let t: Ingested = load(&trial("frd", &frd_imu())).unwrap();
     assert_eq!(t.frame.height(), 2000);
     assert!((t.fs_hz() - 200.0).abs() < 1e-6, "{}", t.fs_hz());
     assert!(!t.quality.resampled);
@@ -238,7 +208,7 @@ fn text_in_numeric_column_and_time_backwards_keep_the_good_records() {
 
 #[test]
 fn missing_mapped_column_is_an_error_finding_and_the_rest_loads() {
-    let body = frd_imu("").replace("\"az_g\"", "\"az_missing\"");
+    let body = frd_imu().replace("\"az_g\"", "\"az_missing\"");
     let t = load(&trial("missing", &body)).unwrap();
     let f: Vec<_> = t.quality.of_kind(FindingKind::Missing).collect();
     assert_eq!(f.len(), 1);
@@ -255,7 +225,7 @@ fn missing_mapped_column_is_an_error_finding_and_the_rest_loads() {
 
 #[test]
 fn missing_time_column_is_an_error_naming_it() {
-    let body = frd_imu("").replace("column = \"time_ms\"", "column = \"when\"");
+    let body = frd_imu().replace("column = \"time_ms\"", "column = \"when\"");
     let e = load(&trial("no-time", &body)).unwrap_err().to_string();
     assert!(
         e.contains("when") && e.contains("time_ms") && e.contains("imu_frd.csv"),
@@ -268,8 +238,7 @@ fn missing_time_column_is_an_error_naming_it() {
 #[test]
 fn fast_path_and_polars_reader_give_the_same_frame() {
     let text = std::fs::read_to_string(fixture("imu_frd.csv")).unwrap();
-    let dir = std::env::temp_dir().join(format!("seakeep-ingest-csv-{}-paths", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::common::scratch("ingest-csv", "paths");
     let variant = |name: &str, note: &str| {
         let mut out = String::new();
         for (i, line) in text.lines().enumerate() {
@@ -299,7 +268,7 @@ fn fast_path_and_polars_reader_give_the_same_frame() {
     };
     let plain = variant("plain.csv", "ok");
     let quoted = variant("quoted.csv", "\"ok\"");
-    let body = frd_imu("");
+    let body = frd_imu();
     let load_with = |path: &PathBuf| {
         let body = body.replace(&fixture("imu_frd.csv"), &path.display().to_string());
         load(&trial(
@@ -345,8 +314,7 @@ fn fast_path_and_polars_reader_give_the_same_frame() {
 
 /// Loads a trial of one CSV `text` (columns `t`, `ax`, `note`; `ax` as accel_x).
 fn load_csv(name: &str, text: &str) -> Ingested {
-    let dir = std::env::temp_dir().join(format!("seakeep-ingest-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::common::scratch("ingest", name);
     std::fs::write(dir.join("q.csv"), text).unwrap();
     let p = dir.join("trial.toml");
     std::fs::write(

@@ -17,15 +17,11 @@ use seakeep::ingest::{FindingKind, TrialSpec, load};
 const T0_S: i32 = 1_780_308_000;
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("seakeep-ingest-gnss-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::scratch("ingest-gnss", name)
 }
 
 fn trial(dir: &Path, name: &str, body: &str) -> TrialSpec {
-    let p = dir.join("trial.toml");
-    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
-    TrialSpec::from_path(&p).unwrap()
+    crate::common::trial_at(dir, name, body)
 }
 
 fn sentence(body: &str) -> String {
@@ -139,36 +135,21 @@ fn write_gnss_mcap(path: &Path) {
         .profile("ros2")
         .create(file)
         .unwrap();
-    let fix_schema = w
-        .add_schema(
-            ros2::NAVSATFIX_SCHEMA,
-            "ros2msg",
-            ros2::navsatfix_msgdef().as_bytes(),
-        )
-        .unwrap();
-    let tw_schema = w
-        .add_schema(
-            ros2::TWIST_STAMPED_SCHEMA,
-            "ros2msg",
-            ros2::twist_stamped_msgdef().as_bytes(),
-        )
-        .unwrap();
-    let twc_schema = w
-        .add_schema(
-            ros2::TWIST_COV_STAMPED_SCHEMA,
-            "ros2msg",
-            ros2::twist_cov_stamped_msgdef().as_bytes(),
-        )
-        .unwrap();
-    let fix_ch = w
-        .add_channel(fix_schema, "/gps/fix", "cdr", &BTreeMap::new())
-        .unwrap();
-    let tw_ch = w
-        .add_channel(tw_schema, "/gps/vel", "cdr", &BTreeMap::new())
-        .unwrap();
-    let twc_ch = w
-        .add_channel(twc_schema, "/gps/vel_cov", "cdr", &BTreeMap::new())
-        .unwrap();
+    let mut channel = |schema: &str, msgdef: String, topic: &str| {
+        let id = w.add_schema(schema, "ros2msg", msgdef.as_bytes()).unwrap();
+        w.add_channel(id, topic, "cdr", &BTreeMap::new()).unwrap()
+    };
+    let fix_ch = channel(ros2::NAVSATFIX_SCHEMA, ros2::navsatfix_msgdef(), "/gps/fix");
+    let tw_ch = channel(
+        ros2::TWIST_STAMPED_SCHEMA,
+        ros2::twist_stamped_msgdef(),
+        "/gps/vel",
+    );
+    let twc_ch = channel(
+        ros2::TWIST_COV_STAMPED_SCHEMA,
+        ros2::twist_cov_stamped_msgdef(),
+        "/gps/vel_cov",
+    );
     for k in 0..10u32 {
         let header = Header {
             stamp: stamp(k, 5),

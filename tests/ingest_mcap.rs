@@ -2,26 +2,14 @@
 //! packages: ROS 2 Imu (zstd chunks) equal to the same trial from CSV, NavSatFix (lz4),
 //! JSON messages with a field mapping, the log-time fallback, and a truncated file.
 
-use std::path::PathBuf;
+use seakeep::ingest::{Finding, FindingKind, Severity, TrialSpec, load};
 
-use seakeep::ingest::{FindingKind, Severity, TrialSpec, load};
+use crate::common::{ingest_fixture as fixture, trial_in};
 
 const T0_S: f64 = 1_780_308_000.0;
 
-fn fixture(name: &str) -> String {
-    format!(
-        "{}/tests/fixtures/ingest/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
-
 fn trial(name: &str, body: &str) -> TrialSpec {
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("seakeep-ingest-mcap-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("trial.toml");
-    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
-    TrialSpec::from_path(&p).unwrap()
+    trial_in("ingest-mcap", name, body)
 }
 
 fn truth() -> serde_json::Value {
@@ -47,24 +35,8 @@ fn mcap_source(file: &str, topic: &str, extra: &str) -> String {
     )
 }
 
-const CSV_CHANNELS: &str = r#"
-[source.channels]
-accel_x = { column = "ax_g", unit = "g" }
-accel_y = { column = "ay_g", unit = "g" }
-accel_z = { column = "az_g", unit = "g" }
-gyro_x = { column = "p_dps", unit = "deg/s" }
-gyro_y = { column = "q_dps", unit = "deg/s" }
-gyro_z = { column = "r_dps", unit = "deg/s" }
-roll = { column = "roll_deg", unit = "deg" }
-pitch = { column = "pitch_deg", unit = "deg" }
-yaw = { column = "yaw_deg", unit = "deg" }
-"#;
-
 fn csv_source() -> String {
-    format!(
-        "[[source]]\npath = \"{}\"\nformat = \"csv\"\ndelimiter = \";\"\nframe = \"FRD\"\ntime = {{ column = \"time_ms\", unit = \"ms\" }}\n{CSV_CHANNELS}",
-        fixture("imu_frd.csv")
-    )
+    crate::common::frd_imu_source("")
 }
 
 #[test]
@@ -75,17 +47,9 @@ fn same_trial_from_csv_and_from_zstd_mcap_gives_equal_frames() {
         &mcap_source("imu_zstd.mcap", "/imu/data", ""),
     ))
     .unwrap();
-    assert_eq!(csv.channel_names(), mcap.channel_names());
-    assert_eq!(csv.frame.height(), mcap.frame.height());
-    let dt = csv
-        .t_s()
-        .iter()
-        .zip(mcap.t_s())
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
     // Stamps are f64 Unix seconds (0.24 µs resolution in 2026): the two grids, fitted to
     // 2000 stamps each, agree to far better than that.
-    assert!(dt < 1e-8, "t differs by {dt} s");
+    assert_same_grid(&csv, &mcap);
     for name in csv.channel_names() {
         let (a, b) = (csv.channel(&name).unwrap(), mcap.channel(&name).unwrap());
         let e = a
@@ -298,16 +262,26 @@ fn chunks(bytes: &[u8]) -> Vec<(usize, usize, u64, u64, u64)> {
 
 /// Loads `bytes` as the `/imu/data` source of a trial `name`.
 fn load_damaged(name: &str, bytes: &[u8]) -> seakeep::ingest::Ingested {
-    let dir =
-        std::env::temp_dir().join(format!("seakeep-ingest-mcap-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("damaged.mcap");
+    let file = crate::common::scratch("ingest-mcap", name).join("damaged.mcap");
     std::fs::write(&file, bytes).unwrap();
     let body = format!(
         "[[source]]\npath = \"{}\"\nformat = \"mcap\"\ntopic = \"/imu/data\"\n",
         file.display()
     );
     load(&trial(name, &body)).unwrap()
+}
+
+/// The same channels on the same grid: as many samples, times within 10 ns.
+fn assert_same_grid(a: &seakeep::ingest::Ingested, b: &seakeep::ingest::Ingested) {
+    assert_eq!(a.channel_names(), b.channel_names());
+    assert_eq!(a.frame.height(), b.frame.height());
+    let dt = a
+        .t_s()
+        .iter()
+        .zip(b.t_s())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(dt < 1e-8, "t differs by {dt} s");
 }
 
 /// The damaged trial against the intact one: the same grid; every sample equal, or NaN
@@ -317,17 +291,9 @@ fn compare_with_intact(
     t: &seakeep::ingest::Ingested,
     lost_s: (f64, f64),
 ) -> usize {
-    assert_eq!(t.frame.height(), intact.frame.height());
     // The grid is fitted to the stamps: the lost ones move it by far less than their
     // 0.24 µs resolution.
-    let dt = t
-        .t_s()
-        .iter()
-        .zip(intact.t_s())
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(dt < 1e-8, "t differs by {dt} s");
-    assert_eq!(t.channel_names(), intact.channel_names());
+    assert_same_grid(intact, t);
     let mut nan = 0;
     for name in intact.channel_names() {
         let (a, b) = (intact.channel(&name).unwrap(), t.channel(&name).unwrap());
@@ -435,27 +401,13 @@ fn a_flipped_chunk_length_resumes_at_the_next_chunk() {
 
     // With the summary's chunk index: the chunk's span and messages from the index.
     let t = load_damaged("len-index", &damaged);
-    let errors: Vec<_> = t
-        .quality
-        .findings
-        .iter()
-        .filter(|f| f.severity == Severity::Error)
-        .collect();
-    assert_eq!(errors.len(), 1, "{}", t.quality);
+    let error = chunk_error(&t, offset, held);
     assert!(
-        errors[0]
-            .message
-            .contains(&format!("the chunk at byte {offset} ")),
+        error.message.contains("runs past the end of the file"),
         "{}",
-        errors[0].message
+        error.message
     );
-    assert!(
-        errors[0].message.contains("runs past the end of the file"),
-        "{}",
-        errors[0].message
-    );
-    assert_eq!(errors[0].rows, held);
-    assert!((errors[0].t_start_s.unwrap() - (lost.0 + 0.003)).abs() < 1e-6);
+    assert!((error.t_start_s.unwrap() - (lost.0 + 0.003)).abs() < 1e-6);
     assert_eq!(compare_with_intact(&intact, &t, lost) as u64, held);
 
     // Without a summary (the footer's offsets zeroed): the next chunk found by its opcode,
@@ -463,6 +415,13 @@ fn a_flipped_chunk_length_resumes_at_the_next_chunk() {
     let footer = damaged.len() - 8 - 20;
     damaged[footer..footer + 16].fill(0);
     let t = load_damaged("len-scan", &damaged);
+    chunk_error(&t, offset, held);
+    assert_eq!(compare_with_intact(&intact, &t, lost) as u64, held);
+}
+
+/// The one error finding of a damaged trial: it names the chunk at byte `offset` and
+/// counts the `held` messages lost with it.
+fn chunk_error(t: &seakeep::ingest::Ingested, offset: usize, held: u64) -> &Finding {
     let errors: Vec<_> = t
         .quality
         .findings
@@ -470,13 +429,14 @@ fn a_flipped_chunk_length_resumes_at_the_next_chunk() {
         .filter(|f| f.severity == Severity::Error)
         .collect();
     assert_eq!(errors.len(), 1, "{}", t.quality);
+    let error = errors[0];
     assert!(
-        errors[0]
+        error
             .message
             .contains(&format!("the chunk at byte {offset} ")),
         "{}",
-        errors[0].message
+        error.message
     );
-    assert_eq!(errors[0].rows, held, "{}", errors[0].message);
-    assert_eq!(compare_with_intact(&intact, &t, lost) as u64, held);
+    assert_eq!(error.rows, held, "{}", error.message);
+    error
 }

@@ -2,25 +2,14 @@
 //! knots to m/s, course and heading in radians, positions; stuck GPS.
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 use seakeep::ingest::units::{KNOT_MPS, Quantity, Unit};
 use seakeep::ingest::{FindingKind, Severity, TrialSpec, load};
 
-fn fixture(name: &str) -> String {
-    format!(
-        "{}/tests/fixtures/ingest/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
+use crate::common::{ingest_fixture as fixture, trial_in};
 
 fn trial(name: &str, body: &str) -> TrialSpec {
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("seakeep-ingest-nmea-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("trial.toml");
-    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
-    TrialSpec::from_path(&p).unwrap()
+    trial_in("ingest-nmea", name, body)
 }
 
 fn truth(key: &str) -> Vec<f64> {

@@ -2,28 +2,15 @@
 //! time, implausible values, jitter and resampling, clock drift, no extrapolation.
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 use seakeep::ingest::align::{fit_time_base, interpolate};
 use seakeep::ingest::quality::spikes;
 use seakeep::ingest::{FindingKind, Severity, TrialSpec, load};
 
-fn fixture(name: &str) -> String {
-    format!(
-        "{}/tests/fixtures/ingest/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
+use crate::common::{ingest_fixture as fixture, trial_in};
 
 fn trial(name: &str, body: &str) -> TrialSpec {
-    let dir: PathBuf = std::env::temp_dir().join(format!(
-        "seakeep-ingest-quality-{}-{name}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("trial.toml");
-    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
-    TrialSpec::from_path(&p).unwrap()
+    trial_in("ingest-quality", name, body)
 }
 
 fn faults() -> seakeep::ingest::Ingested {

@@ -6,20 +6,10 @@ use std::path::{Path, PathBuf};
 use seakeep::ingest::trial::{Band, Integration, WaveHeading};
 use seakeep::ingest::{Campaign, IngestError, SourceSpec, TrialSpec, load};
 
-fn fixture(name: &str) -> String {
-    format!(
-        "{}/tests/fixtures/ingest/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
+use crate::common::ingest_fixture as fixture;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "seakeep-ingest-trial-{}-{name}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::scratch("ingest-trial", name)
 }
 
 fn write(dir: &Path, file: &str, body: &str) -> PathBuf {

@@ -502,20 +502,11 @@ fn state_of(q: [Jet; 3]) -> State {
     }
 }
 
+/// The kinematics tests' unsymmetric geometry with unsymmetric masses and no limits.
 fn unsymmetric() -> PlatformConfig {
     PlatformConfig {
-        base_radius_m: [0.28, 0.33, 0.31],
-        base_angles_deg: [5.0, 118.0, 247.0],
-        platform_angles_deg: [-3.0, 125.0, 236.0],
-        home_height_m: 0.95,
         gravity_mps2: 9.80665,
         platform_kg: 950.0,
-        platform_com_m: [0.05, -0.03, 0.12],
-        platform_inertia_kgm2: [
-            [450.0, 12.0, -8.0],
-            [12.0, 600.0, 15.0],
-            [-8.0, 15.0, 620.0],
-        ],
         lower_link_kg: 15.0,
         lower_link_com_m: 0.18,
         lower_link_inertia_kgm2: [0.14, 0.13, 0.03],
@@ -528,6 +519,7 @@ fn unsymmetric() -> PlatformConfig {
         central_kg: 31.0,
         limits: None,
         reach: None,
+        ..crate::platform_kinematics::unsymmetric()
     }
 }
 

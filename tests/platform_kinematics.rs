@@ -8,7 +8,8 @@ use nalgebra::Vector3;
 use proptest::prelude::*;
 use seakeep::platform::{LimitKind, Limits, Platform, PlatformConfig, PlatformError, Pose};
 
-fn unsymmetric() -> PlatformConfig {
+/// A geometry without symmetry (radii, angles, centre of mass and inertia all distinct).
+pub(crate) fn unsymmetric() -> PlatformConfig {
     PlatformConfig {
         base_radius_m: [0.28, 0.33, 0.31],
         base_angles_deg: [5.0, 118.0, 247.0],

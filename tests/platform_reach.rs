@@ -25,6 +25,12 @@ fn broken(p: &Platform, pose: Pose) -> Option<(ReachLimit, Option<usize>)> {
     }
 }
 
+/// `inside` is reachable and `outside` breaks `limit` (at `leg`).
+fn binds(p: &Platform, inside: Pose, outside: Pose, limit: ReachLimit, leg: Option<usize>) {
+    assert_eq!(broken(p, inside), None);
+    assert_eq!(broken(p, outside), Some((limit, leg)));
+}
+
 fn pose(h_m: f64, roll_deg: f64, pitch_rad: f64) -> Pose {
     Pose {
         h_m,
@@ -49,10 +55,12 @@ fn the_universal_joint_must_stand_above_the_base_plus_its_clearance() {
         min_clearance_m: 0.1,
         ..loose()
     });
-    assert_eq!(broken(&p, pose(0.1 + 1e-12, 0.0, 0.0)), None);
-    assert_eq!(
-        broken(&p, pose(0.1 - 1e-12, 0.0, 0.0)),
-        Some((ReachLimit::BelowBase, None))
+    binds(
+        &p,
+        pose(0.1 + 1e-12, 0.0, 0.0),
+        pose(0.1 - 1e-12, 0.0, 0.0),
+        ReachLimit::BelowBase,
+        None,
     );
 }
 
@@ -62,10 +70,12 @@ fn a_spherical_joint_below_the_base_plane_is_out_of_reach() {
     // at p = atan(2/3).
     let p = with_reach(loose());
     let edge = (0.2f64 / 0.3).atan();
-    assert_eq!(broken(&p, pose(0.2, 0.0, edge - 1e-6)), None);
-    assert_eq!(
-        broken(&p, pose(0.2, 0.0, edge + 1e-6)),
-        Some((ReachLimit::BelowBase, Some(1)))
+    binds(
+        &p,
+        pose(0.2, 0.0, edge - 1e-6),
+        pose(0.2, 0.0, edge + 1e-6),
+        ReachLimit::BelowBase,
+        Some(1),
     );
 }
 
@@ -75,10 +85,12 @@ fn legs_shorter_than_the_default_minimum_are_out_of_reach() {
     let p = Platform::default_paper();
     let h0 = p.home_height_m();
     let at = |h: f64| p.pose_from_heave(h - h0, 0.0, 0.0);
-    assert_eq!(broken(&p, at(0.3 + 1e-9)), None);
-    assert_eq!(
-        broken(&p, at(0.3 - 1e-9)),
-        Some((ReachLimit::LegLength, Some(1)))
+    binds(
+        &p,
+        at(0.3 + 1e-9),
+        at(0.3 - 1e-9),
+        ReachLimit::LegLength,
+        Some(1),
     );
 }
 
@@ -90,10 +102,12 @@ fn the_slider_angle_binds_at_the_default_half() {
         ..loose()
     });
     let edge = 0.5f64.acos();
-    assert_eq!(broken(&p, pose(0.9, 0.0, edge - 1e-9)), None);
-    assert_eq!(
-        broken(&p, pose(0.9, 0.0, edge + 1e-9)),
-        Some((ReachLimit::SliderAngle, Some(1)))
+    binds(
+        &p,
+        pose(0.9, 0.0, edge - 1e-9),
+        pose(0.9, 0.0, edge + 1e-9),
+        ReachLimit::SliderAngle,
+        Some(1),
     );
 }
 

@@ -224,86 +224,68 @@ fn derived_derivatives_match_the_analytic_ones() {
 
 #[test]
 fn bad_trajectory_files_are_errors_naming_file_column_and_line() {
-    let write = |name: &str, text: &str| {
+    let err = |name: &str, text: &str| {
         let path = tmp(name);
         std::fs::write(&path, text).unwrap();
-        path
+        read_trajectory_csv(&path, 5).unwrap_err()
     };
-    let path = write("no_pitch.csv", "t_s,heave_m,roll_rad\n0,0,0\n");
-    let err = read_trajectory_csv(&path, 5).unwrap_err();
+    let e = err("no_pitch.csv", "t_s,heave_m,roll_rad\n0,0,0\n");
     assert!(
-        matches!(&err, PlatformError::MissingColumn { column, .. } if column == "pitch_rad"),
-        "{err}"
+        matches!(&e, PlatformError::MissingColumn { column, .. } if column == "pitch_rad"),
+        "{e}"
     );
-    assert!(err.to_string().contains("no_pitch.csv"), "{err}");
+    assert!(e.to_string().contains("no_pitch.csv"), "{e}");
 
-    let path = write(
-        "partial.csv",
-        "t_s,heave_m,roll_rad,pitch_rad,heave_dot_mps\n0,0,0,0,0\n",
-    );
-    let err = read_trajectory_csv(&path, 5).unwrap_err();
-    assert!(err.to_string().contains("roll_dot_radps"), "{err}");
+    // Files whose error must say each of `needles`.
+    let rows = "t_s,heave_m,roll_rad,pitch_rad\n0,0,0,0\n";
+    for (name, text, needles) in [
+        (
+            "partial.csv",
+            "t_s,heave_m,roll_rad,pitch_rad,heave_dot_mps\n0,0,0,0,0\n".to_string(),
+            &["roll_dot_radps"][..],
+        ),
+        (
+            "text.csv",
+            format!("{rows}0.1,abc,0,0\n"),
+            &["line 3, column `heave_m`: `abc`"],
+        ),
+        (
+            "ragged.csv",
+            format!("{rows}0.1,0,0\n"),
+            &["ragged.csv", "line: 3"],
+        ),
+    ] {
+        let e = err(name, &text).to_string();
+        assert!(needles.iter().all(|n| e.contains(n)), "{name}: {e}");
+    }
 
-    let path = write(
-        "backwards.csv",
-        "t_s,heave_m,roll_rad,pitch_rad\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n",
-    );
-    let err = read_trajectory_csv(&path, 5).unwrap_err();
+    let e = err("backwards.csv", &format!("{rows}0.1,0,0,0\n0.1,0,0,0\n"));
     assert!(
-        matches!(err, PlatformError::NonMonotonicTime { line: 4, .. }),
-        "{err}"
+        matches!(e, PlatformError::NonMonotonicTime { line: 4, .. }),
+        "{e}"
     );
-
-    let path = write(
-        "text.csv",
-        "t_s,heave_m,roll_rad,pitch_rad\n0,0,0,0\n0.1,abc,0,0\n",
-    );
-    let err = read_trajectory_csv(&path, 5).unwrap_err();
-    assert!(
-        err.to_string().contains("line 3, column `heave_m`: `abc`"),
-        "{err}"
-    );
-
-    let path = write(
-        "short.csv",
-        "t_s,heave_m,roll_rad,pitch_rad\n0,0,0,0\n0.1,0,0,0\n",
-    );
-    let err = read_trajectory_csv(&path, 5).unwrap_err();
+    let e = err("short.csv", &format!("{rows}0.1,0,0,0\n"));
     assert!(
         matches!(
-            err,
+            e,
             PlatformError::TooShort {
                 rows: 2,
                 needed: 11,
                 ..
             }
         ),
-        "{err}"
+        "{e}"
     );
-
-    let path = write("empty.csv", &format!("{HEADER}\n"));
-    let err = read_trajectory_csv(&path, 5).unwrap_err();
-    assert!(
-        matches!(err, PlatformError::TooShort { rows: 0, .. }),
-        "{err}"
-    );
-
-    let path = write(
-        "ragged.csv",
-        "t_s,heave_m,roll_rad,pitch_rad\n0,0,0,0\n0.1,0,0\n",
-    );
-    let err = read_trajectory_csv(&path, 5).unwrap_err();
-    assert!(
-        err.to_string().contains("ragged.csv") && err.to_string().contains("line: 3"),
-        "{err}"
-    );
+    let e = err("empty.csv", &format!("{HEADER}\n"));
+    assert!(matches!(e, PlatformError::TooShort { rows: 0, .. }), "{e}");
 
     // A pose that does not assemble names the sample.
     let mut text = HEADER.to_string();
     for (k, pitch) in [0.0, 0.5 * PI].iter().enumerate() {
         text += &format!("\n{k},0,0,{pitch},0,0,0,0,0,0");
     }
-    let path = write("singular.csv", &text);
+    let path = tmp("singular.csv");
+    std::fs::write(&path, &text).unwrap();
     let traj = read_trajectory_csv(&path, 5).unwrap();
     let err = Platform::default_paper()
         .run_trajectory(&traj, None, &mut Vec::new())

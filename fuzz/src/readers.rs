@@ -132,16 +132,10 @@ struct Stamped {
 // ---------------------------------------------------------------------------------------
 // Trials: the log readers through `ingest::load`.
 
-/// The FRD IMU CSV of the example trial (`tests/fixtures/ingest/imu_frd.csv`).
-const CSV_TRIAL: &str = r#"id = "fuzz-csv"
-date = "2026-06-01"
-[[source]]
-path = "data.csv"
-format = "csv"
-delimiter = ";"
-frame = "FRD"
-time = { column = "time_ms", unit = "ms" }
-[source.channels]
+/// The `[source.channels]` of the FRD IMU CSV of the example trial
+/// (`tests/fixtures/ingest/imu_frd.csv`: g, deg/s, deg) but its `yaw`; the ingest tests
+/// use it too.
+pub const FRD_IMU_CHANNELS: &str = r#"[source.channels]
 accel_x = { column = "ax_g", unit = "g" }
 accel_y = { column = "ay_g", unit = "g" }
 accel_z = { column = "az_g", unit = "g" }
@@ -151,6 +145,13 @@ gyro_z = { column = "r_dps", unit = "deg/s" }
 roll = { column = "roll_deg", unit = "deg" }
 pitch = { column = "pitch_deg", unit = "deg" }
 "#;
+
+/// The trial of the FRD IMU CSV (`data.csv`).
+fn csv_trial_toml() -> String {
+    format!(
+        "id = \"fuzz-csv\"\ndate = \"2026-06-01\"\n[[source]]\npath = \"data.csv\"\nformat = \"csv\"\ndelimiter = \";\"\nframe = \"FRD\"\ntime = {{ column = \"time_ms\", unit = \"ms\" }}\n{FRD_IMU_CHANNELS}"
+    )
+}
 
 /// ISO 8601 times (`imu_iso.csv`): always the polars reader.
 const CSV_ISO_TRIAL: &str = r#"id = "fuzz-csv-iso"
@@ -244,7 +245,7 @@ pub fn csv_trial(data: &[u8]) {
         return;
     }
     put("data.csv", data);
-    load_checked("csv", &trial("csv.toml", CSV_TRIAL));
+    load_checked("csv", &trial("csv.toml", &csv_trial_toml()));
 }
 
 /// The CSV reader's polars path (ISO 8601 time column).

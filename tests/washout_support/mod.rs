@@ -81,26 +81,26 @@ pub fn large_trial(fs: f64, duration_s: f64) -> Trajectory {
     let heave = scaled(&heave, 0.5);
     let roll = scaled(&roll, 25f64.to_radians());
     let pitch = scaled(&pitch, 10f64.to_radians());
-    rows(fs, duration_s, |t| {
-        let (h, r, p) = (
-            multisine(&heave, t),
-            multisine(&roll, t),
-            multisine(&pitch, t),
-        );
-        [[h[0], r[0], p[0]], [h[1], r[1], p[1]], [h[2], r[2], p[2]]]
-    })
+    multisine_rows(fs, duration_s, &heave, &roll, &pitch)
 }
 
 pub fn small_trial(fs: f64, duration_s: f64) -> Trajectory {
     let heave = [(0.03, 0.4, 0.0), (0.02, 0.7, 1.0)];
     let roll = [(2f64.to_radians(), 0.3, 0.5)];
     let pitch = [(1.5f64.to_radians(), 0.35, 1.2)];
+    multisine_rows(fs, duration_s, &heave, &roll, &pitch)
+}
+
+/// The trajectory of heave, roll and pitch multisines (`(amplitude, Hz, phase)` each).
+fn multisine_rows(
+    fs: f64,
+    duration_s: f64,
+    heave: &[(f64, f64, f64)],
+    roll: &[(f64, f64, f64)],
+    pitch: &[(f64, f64, f64)],
+) -> Trajectory {
     rows(fs, duration_s, |t| {
-        let (h, r, p) = (
-            multisine(&heave, t),
-            multisine(&roll, t),
-            multisine(&pitch, t),
-        );
+        let (h, r, p) = (multisine(heave, t), multisine(roll, t), multisine(pitch, t));
         [[h[0], r[0], p[0]], [h[1], r[1], p[1]], [h[2], r[2], p[2]]]
     })
 }
