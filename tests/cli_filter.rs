@@ -26,6 +26,24 @@ fn cheby1_json(
     [&head[..], cutoff, &tail].concat()
 }
 
+/// `filter apply` of the heave band-pass at 200 Hz in `mode`, `input` to `output`.
+fn apply_args<'a>(mode: &'a str, input: &'a Path, output: &'a Path) -> [&'a str; 12] {
+    [
+        "filter",
+        "apply",
+        "--spec",
+        "filters/heave-bandpass.toml",
+        "--fs",
+        "200",
+        "--mode",
+        mode,
+        "--input",
+        input.to_str().unwrap(),
+        "--output",
+        output.to_str().unwrap(),
+    ]
+}
+
 #[test]
 fn design_json_has_the_sections_of_the_library() {
     let out = seakeep_ok(&cheby1_json("bandpass", &["0.5", "5"], "200"));
@@ -114,20 +132,7 @@ fn apply_filters_every_column_but_t() {
         ("causal", sosfilt),
     ] {
         let output = tmp(&format!("out-{mode}.csv"));
-        seakeep_ok(&[
-            "filter",
-            "apply",
-            "--spec",
-            "filters/heave-bandpass.toml",
-            "--fs",
-            "200",
-            "--mode",
-            mode,
-            "--input",
-            input.to_str().unwrap(),
-            "--output",
-            output.to_str().unwrap(),
-        ]);
+        seakeep_ok(&apply_args(mode, &input, &output));
         let got = NumericTable::read_csv(&output).unwrap();
         assert_eq!(got.names(), ["t", "a", "b"]);
         assert_eq!(got.column("t").unwrap(), t.as_slice());
@@ -244,31 +249,11 @@ fn bad_designs_fail_with_the_value_named() {
 
 #[test]
 fn bad_signals_fail_naming_file_row_and_column() {
-    let design = [
-        "filter",
-        "apply",
-        "--spec",
-        "filters/heave-bandpass.toml",
-        "--fs",
-        "200",
-    ];
     let run = |name: &str, body: &str, mode: &'static str, needle: &str| {
         let input = tmp(name);
         std::fs::write(&input, body).unwrap();
         let output = tmp(&format!("{name}.out"));
-        let args = [
-            design.as_slice(),
-            &[
-                "--mode",
-                mode,
-                "--input",
-                input.to_str().unwrap(),
-                "--output",
-                output.to_str().unwrap(),
-            ],
-        ]
-        .concat();
-        assert_fails(&args, needle);
+        assert_fails(&apply_args(mode, &input, &output), needle);
     };
     let long: String = (0..100)
         .map(|i| format!("{i},{}\n", (i as f64 * 0.3).sin()))

@@ -46,27 +46,30 @@ fn campaign_writes_runs_and_manifest() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn one_run_with_chosen_conditions() {
-    let dir = tmp("one");
-    let d = dir.to_str().unwrap();
-    seakeep_ok(&[
+/// `synth --one` of 12 s at 100 Hz with NMEA GNSS and `extra` into a fresh `tmp(name)`.
+fn synth_one(name: &str, extra: &[&str]) -> PathBuf {
+    let dir = tmp(name);
+    let base = [
         "synth",
         "--one",
         "--out",
-        d,
-        "--sea-state",
-        "4",
-        "--speed",
-        "20",
-        "--heading",
-        "beam",
+        dir.to_str().unwrap(),
         "--duration",
         "12",
         "--rate",
         "100",
         "--nmea",
-    ]);
+    ];
+    seakeep_ok(&[base.as_slice(), extra].concat());
+    dir
+}
+
+#[test]
+fn one_run_with_chosen_conditions() {
+    let dir = synth_one(
+        "one",
+        &["--sea-state", "4", "--speed", "20", "--heading", "beam"],
+    );
     let run = dir.join("one-ss4-20kn-beam");
     let trial: toml::Table = std::fs::read_to_string(run.join("trial.toml"))
         .unwrap()
@@ -85,23 +88,7 @@ fn one_run_with_chosen_conditions() {
 
 #[test]
 fn one_run_with_rtk_gnss_and_an_mru() {
-    let dir = tmp("rtk-mru");
-    let d = dir.to_str().unwrap();
-    seakeep_ok(&[
-        "synth",
-        "--one",
-        "--out",
-        d,
-        "--duration",
-        "12",
-        "--rate",
-        "100",
-        "--nmea",
-        "--gnss",
-        "rtk",
-        "--imu",
-        "mru",
-    ]);
+    let dir = synth_one("rtk-mru", &["--gnss", "rtk", "--imu", "mru"]);
     let run = dir.join("one-ss3-30kn-head");
     let nmea = std::fs::read_to_string(run.join("gps.nmea")).unwrap();
     let gga = nmea.lines().find(|l| l.starts_with("$GPGGA")).unwrap();

@@ -47,17 +47,19 @@ fn nmea_log(with_separation: bool) -> (String, Vec<f64>) {
     (s, msl)
 }
 
+/// The trial `name` of [`nmea_log`] (with or without the geoid separation), loaded;
+/// with the log's mean-sea-level altitudes.
+fn load_nmea(name: &str, with_separation: bool) -> (seakeep::ingest::Ingested, Vec<f64>) {
+    let d = dir(name);
+    let (log, msl) = nmea_log(with_separation);
+    std::fs::write(d.join("gps.nmea"), log).unwrap();
+    let source = "[[source]]\npath = \"gps.nmea\"\nformat = \"nmea\"\n";
+    (load(&trial(&d, name, source)).unwrap(), msl)
+}
+
 #[test]
 fn nmea_gga_altitude_plus_geoid_separation_is_the_ellipsoidal_height() {
-    let d = dir("nmea");
-    let (log, msl) = nmea_log(true);
-    std::fs::write(d.join("gps.nmea"), log).unwrap();
-    let t = load(&trial(
-        &d,
-        "nmea",
-        "[[source]]\npath = \"gps.nmea\"\nformat = \"nmea\"\n",
-    ))
-    .unwrap();
+    let (t, msl) = load_nmea("nmea", true);
     let alt = t.channel("alt").expect("alt channel");
     let want: Vec<f64> = msl.iter().map(|h| h + -32.0).collect();
     assert_eq!(alt, want.as_slice());
@@ -71,15 +73,7 @@ fn nmea_gga_altitude_plus_geoid_separation_is_the_ellipsoidal_height() {
 
 #[test]
 fn nmea_gga_without_separation_keeps_the_msl_altitude_and_says_so() {
-    let d = dir("nmea-msl");
-    let (log, msl) = nmea_log(false);
-    std::fs::write(d.join("gps.nmea"), log).unwrap();
-    let t = load(&trial(
-        &d,
-        "nmea-msl",
-        "[[source]]\npath = \"gps.nmea\"\nformat = \"nmea\"\n",
-    ))
-    .unwrap();
+    let (t, msl) = load_nmea("nmea-msl", false);
     assert_eq!(t.channel("alt").unwrap(), msl.as_slice());
     assert!(t.meta("alt").unwrap().source.contains("mean sea level"));
     assert!(

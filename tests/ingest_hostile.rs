@@ -14,16 +14,18 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn trial(dir: &std::path::Path, head: &str) -> String {
+/// The scratch folder's `imu.csv` as a source: time `t`, `ax` as accel_x.
+const IMU_SOURCE: &str = "[[source]]\npath = \"imu.csv\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\n";
+
+/// `text` written as the folder's `trial.toml`.
+fn write_trial(dir: &std::path::Path, text: &str) -> PathBuf {
     let path = dir.join("trial.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "{head}\n[[source]]\npath = \"imu.csv\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = {{ column = \"ax\", unit = \"m/s^2\" }}\n"
-        ),
-    )
-    .unwrap();
-    match TrialSpec::from_path(&path) {
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn trial(dir: &std::path::Path, head: &str) -> String {
+    match TrialSpec::from_path(write_trial(dir, &format!("{head}\n{IMU_SOURCE}"))) {
         Ok(_) => String::new(),
         Err(e) => e.to_string(),
     }
@@ -231,12 +233,13 @@ fn one_wild_time_drops_one_record_not_the_rest() {
 fn a_device_as_a_source_is_refused_before_reading() {
     // `/dev/zero` read until memory ran out.
     let dir = scratch("device");
-    let path = dir.join("trial.toml");
-    std::fs::write(
-        &path,
-        "id = \"dev\"\n[[source]]\npath = \"/dev/zero\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\n",
-    )
-    .unwrap();
+    write_trial(
+        &dir,
+        &format!(
+            "id = \"dev\"\n{}",
+            IMU_SOURCE.replace("imu.csv", "/dev/zero")
+        ),
+    );
     let err = load(&dir).unwrap_err();
     assert!(
         err.contains("/dev/zero") && err.contains("not a regular file"),
@@ -280,12 +283,8 @@ fn with_nmea(name: &str, nmea: &str) -> seakeep::ingest::Ingested {
     let dir = scratch(name);
     imu_csv(&dir, 200, |i| format!("{}", i as f64 * 0.01));
     std::fs::write(dir.join("gps.nmea"), nmea).unwrap();
-    let path = dir.join("trial.toml");
-    std::fs::write(
-        &path,
-        "id = \"nmea\"\n[[source]]\npath = \"imu.csv\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\n[[source]]\npath = \"gps.nmea\"\nformat = \"nmea\"\n",
-    )
-    .unwrap();
+    let nmea = "[[source]]\npath = \"gps.nmea\"\nformat = \"nmea\"\n";
+    write_trial(&dir, &format!("id = \"nmea\"\n{IMU_SOURCE}{nmea}"));
     let data = load(&dir).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     data
@@ -320,8 +319,7 @@ fn a_malformed_nmea_field_is_said_plainly() {
 #[test]
 fn toml_errors_are_one_line_with_the_line_and_column() {
     let dir = scratch("toml");
-    let path = dir.join("trial.toml");
-    std::fs::write(&path, "id = \"t\"\nthis is not toml\n").unwrap();
+    let path = write_trial(&dir, "id = \"t\"\nthis is not toml\n");
     let err = TrialSpec::from_path(&path).unwrap_err().to_string();
     assert!(
         err.contains("trial.toml") && err.contains("line 2, column 6"),
@@ -442,12 +440,8 @@ fn a_design_f64_cannot_hold_is_refused_not_all_zero() {
 fn two_channels_from_one_column_are_refused_naming_both() {
     // Was "cannot build the frame ... this is a bug".
     let dir = scratch("two-from-one");
-    let path = dir.join("trial.toml");
-    std::fs::write(
-        &path,
-        "id = \"two\"\n[[source]]\npath = \"imu.csv\"\nformat = \"csv\"\n[source.time]\ncolumn = \"t\"\nunit = \"s\"\n[source.channels]\naccel_x = { column = \"ax\", unit = \"m/s^2\" }\naccel_y = { column = \"ax\", unit = \"m/s^2\" }\n",
-    )
-    .unwrap();
+    let accel_y = "accel_y = { column = \"ax\", unit = \"m/s^2\" }\n";
+    let path = write_trial(&dir, &format!("id = \"two\"\n{IMU_SOURCE}{accel_y}"));
     let err = TrialSpec::from_path(&path).unwrap_err().to_string();
     assert!(
         err.contains("source[0].channels.accel_y")

@@ -241,11 +241,14 @@ accel_z = { field = "acc.zz", unit = "m/s^2" }
     assert!(t.quality.of_kind(FindingKind::NanRun).next().is_none());
 }
 
+/// A chunk: offset, end of the record, log-time span (ns), messages.
+type Chunk = (usize, usize, u64, u64, u64);
+
 /// The chunks of an intact MCAP: offset, end of the record, log-time span (ns) and the
 /// messages its message index records list, read from the framing (opcode, u64 length).
-fn chunks(bytes: &[u8]) -> Vec<(usize, usize, u64, u64, u64)> {
+fn chunks(bytes: &[u8]) -> Vec<Chunk> {
     let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
-    let mut out: Vec<(usize, usize, u64, u64, u64)> = Vec::new();
+    let mut out: Vec<Chunk> = Vec::new();
     let mut pos = 8;
     while bytes[pos] != 0x0F {
         let end = pos + 9 + u64_at(pos + 1) as usize;
@@ -269,6 +272,15 @@ fn load_damaged(name: &str, bytes: &[u8]) -> seakeep::ingest::Ingested {
         file.display()
     );
     load(&trial(name, &body)).unwrap()
+}
+
+/// The zstd IMU fixture: its bytes, its trial `name` loaded, and its chunks.
+fn intact_zstd(name: &str) -> (Vec<u8>, seakeep::ingest::Ingested, Vec<Chunk>) {
+    let bytes = std::fs::read(fixture("imu_zstd.mcap")).unwrap();
+    let source = mcap_source("imu_zstd.mcap", "/imu/data", "");
+    let intact = load(&trial(name, &source)).unwrap();
+    let all = chunks(&bytes);
+    (bytes, intact, all)
 }
 
 /// The same channels on the same grid: as many samples, times within 10 ns.
@@ -314,13 +326,7 @@ fn compare_with_intact(
 
 #[test]
 fn ten_flipped_bytes_in_one_chunk_lose_that_chunk_only() {
-    let bytes = std::fs::read(fixture("imu_zstd.mcap")).unwrap();
-    let intact = load(&trial(
-        "flip-intact",
-        &mcap_source("imu_zstd.mcap", "/imu/data", ""),
-    ))
-    .unwrap();
-    let all = chunks(&bytes);
+    let (bytes, intact, all) = intact_zstd("flip-intact");
     assert!(all.len() > 100, "{}", all.len());
     // Ten bytes in the middle of the compressed data (zstd decodes them, the chunk CRC
     // does not match; MessageStream without ValidateChunkCrcs kept the garbage), and ten
@@ -343,25 +349,12 @@ fn ten_flipped_bytes_in_one_chunk_lose_that_chunk_only() {
         }
         let t = load_damaged(case, &damaged);
 
-        let errors: Vec<_> = t
-            .quality
-            .findings
-            .iter()
-            .filter(|f| f.severity == Severity::Error)
-            .collect();
-        assert_eq!(errors.len(), 1, "{case}: {}", t.quality);
-        let f = errors[0];
-        assert!(
-            f.message.contains(&format!("the chunk at byte {offset} ")),
-            "{}",
-            f.message
-        );
+        let f = chunk_error(&t, offset, held);
         assert!(
             !f.message.contains("rest of the file is lost"),
-            "{}",
+            "{case}: {}",
             f.message
         );
-        assert_eq!(f.rows, held, "{case}");
         let origin = intact.meta.origin_s;
         let (start, duration) = (f.t_start_s.unwrap(), f.duration_s.unwrap());
         assert!(
@@ -382,13 +375,7 @@ fn ten_flipped_bytes_in_one_chunk_lose_that_chunk_only() {
 
 #[test]
 fn a_flipped_chunk_length_resumes_at_the_next_chunk() {
-    let bytes = std::fs::read(fixture("imu_zstd.mcap")).unwrap();
-    let intact = load(&trial(
-        "len-intact",
-        &mcap_source("imu_zstd.mcap", "/imu/data", ""),
-    ))
-    .unwrap();
-    let all = chunks(&bytes);
+    let (bytes, intact, all) = intact_zstd("len-intact");
     let (offset, _, t0_ns, t1_ns, held) = all[all.len() / 3];
     let mut damaged = bytes.clone();
     // The length's sixth byte: 2^40 more than the file holds.

@@ -33,6 +33,16 @@ channels.accel_z = {{ column = "az", unit = "g" }}
     )
 }
 
+/// `id = "a"`, `head`, then the rest-IMU source, read from `dir/t.toml`.
+fn rest_trial(dir: &Path, head: &str) -> TrialSpec {
+    let p = write(
+        dir,
+        "t.toml",
+        &format!("id = \"a\"\n{head}{}", rest_source()),
+    );
+    TrialSpec::from_path(&p).unwrap()
+}
+
 fn err_text(body: &str, name: &str) -> (String, PathBuf) {
     let dir = scratch(name);
     let p = write(&dir, "trial.toml", body);
@@ -150,16 +160,10 @@ fn per_format_keys_are_checked() {
 
 #[test]
 fn processing_choices_parse_and_default() {
-    let dir = scratch("processing");
-    let p = write(
-        &dir,
-        "t.toml",
-        &format!(
-            "id = \"a\"\n[processing]\nintegration = \"chain-causal\"\nband_hz = [0.5, 5.0]\n[conditions]\nheading = \"beam\"\n{}",
-            rest_source()
-        ),
+    let spec = rest_trial(
+        &scratch("processing"),
+        "[processing]\nintegration = \"chain-causal\"\nband_hz = [0.5, 5.0]\n[conditions]\nheading = \"beam\"\n",
     );
-    let spec = TrialSpec::from_path(&p).unwrap();
     assert_eq!(spec.processing.integration, Integration::ChainCausal);
     assert_eq!(spec.processing.band_hz, Band::Range([0.5, 5.0]));
     assert_eq!(
@@ -180,15 +184,10 @@ fn processing_choices_parse_and_default() {
 #[test]
 fn trial_round_trips_through_toml() {
     let dir = scratch("roundtrip");
-    let p = write(
+    let spec = rest_trial(
         &dir,
-        "t.toml",
-        &format!(
-            "id = \"a\"\ndate = \"2026-06-01\"\n[conditions]\nsea_state = 3\nhs_m = 1.0\n{}",
-            rest_source()
-        ),
+        "date = \"2026-06-01\"\n[conditions]\nsea_state = 3\nhs_m = 1.0\n",
     );
-    let spec = TrialSpec::from_path(&p).unwrap();
     let text = toml::to_string(&spec).unwrap();
     let p2 = write(&dir, "t2.toml", &text);
     let mut back = TrialSpec::from_path(&p2).unwrap();

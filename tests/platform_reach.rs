@@ -25,10 +25,17 @@ fn broken(p: &Platform, pose: Pose) -> Option<(ReachLimit, Option<usize>)> {
     }
 }
 
-/// `inside` is reachable and `outside` breaks `limit` (at `leg`).
-fn binds(p: &Platform, inside: Pose, outside: Pose, limit: ReachLimit, leg: Option<usize>) {
-    assert_eq!(broken(p, inside), None);
-    assert_eq!(broken(p, outside), Some((limit, leg)));
+/// The pose `at(edge - step)` is reachable and `at(edge + step)` breaks `want` (the limit
+/// and its leg).
+fn binds(
+    p: &Platform,
+    at: impl Fn(f64) -> Pose,
+    edge: f64,
+    step: f64,
+    want: (ReachLimit, Option<usize>),
+) {
+    assert_eq!(broken(p, at(edge - step)), None);
+    assert_eq!(broken(p, at(edge + step)), Some(want));
 }
 
 fn pose(h_m: f64, roll_deg: f64, pitch_rad: f64) -> Pose {
@@ -55,13 +62,8 @@ fn the_universal_joint_must_stand_above_the_base_plus_its_clearance() {
         min_clearance_m: 0.1,
         ..loose()
     });
-    binds(
-        &p,
-        pose(0.1 + 1e-12, 0.0, 0.0),
-        pose(0.1 - 1e-12, 0.0, 0.0),
-        ReachLimit::BelowBase,
-        None,
-    );
+    let at = |h: f64| pose(h, 0.0, 0.0);
+    binds(&p, at, 0.1, -1e-12, (ReachLimit::BelowBase, None));
 }
 
 #[test]
@@ -70,13 +72,8 @@ fn a_spherical_joint_below_the_base_plane_is_out_of_reach() {
     // at p = atan(2/3).
     let p = with_reach(loose());
     let edge = (0.2f64 / 0.3).atan();
-    binds(
-        &p,
-        pose(0.2, 0.0, edge - 1e-6),
-        pose(0.2, 0.0, edge + 1e-6),
-        ReachLimit::BelowBase,
-        Some(1),
-    );
+    let at = |pitch: f64| pose(0.2, 0.0, pitch);
+    binds(&p, at, edge, 1e-6, (ReachLimit::BelowBase, Some(1)));
 }
 
 #[test]
@@ -85,13 +82,7 @@ fn legs_shorter_than_the_default_minimum_are_out_of_reach() {
     let p = Platform::default_paper();
     let h0 = p.home_height_m();
     let at = |h: f64| p.pose_from_heave(h - h0, 0.0, 0.0);
-    binds(
-        &p,
-        at(0.3 + 1e-9),
-        at(0.3 - 1e-9),
-        ReachLimit::LegLength,
-        Some(1),
-    );
+    binds(&p, at, 0.3, -1e-9, (ReachLimit::LegLength, Some(1)));
 }
 
 #[test]
@@ -102,13 +93,8 @@ fn the_slider_angle_binds_at_the_default_half() {
         ..loose()
     });
     let edge = 0.5f64.acos();
-    binds(
-        &p,
-        pose(0.9, 0.0, edge - 1e-9),
-        pose(0.9, 0.0, edge + 1e-9),
-        ReachLimit::SliderAngle,
-        Some(1),
-    );
+    let at = |pitch: f64| pose(0.9, 0.0, pitch);
+    binds(&p, at, edge, 1e-9, (ReachLimit::SliderAngle, Some(1)));
 }
 
 #[test]

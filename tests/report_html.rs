@@ -164,16 +164,7 @@ fn chromium_screenshot_is_not_blank() {
         .unwrap();
     assert!(status.status.success());
     let png = std::fs::read(&shot).unwrap();
-    let mut dec = png::Decoder::new(std::io::Cursor::new(png))
-        .read_info()
-        .unwrap();
-    let mut buf = vec![0; dec.output_buffer_size().unwrap()];
-    let info = dec.next_frame(&mut buf).unwrap();
-    assert_eq!((info.width, info.height), (1100, 1400));
-    let ch = info.color_type.samples();
-    let dark = buf[..info.buffer_size()]
-        .chunks(ch)
-        .filter(|p| p[..3].iter().all(|&v| v < 100))
-        .count();
+    let (size, dark) = common::count_pixels(png, |p| p[..3].iter().all(|&v| v < 100));
+    assert_eq!(size, (1100, 1400));
     assert!(dark > 5000, "only {dark} dark pixels: the page looks empty");
 }

@@ -116,19 +116,10 @@ fn page_one_renders_and_is_not_blank() {
         .unwrap();
     assert!(status.success());
     let png = std::fs::read(prefix.with_extension("png")).unwrap();
-    let mut dec = png::Decoder::new(std::io::Cursor::new(png))
-        .read_info()
-        .unwrap();
-    let mut buf = vec![0; dec.output_buffer_size().unwrap()];
-    let info = dec.next_frame(&mut buf).unwrap();
+    let ((width, height), inked) = common::count_pixels(png, |p| p[..3].iter().any(|&v| v < 200));
     // A4 at 60 dpi: 595.28 pt × 841.89 pt → 496.07 × 701.6 px, which pdftoppm rounds up.
-    assert_eq!((info.width, info.height), (497, 702));
-    let ch = info.color_type.samples();
-    let inked = buf[..info.buffer_size()]
-        .chunks(ch)
-        .filter(|p| p[..3].iter().any(|&v| v < 200))
-        .count();
-    let share = inked as f64 / (info.width * info.height) as f64;
+    assert_eq!((width, height), (497, 702));
+    let share = inked as f64 / (width * height) as f64;
     assert!((0.02..0.5).contains(&share), "{share:.3} of page 1 inked");
 }
 

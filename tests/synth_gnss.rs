@@ -61,24 +61,37 @@ fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
 }
 
+/// The height and vertical-velocity errors of `runs` runs of 300 s with a `kind`
+/// receiver: their RMS within `height_tol` and `vel_tol` (relative) of the model's
+/// sigmas. Returns the height RMS and the height errors.
+fn errors_match_the_model(
+    runs: usize,
+    kind: GnssKind,
+    height_tol: f64,
+    vel_tol: f64,
+) -> (f64, Vec<f64>) {
+    let (dh, dv, model) = errors(runs, 300.0, kind);
+    let (sh, sv) = (rms(&dh), rms(&dv));
+    eprintln!(
+        "{kind:?}: height error RMS {sh:.4} m (model {:.4}), vel_u {sv:.4} m/s (model {:.4})",
+        model.alt_sigma_m(),
+        model.vel_u_sigma_m_s()
+    );
+    assert!((sh / model.alt_sigma_m() - 1.0).abs() < height_tol, "{sh}");
+    assert!((sv / model.vel_u_sigma_m_s() - 1.0).abs() < vel_tol, "{sv}");
+    (sh, dh)
+}
+
 #[test]
 fn rtk_height_and_vertical_velocity_errors_have_the_models_sigma() {
     // 30 runs of 300 s: ~90 correlation times of the 100 s height error, so the RMS is
     // known to about ±8 % (1/√(2 N_eff)); tolerance 20 %. The 5 s velocity error: ±2 %,
     // tolerance 8 %.
-    let (dh, dv, model) = errors(30, 300.0, GnssKind::Rtk);
-    let (sh, sv) = (rms(&dh), rms(&dv));
-    eprintln!(
-        "RTK: height error RMS {sh:.4} m (model {:.4}), vel_u {sv:.4} m/s (model {:.4})",
-        model.alt_sigma_m(),
-        model.vel_u_sigma_m_s()
-    );
-    assert!((sh / model.alt_sigma_m() - 1.0).abs() < 0.2, "{sh}");
+    let (sh, _) = errors_match_the_model(30, GnssKind::Rtk, 0.2, 0.08);
     assert!(
         (0.01..=0.02).contains(&sh),
         "RTK height noise is 1-2 cm: {sh}"
     );
-    assert!((sv / model.vel_u_sigma_m_s() - 1.0).abs() < 0.08, "{sv}");
     assert!(run_fix_quality(GnssKind::Rtk) == 4);
 }
 
@@ -86,16 +99,8 @@ fn rtk_height_and_vertical_velocity_errors_have_the_models_sigma() {
 fn standalone_height_wanders_by_metres_with_the_models_sigma() {
     // 40 runs of 300 s against a 300 s correlation: ~40-80 independent values, ±10 %;
     // tolerance 30 %.
-    let (dh, dv, model) = errors(40, 300.0, GnssKind::Standalone);
-    let (sh, sv) = (rms(&dh), rms(&dv));
-    eprintln!(
-        "standalone: height error RMS {sh:.3} m (model {:.3}), vel_u {sv:.4} m/s (model {:.4})",
-        model.alt_sigma_m(),
-        model.vel_u_sigma_m_s()
-    );
-    assert!((sh / model.alt_sigma_m() - 1.0).abs() < 0.3, "{sh}");
+    let (sh, dh) = errors_match_the_model(40, GnssKind::Standalone, 0.3, 0.08);
     assert!(sh > 1.0, "metres of wander: {sh}");
-    assert!((sv / model.vel_u_sigma_m_s() - 1.0).abs() < 0.08, "{sv}");
     // correlated: consecutive height errors (0.1-0.2 s apart) nearly equal
     let lag1: f64 = dh.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / dh.len() as f64;
     assert!(lag1.sqrt() < 0.5, "{}", lag1.sqrt());

@@ -12,60 +12,73 @@ use serde_json::json;
 #[derive(Debug, clap::Subcommand)]
 pub enum Args {
     /// Inverse kinematics at one pose.
-    Ik {
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Heave h - h0, m.
-        #[arg(long, allow_hyphen_values = true)]
-        heave_m: f64,
-        #[arg(long, allow_hyphen_values = true)]
-        roll_deg: f64,
-        #[arg(long, allow_hyphen_values = true)]
-        pitch_deg: f64,
-        #[arg(long)]
-        json: bool,
-    },
+    Ik(IkArgs),
     /// Forward kinematics: the pose of three actuator lengths.
-    Fk {
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// l1,l2,l3 in m.
-        #[arg(long, value_delimiter = ',', num_args = 3, required = true)]
-        lengths_m: Vec<f64>,
-        #[arg(long)]
-        json: bool,
-    },
+    Fk(FkArgs),
     /// Inverse dynamics along a trajectory CSV; writes OUT.csv and OUT.meta.json.
-    Dynamics {
-        #[arg(long)]
-        config: Option<PathBuf>,
-        #[arg(long)]
-        trajectory: PathBuf,
-        #[arg(long)]
-        output: PathBuf,
-        /// Half-window (samples) of the differentiator used when derivative columns are absent.
-        #[arg(long, default_value_t = pf::DEFAULT_SMOOTHING_HALF_WINDOW)]
-        smooth_half_window: usize,
-        #[arg(long)]
-        json: bool,
-    },
+    Dynamics(DynamicsArgs),
     /// Reachable envelope over a heave grid and, with a trajectory, its needs.
-    Workspace {
-        #[arg(long)]
-        config: Option<PathBuf>,
-        #[arg(long)]
-        trajectory: Option<PathBuf>,
-        #[arg(long, default_value_t = -0.25, allow_hyphen_values = true)]
-        heave_min_m: f64,
-        #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
-        heave_max_m: f64,
-        #[arg(long, default_value_t = 0.05)]
-        heave_step_m: f64,
-        #[arg(long, default_value_t = pf::DEFAULT_SMOOTHING_HALF_WINDOW)]
-        smooth_half_window: usize,
-        #[arg(long)]
-        json: bool,
-    },
+    Workspace(WorkspaceArgs),
+}
+
+// The arguments of each command (their help is the command's, above).
+#[derive(Debug, clap::Args)]
+pub struct IkArgs {
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Heave h - h0, m.
+    #[arg(long, allow_hyphen_values = true)]
+    heave_m: f64,
+    #[arg(long, allow_hyphen_values = true)]
+    roll_deg: f64,
+    #[arg(long, allow_hyphen_values = true)]
+    pitch_deg: f64,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct FkArgs {
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// l1,l2,l3 in m.
+    #[arg(long, value_delimiter = ',', num_args = 3, required = true)]
+    lengths_m: Vec<f64>,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct DynamicsArgs {
+    #[arg(long)]
+    config: Option<PathBuf>,
+    #[arg(long)]
+    trajectory: PathBuf,
+    #[arg(long)]
+    output: PathBuf,
+    /// Half-window (samples) of the differentiator used when derivative columns are absent.
+    #[arg(long, default_value_t = pf::DEFAULT_SMOOTHING_HALF_WINDOW)]
+    smooth_half_window: usize,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct WorkspaceArgs {
+    #[arg(long)]
+    config: Option<PathBuf>,
+    #[arg(long)]
+    trajectory: Option<PathBuf>,
+    #[arg(long, default_value_t = -0.25, allow_hyphen_values = true)]
+    heave_min_m: f64,
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
+    heave_max_m: f64,
+    #[arg(long, default_value_t = 0.05)]
+    heave_step_m: f64,
+    #[arg(long, default_value_t = pf::DEFAULT_SMOOTHING_HALF_WINDOW)]
+    smooth_half_window: usize,
+    #[arg(long)]
+    json: bool,
 }
 
 fn load(config: &Option<PathBuf>) -> anyhow::Result<Platform> {
@@ -99,53 +112,22 @@ fn run_trajectory(
 /// Runs a platform command.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match args {
-        Args::Ik {
-            config,
-            heave_m,
-            roll_deg,
-            pitch_deg,
-            json,
-        } => run_ik(config, heave_m, roll_deg, pitch_deg, json),
-        Args::Fk {
-            config,
-            lengths_m,
-            json,
-        } => run_fk(config, lengths_m, json),
-        Args::Dynamics {
-            config,
-            trajectory,
-            output,
-            smooth_half_window,
-            json,
-        } => run_dynamics(config, trajectory, output, smooth_half_window, json),
-        Args::Workspace {
-            config,
-            trajectory,
-            heave_min_m,
-            heave_max_m,
-            heave_step_m,
-            smooth_half_window,
-            json,
-        } => run_workspace(
-            config,
-            trajectory,
-            heave_min_m,
-            heave_max_m,
-            heave_step_m,
-            smooth_half_window,
-            json,
-        ),
+        Args::Ik(a) => run_ik(a),
+        Args::Fk(a) => run_fk(a),
+        Args::Dynamics(a) => run_dynamics(a),
+        Args::Workspace(a) => run_workspace(a),
     }
 }
 
 /// `platform ik`: inverse kinematics at one pose.
-fn run_ik(
-    config: Option<PathBuf>,
-    heave_m: f64,
-    roll_deg: f64,
-    pitch_deg: f64,
-    json: bool,
-) -> anyhow::Result<ExitCode> {
+fn run_ik(a: IkArgs) -> anyhow::Result<ExitCode> {
+    let IkArgs {
+        config,
+        heave_m,
+        roll_deg,
+        pitch_deg,
+        json,
+    } = a;
     let p = load(&config)?;
     let pose = p.pose_from_heave(heave_m, roll_deg.to_radians(), pitch_deg.to_radians());
     let ik = p.inverse_kinematics(&pose)?;
@@ -172,12 +154,12 @@ fn run_ik(
 }
 
 /// `platform fk`: forward kinematics of three lengths.
-fn run_fk(config: Option<PathBuf>, lengths_m: Vec<f64>, json: bool) -> anyhow::Result<ExitCode> {
-    let p = load(&config)?;
-    let lengths = [lengths_m[0], lengths_m[1], lengths_m[2]];
+fn run_fk(a: FkArgs) -> anyhow::Result<ExitCode> {
+    let p = load(&a.config)?;
+    let lengths = [a.lengths_m[0], a.lengths_m[1], a.lengths_m[2]];
     let pose = p.forward_kinematics(&lengths, &p.home_pose())?;
     let heave_m = pose.h_m - p.home_height_m();
-    if json {
+    if a.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&json!({"pose": pose, "heave_m": heave_m}))?
@@ -193,22 +175,16 @@ fn run_fk(config: Option<PathBuf>, lengths_m: Vec<f64>, json: bool) -> anyhow::R
 }
 
 /// `platform dynamics`: inverse dynamics along a trajectory, written as CSV and JSON.
-fn run_dynamics(
-    config: Option<PathBuf>,
-    trajectory: PathBuf,
-    output: PathBuf,
-    smooth_half_window: usize,
-    json: bool,
-) -> anyhow::Result<ExitCode> {
-    let p = load(&config)?;
-    let (traj, samples) = run_trajectory(&p, &trajectory, smooth_half_window)?;
-    pf::write_samples_csv(&output, &samples, None)?;
+fn run_dynamics(a: DynamicsArgs) -> anyhow::Result<ExitCode> {
+    let p = load(&a.config)?;
+    let (traj, samples) = run_trajectory(&p, &a.trajectory, a.smooth_half_window)?;
+    pf::write_samples_csv(&a.output, &samples, None)?;
     let needs = p.needs(&samples);
-    let meta = json!({"platform": config, "trajectory": trajectory, "derivatives": traj.derivatives, "needs": needs});
-    let meta_path = output.with_extension("meta.json");
+    let meta = json!({"platform": a.config, "trajectory": a.trajectory, "derivatives": traj.derivatives, "needs": needs});
+    let meta_path = a.output.with_extension("meta.json");
     std::fs::write(&meta_path, serde_json::to_string_pretty(&meta)?)
         .map_err(|e| anyhow::anyhow!("{}: {e}", meta_path.display()))?;
-    if json {
+    if a.json {
         println!("{}", serde_json::to_string_pretty(&meta)?)
     } else {
         println!("{needs}")
@@ -217,22 +193,14 @@ fn run_dynamics(
 }
 
 /// `platform workspace`: the reachable envelope and a trajectory's needs.
-fn run_workspace(
-    config: Option<PathBuf>,
-    trajectory: Option<PathBuf>,
-    heave_min_m: f64,
-    heave_max_m: f64,
-    heave_step_m: f64,
-    smooth_half_window: usize,
-    json: bool,
-) -> anyhow::Result<ExitCode> {
-    let p = load(&config)?;
-    let envelope = p.envelope_over(heave_min_m, heave_max_m, heave_step_m)?;
-    let needs = match &trajectory {
-        Some(path) => Some(p.needs(&run_trajectory(&p, path, smooth_half_window)?.1)),
+fn run_workspace(a: WorkspaceArgs) -> anyhow::Result<ExitCode> {
+    let p = load(&a.config)?;
+    let envelope = p.envelope_over(a.heave_min_m, a.heave_max_m, a.heave_step_m)?;
+    let needs = match &a.trajectory {
+        Some(path) => Some(p.needs(&run_trajectory(&p, path, a.smooth_half_window)?.1)),
         None => None,
     };
-    if json {
+    if a.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&json!({"envelope": envelope.rows, "needs": needs}))?

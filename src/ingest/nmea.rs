@@ -112,6 +112,19 @@ fn tod(t: chrono::NaiveTime) -> f64 {
     f64::from(t.num_seconds_from_midnight()) + f64::from(t.nanosecond()) * 1e-9
 }
 
+/// Line `n` (from 0) does not parse, for `why`: an error finding quoting `text`; the
+/// line is dropped.
+fn dropped(out: &mut Findings, path: &Path, n: u64, why: &str, text: &str) {
+    out.error(FindingKind::ParseError, path)
+        .row(n)
+        .rows(1)
+        .message(format!(
+            "line {}: {why}: `{}`; dropped",
+            n + 1,
+            crate::text::quote(text, 120)
+        ));
+}
+
 /// The `nmea` crate's error in a few words: its `ParsingError` displays the parser's
 /// internal state (`Parsing Error: Error { input: ..., code: ... }`), so that one is said
 /// plainly; the others' own messages are clear.
@@ -224,18 +237,7 @@ impl Sentences {
         }
         let (sentence, body, stated) = match split_sentence(line) {
             Ok(s) => s,
-            Err(e) => {
-                out.error(FindingKind::ParseError, path)
-                    .row(n)
-                    .rows(1)
-                    .message(format!(
-                        "line {}: {}: `{}`; dropped",
-                        n + 1,
-                        crate::text::quote(&e, 120),
-                        crate::text::quote(line.trim(), 120)
-                    ));
-                return;
-            }
+            Err(e) => return dropped(out, path, n, &crate::text::quote(&e, 120), line.trim()),
         };
         let computed = checksum(body);
         if computed != stated {
@@ -244,17 +246,7 @@ impl Sentences {
         }
         match nmea::parse_str(sentence) {
             Ok(parsed) => self.sentence(parsed, body, n),
-            Err(e) => {
-                out.error(FindingKind::ParseError, path)
-                    .row(n)
-                    .rows(1)
-                    .message(format!(
-                        "line {}: {}: `{}`; dropped",
-                        n + 1,
-                        describe(&e),
-                        crate::text::quote(sentence, 120)
-                    ));
-            }
+            Err(e) => dropped(out, path, n, &describe(&e), sentence),
         }
     }
 

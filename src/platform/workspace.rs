@@ -145,32 +145,8 @@ pub struct Envelope {
 impl Platform {
     /// Appends to `out` every pose limit (stroke, revolute angle, slider) that `ik` violates.
     pub fn pose_violations(&self, ik: &LegsIk, out: &mut Vec<Violation>) {
-        let b = &self.bounds;
         for (i, leg) in ik.legs.iter().enumerate() {
-            push_range(
-                out,
-                i,
-                leg.length_m,
-                b.stroke_m,
-                LimitKind::StrokeMin,
-                LimitKind::StrokeMax,
-            );
-            push_range(
-                out,
-                i,
-                leg.theta_rad,
-                b.theta_rad,
-                LimitKind::ThetaMin,
-                LimitKind::ThetaMax,
-            );
-            push_range(
-                out,
-                i,
-                leg.slider_m,
-                b.slider_m,
-                LimitKind::SliderMin,
-                LimitKind::SliderMax,
-            );
+            self.leg_pose_violations(i, [leg.length_m, leg.theta_rad, leg.slider_m], out);
         }
     }
 
@@ -179,30 +155,7 @@ impl Platform {
     pub fn dynamics_violations(&self, legs: &[LegDynamics; 3], out: &mut Vec<Violation>) {
         let b = &self.bounds;
         for (i, leg) in legs.iter().enumerate() {
-            push_range(
-                out,
-                i,
-                leg.length_m,
-                b.stroke_m,
-                LimitKind::StrokeMin,
-                LimitKind::StrokeMax,
-            );
-            push_range(
-                out,
-                i,
-                leg.theta_rad,
-                b.theta_rad,
-                LimitKind::ThetaMin,
-                LimitKind::ThetaMax,
-            );
-            push_range(
-                out,
-                i,
-                leg.slider_m,
-                b.slider_m,
-                LimitKind::SliderMin,
-                LimitKind::SliderMax,
-            );
+            self.leg_pose_violations(i, [leg.length_m, leg.theta_rad, leg.slider_m], out);
             if leg.velocity_mps.abs() > b.velocity_max_mps {
                 out.push(Violation {
                     leg: i + 1,
@@ -219,6 +172,20 @@ impl Platform {
                 LimitKind::ForceMin,
                 LimitKind::ForceMax,
             );
+        }
+    }
+
+    /// Appends to `out` the stroke, revolute-angle and slider limits that leg `i` (from 0)
+    /// violates at `[length_m, theta_rad, slider_m]`, in that order.
+    fn leg_pose_violations(&self, i: usize, pose: [f64; 3], out: &mut Vec<Violation>) {
+        let b = &self.bounds;
+        let limits = [
+            (b.stroke_m, LimitKind::StrokeMin, LimitKind::StrokeMax),
+            (b.theta_rad, LimitKind::ThetaMin, LimitKind::ThetaMax),
+            (b.slider_m, LimitKind::SliderMin, LimitKind::SliderMax),
+        ];
+        for (value, (range, below, above)) in pose.into_iter().zip(limits) {
+            push_range(out, i, value, range, below, above);
         }
     }
 

@@ -127,36 +127,41 @@ pub fn analyse(
         raw_fidelity,
         washout: None,
     };
-    if analysis.raw.fits {
-        return Ok(Outcome {
-            analysis,
-            sim: raw_sim,
-            needs: raw_needs,
-            boat_cues: boat_cue,
-            sim_cues: raw_cue,
-        });
+    if !analysis.raw.fits {
+        let found = search_at_rate(boat, &tight, spec, fs_hz)?;
+        let chosen = match found.best {
+            Some(p) => confirm_at_full_rate(boat, &boat_cue, &tight, spec, fs_hz, p)?,
+            None => None,
+        };
+        match chosen {
+            Some(c) => return washed_out(platform, analysis, found, c, boat_cue),
+            None => analysis.verdict = Verdict::DoesNotFit,
+        }
     }
-    let found = search_at_rate(boat, &tight, spec, fs_hz)?;
-    let chosen = match found.best {
-        Some(p) => confirm_at_full_rate(boat, &boat_cue, &tight, spec, fs_hz, p)?,
-        None => None,
-    };
-    let Some(Confirmed {
+    Ok(Outcome {
+        analysis,
+        sim: raw_sim,
+        needs: raw_needs,
+        boat_cues: boat_cue,
+        sim_cues: raw_cue,
+    })
+}
+
+/// The outcome of a washout the search chose and the full rate confirmed: its motion on
+/// the (untightened) platform and what it needs there.
+fn washed_out(
+    platform: &Platform,
+    mut analysis: RunAnalysis,
+    found: super::fit::Search,
+    chosen: Confirmed,
+    boat_cues: Cues,
+) -> Result<Outcome, WashoutError> {
+    let Confirmed {
         params,
         fidelity: fid,
         sim,
-        cues: sim_cue,
-    }) = chosen
-    else {
-        analysis.verdict = Verdict::DoesNotFit;
-        return Ok(Outcome {
-            analysis,
-            sim: raw_sim,
-            needs: raw_needs,
-            boat_cues: boat_cue,
-            sim_cues: raw_cue,
-        });
-    };
+        cues: sim_cues,
+    } = chosen;
     let SimMotion {
         trajectory,
         heave_limited_samples,
@@ -179,8 +184,8 @@ pub fn analyse(
         analysis,
         sim: trajectory,
         needs: Some(needs),
-        boat_cues: boat_cue,
-        sim_cues: sim_cue,
+        boat_cues,
+        sim_cues,
     })
 }
 

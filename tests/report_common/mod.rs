@@ -331,3 +331,17 @@ pub fn write_demo(
     out.push(dir.join("index.html"));
     Ok(out)
 }
+
+/// A PNG's size and how many of its pixels `pick` (given the pixel's channels) selects.
+pub fn count_pixels(png: Vec<u8>, pick: impl Fn(&[u8]) -> bool) -> ((u32, u32), usize) {
+    let mut dec = png::Decoder::new(std::io::Cursor::new(png))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; dec.output_buffer_size().unwrap()];
+    let info = dec.next_frame(&mut buf).unwrap();
+    let picked = buf[..info.buffer_size()]
+        .chunks(info.color_type.samples())
+        .filter(|p| pick(p))
+        .count();
+    ((info.width, info.height), picked)
+}

@@ -96,6 +96,11 @@ fn errors(b: &BlockSos, sos: &[[f64; 6]], x: &[f64]) -> (f64, f64) {
     (max_err(&block, &want) / r, max_err(&direct, &want) / r)
 }
 
+/// The golden signal repeated to `n` samples.
+fn golden_repeated(n: usize) -> Vec<f64> {
+    golden_signal().iter().cycle().take(n).copied().collect()
+}
+
 /// How much worse than the direct form the block form may be, and a floor for designs
 /// whose direct-form error happens to be a few ulps.
 const RATIO: f64 = 4.0;
@@ -103,12 +108,7 @@ const FLOOR: f64 = 1e-15;
 
 #[test]
 fn block_form_is_as_accurate_as_the_direct_form_on_every_golden_design() {
-    let x: Vec<f64> = golden_signal()
-        .iter()
-        .cycle()
-        .take(40_000)
-        .copied()
-        .collect();
+    let x: Vec<f64> = golden_repeated(40_000);
     let (mut worst_ratio, mut worst_diff) = (0.0f64, 0.0f64);
     for (name, sos) in golden_designs() {
         assert!(BlockSos::accurate(&sos), "{name}: block form declined");
@@ -139,12 +139,7 @@ fn block_form_is_as_accurate_as_the_direct_form_on_every_golden_design() {
 /// accurate.
 #[test]
 fn portable_kernel_is_nearly_as_accurate() {
-    let x: Vec<f64> = golden_signal()
-        .iter()
-        .cycle()
-        .take(40_000)
-        .copied()
-        .collect();
+    let x: Vec<f64> = golden_repeated(40_000);
     for (name, sos) in golden_designs().into_iter().step_by(3) {
         let mut b = BlockSos::build(&sos);
         b.isa = Isa::Portable;
@@ -172,12 +167,7 @@ fn resonator(r: f64, w: f64) -> [f64; 6] {
 /// bound: the block form is kept and stays as accurate.
 #[test]
 fn block_form_holds_up_to_the_pole_radius_bound() {
-    let x: Vec<f64> = golden_signal()
-        .iter()
-        .cycle()
-        .take(100_000)
-        .copied()
-        .collect();
+    let x: Vec<f64> = golden_repeated(100_000);
     let cases = [
         ("butter lp 8 0.1 Hz fs 1 kHz", lowpass(8, 0.1, 1000.0)),
         ("butter lp 8 1 Hz fs 1 kHz", lowpass(8, 1.0, 1000.0)),
@@ -238,12 +228,7 @@ fn the_direct_form_is_kept_where_the_block_form_would_be_worse() {
         .fold(0.0, f64::max);
     assert!(r > MAX_POLE_RADIUS && r < 1.0 - 2e-5, "pole radius {r}");
     assert!(!BlockSos::accurate(&sos) && BlockSos::new(&sos).is_none());
-    let x: Vec<f64> = golden_signal()
-        .iter()
-        .cycle()
-        .take(100_000)
-        .copied()
-        .collect();
+    let x: Vec<f64> = golden_repeated(100_000);
     let (eb, ed) = errors(&BlockSos::build(&sos), &sos, &x);
     assert!(
         eb > RATIO * ed,
@@ -254,23 +239,16 @@ fn the_direct_form_is_kept_where_the_block_form_would_be_worse() {
     assert!(BlockSos::new(&[resonator(inside, 0.01), resonator(0.5, 1.0)]).is_some());
     assert!(BlockSos::new(&[resonator(outside, 0.01), resonator(0.5, 1.0)]).is_none());
     assert!(BlockSos::new(&[resonator(1.001, 0.3), resonator(0.5, 1.0)]).is_none());
-    // Section counts where the direct form is faster.
-    assert!(
-        BlockSos::new(&lowpass(2, 10.0, 100.0)).is_none(),
-        "1 section"
-    );
-    assert!(
-        BlockSos::new(&lowpass(4, 10.0, 100.0)).is_some(),
-        "2 sections"
-    );
-    assert!(
-        BlockSos::new(&lowpass(8, 10.0, 100.0)).is_some(),
-        "4 sections"
-    );
-    assert!(
-        BlockSos::new(&lowpass(10, 10.0, 100.0)).is_none(),
-        "5 sections"
-    );
+    // Section counts where the direct form is faster (order N: N / 2 sections).
+    for (order, blocked) in [(2, false), (4, true), (8, true), (10, false)] {
+        let sos = lowpass(order, 10.0, 100.0);
+        assert_eq!(
+            BlockSos::new(&sos).is_some(),
+            blocked,
+            "{} sections",
+            sos.len()
+        );
+    }
 }
 
 /// A stream cut anywhere, including inside blocks and around the K-block groups, gives
