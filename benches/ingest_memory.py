@@ -16,35 +16,15 @@ ru_maxrss), so the figure includes everything the process mapped and allocated.
 """
 
 import argparse
-import os
 import resource
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benches"))
 
-from ingest_vs_pandas import write_log  # noqa: E402
-
-CHANNELS = [
-    ("accel_x", "ax", "m/s^2"),
-    ("accel_y", "ay", "m/s^2"),
-    ("accel_z", "az", "m/s^2"),
-    ("gyro_x", "gx", "rad/s"),
-    ("gyro_y", "gy", "rad/s"),
-    ("gyro_z", "gz", "rad/s"),
-]
-
-
-def trial(path: Path, log: Path) -> Path:
-    channels = "\n".join(f'{c} = {{ column = "{s}", unit = "{u}" }}' for c, s, u in CHANNELS)
-    path.write_text(
-        f'id = "memory"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FLU"\n'
-        f'time = {{ column = "time_s", unit = "s" }}\n[source.channels]\n{channels}\n'
-    )
-    return path
+from ingest_vs_pandas import big_log, write_trial  # noqa: E402
 
 
 def with_jump(src: Path, dst: Path, mb: int) -> None:
@@ -88,18 +68,14 @@ def main():
     ap.add_argument("--jump-mb", type=int, default=50)
     ap.add_argument("--exe", default=str(ROOT / "target" / "release" / "seakeep"))
     args = ap.parse_args()
-    work = Path(os.environ.get("TMPDIR", tempfile.gettempdir())) / "seakeep-bench"
-    work.mkdir(parents=True, exist_ok=True)
-    big = work / "imu_big.csv"
-    if not big.exists() or big.stat().st_size < args.mb * 1_000_000:
-        print(f"writing {big} ({args.mb} MB) ...", file=sys.stderr)
-        write_log(big, args.mb)
+    big = big_log(args.mb)
+    work = big.parent
     jump = work / "imu_jump.csv"
     if not jump.exists():
         with_jump(big, jump, args.jump_mb)
     print(f"{'file':<16} {'input MB':>9} {'peak RSS MB':>12} {'RSS / input':>12}  exit  last line")
     for name, log in [("imu_big.csv", big), ("imu_jump.csv", jump)]:
-        t = trial(work / f"{log.stem}.toml", log)
+        t = write_trial(work / f"{log.stem}.toml", "memory", log)
         out = work / f"{log.stem}.parquet"
         code, rss, last = peak_rss_mb([args.exe, "ingest", str(t), "-o", str(out)])
         size = log.stat().st_size / 1e6

@@ -27,6 +27,38 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parent.parent
 
 
+# The log's columns as canonical channels (az = +g at rest: FLU).
+CHANNELS = [
+    ("accel_x", "ax", "m/s^2"),
+    ("accel_y", "ay", "m/s^2"),
+    ("accel_z", "az", "m/s^2"),
+    ("gyro_x", "gx", "rad/s"),
+    ("gyro_y", "gy", "rad/s"),
+    ("gyro_z", "gz", "rad/s"),
+]
+
+
+def big_log(mb: int) -> Path:
+    """The scratch folder's `imu_big.csv` of at least `mb` MB, written when missing."""
+    work = Path(os.environ.get("TMPDIR", tempfile.gettempdir())) / "seakeep-bench"
+    work.mkdir(parents=True, exist_ok=True)
+    log = work / "imu_big.csv"
+    if not log.exists() or log.stat().st_size < mb * 1_000_000:
+        print(f"writing {log} ({mb} MB) ...", file=sys.stderr)
+        write_log(log, mb)
+    return log
+
+
+def write_trial(path: Path, trial_id: str, log: Path) -> Path:
+    """A trial `trial_id` of `log` (its time column and six IMU channels) at `path`."""
+    channels = "\n".join(f'{c} = {{ column = "{s}", unit = "{u}" }}' for c, s, u in CHANNELS)
+    path.write_text(
+        f'id = "{trial_id}"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FLU"\n'
+        f'time = {{ column = "time_s", unit = "s" }}\n[source.channels]\n{channels}\n'
+    )
+    return path
+
+
 def write_log(path: Path, mb: int) -> None:
     rows_per_chunk = 500_000
     rng = np.random.default_rng(1)
@@ -73,19 +105,9 @@ def main() -> int:
     ap.add_argument("--exe", help="time `EXE ingest TRIAL` (a built seakeep binary) instead of the bench harness")
     args = ap.parse_args()
 
-    work = Path(os.environ.get("TMPDIR", tempfile.gettempdir())) / "seakeep-bench"
-    work.mkdir(parents=True, exist_ok=True)
-    log = work / "imu_big.csv"
-    if not log.exists() or log.stat().st_size < args.mb * 1_000_000:
-        print(f"writing {log} ({args.mb} MB) ...", file=sys.stderr)
-        write_log(log, args.mb)
+    log = big_log(args.mb)
     size_mb = log.stat().st_size / 1e6
-    trial = work / "trial.toml"
-    channels = "\n".join(f'{c} = {{ column = "{s}", unit = "{u}" }}' for c, s, u in [
-        ("accel_x", "ax", "m/s^2"), ("accel_y", "ay", "m/s^2"), ("accel_z", "az", "m/s^2"),
-        ("gyro_x", "gx", "rad/s"), ("gyro_y", "gy", "rad/s"), ("gyro_z", "gz", "rad/s")])
-    trial.write_text(f'id = "bench"\n[[source]]\npath = "{log}"\nformat = "csv"\nframe = "FLU"\n'  # az = +g at rest: FLU
-                     f'time = {{ column = "time_s", unit = "s" }}\n[source.channels]\n{channels}\n')
+    trial = write_trial(log.parent / "trial.toml", "bench", log)
 
     if args.exe:
         ours = time_cli(args.exe, trial, args.repeats)

@@ -161,34 +161,27 @@ fn an_invalid_reach_table_is_an_error_naming_its_key() {
 
 #[test]
 fn platform_ik_below_the_base_exits_2_naming_p_and_the_base_plane() {
-    let out = seakeep(&[
-        "platform",
-        "ik",
-        "--heave-m",
-        "-5",
-        "--roll-deg",
-        "0",
-        "--pitch-deg",
-        "0",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    // `platform ik` at a level pose of `heave_m`: it fails; its error.
+    let ik_error = |heave_m: &str| {
+        let out = seakeep(&[
+            "platform",
+            "ik",
+            "--heave-m",
+            heave_m,
+            "--roll-deg",
+            "0",
+            "--pitch-deg",
+            "0",
+        ]);
+        assert_eq!(out.status.code(), Some(2));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let err = ik_error("-5");
     assert!(err.contains("outside the mechanism's reach"), "{err}");
     assert!(err.contains("universal joint P is at -4.1000 m"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     // A leg too short is named with its leg.
-    let out = seakeep(&[
-        "platform",
-        "ik",
-        "--heave-m",
-        "-0.7",
-        "--roll-deg",
-        "0",
-        "--pitch-deg",
-        "0",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = ik_error("-0.7");
     assert!(err.contains("leg 1: actuator length 0.2000 m"), "{err}");
 }
 

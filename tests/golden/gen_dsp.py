@@ -226,6 +226,28 @@ def digital_grid(fs, fc, zeros):
     return grid[keep], dropped
 
 
+def design_record(name, fam, n, bt, cutoff, rp, rs):
+    """The keys that name a design, in the records' order; `cutoff` its edge keys."""
+    return {
+        "name": name,
+        "family": fam,
+        "order": n,
+        "btype": bt,
+        **cutoff,
+        "ripple_db": None if rp is None else float(rp),
+        "stopband_db": None if rs is None else float(rs),
+    }
+
+
+def zpk_record(z, p, k):
+    """Zeros, poles (real and imaginary parts) and gain as record keys."""
+    return {
+        "z_re": flist(np.real(z)), "z_im": flist(np.imag(z)),
+        "p_re": flist(np.real(p)), "p_im": flist(np.imag(p)),
+        "k": float(k),
+    }
+
+
 def make_digital(spec):
     fam, n, bt, fc, fs, rp, rs = spec
     name = design_name(fam, n, bt, fc, fs, rp, rs)
@@ -252,19 +274,11 @@ def make_digital(spec):
     if dropped:
         STATS["grid_points_dropped"][name] = dropped
     assert np.all(np.isfinite(h)) and np.all(np.isfinite(gd)), name
+    cutoff = {"cutoff_hz": [float(f) for f in fc], "fs_hz": float(fs)}
     return {
-        "name": name,
-        "family": fam,
-        "order": n,
-        "btype": bt,
-        "cutoff_hz": [float(f) for f in fc],
-        "fs_hz": float(fs),
-        "ripple_db": None if rp is None else float(rp),
-        "stopband_db": None if rs is None else float(rs),
+        **design_record(name, fam, n, bt, cutoff, rp, rs),
         "sos": [flist(row) for row in sos],
-        "z_re": flist(np.real(z)), "z_im": flist(np.imag(z)),
-        "p_re": flist(np.real(p)), "p_im": flist(np.imag(p)),
-        "k": float(k),
+        **zpk_record(z, p, k),
         "freq_hz": flist(grid),
         "h_re": flist(h.real), "h_im": flist(h.imag),
         "gd_samples": flist(gd),
@@ -304,17 +318,10 @@ def make_analog(spec):
     ww, h = assert_no_warning(sig.freqs_zpk, z, p, k, worN=w)
     assert np.array_equal(ww, w), name
     assert np.all(np.isfinite(h)), name
+    cutoff = {"cutoff_radps": [float(x) for x in wc]}
     return {
-        "name": name,
-        "family": fam,
-        "order": n,
-        "btype": bt,
-        "cutoff_radps": [float(x) for x in wc],
-        "ripple_db": None if rp is None else float(rp),
-        "stopband_db": None if rs is None else float(rs),
-        "z_re": flist(np.real(z)), "z_im": flist(np.imag(z)),
-        "p_re": flist(np.real(p)), "p_im": flist(np.imag(p)),
-        "k": float(k),
+        **design_record(name, fam, n, bt, cutoff, rp, rs),
+        **zpk_record(z, p, k),
         "w_radps": flist(w),
         "h_re": flist(h.real), "h_im": flist(h.imag),
     }
