@@ -2,25 +2,14 @@
 //! knots to m/s, course and heading in radians, positions; stuck GPS.
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 use seakeep::ingest::units::{KNOT_MPS, Quantity, Unit};
 use seakeep::ingest::{FindingKind, Severity, TrialSpec, load};
 
-fn fixture(name: &str) -> String {
-    format!(
-        "{}/tests/fixtures/ingest/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
+use crate::common::{ingest_fixture as fixture, trial_in};
 
 fn trial(name: &str, body: &str) -> TrialSpec {
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("seakeep-ingest-nmea-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("trial.toml");
-    std::fs::write(&p, format!("id = \"{name}\"\n{body}")).unwrap();
-    TrialSpec::from_path(&p).unwrap()
+    trial_in("ingest-nmea", name, body)
 }
 
 fn truth(key: &str) -> Vec<f64> {
@@ -103,7 +92,7 @@ fn receiver_log_converts_and_reports_bad_checksums() {
     assert_eq!((garbage.len(), garbage[0].row), (1, Some(200)));
     // Fix 10 lost its GGA but keeps its RMC position; fix 30 lost its VTG but keeps RMC sog.
     assert!(lat[10].is_finite() && sog[30].is_finite());
-    assert_eq!(t.meta.channels["sog"].unit, "knots");
+    assert_eq!(t.meta.channels["sog"].unit, Unit::Knot);
 }
 
 #[test]

@@ -25,6 +25,19 @@ fn broken(p: &Platform, pose: Pose) -> Option<(ReachLimit, Option<usize>)> {
     }
 }
 
+/// The pose `at(edge - step)` is reachable and `at(edge + step)` breaks `want` (the limit
+/// and its leg).
+fn binds(
+    p: &Platform,
+    at: impl Fn(f64) -> Pose,
+    edge: f64,
+    step: f64,
+    want: (ReachLimit, Option<usize>),
+) {
+    assert_eq!(broken(p, at(edge - step)), None);
+    assert_eq!(broken(p, at(edge + step)), Some(want));
+}
+
 fn pose(h_m: f64, roll_deg: f64, pitch_rad: f64) -> Pose {
     Pose {
         h_m,
@@ -49,11 +62,8 @@ fn the_universal_joint_must_stand_above_the_base_plus_its_clearance() {
         min_clearance_m: 0.1,
         ..loose()
     });
-    assert_eq!(broken(&p, pose(0.1 + 1e-12, 0.0, 0.0)), None);
-    assert_eq!(
-        broken(&p, pose(0.1 - 1e-12, 0.0, 0.0)),
-        Some((ReachLimit::BelowBase, None))
-    );
+    let at = |h: f64| pose(h, 0.0, 0.0);
+    binds(&p, at, 0.1, -1e-12, (ReachLimit::BelowBase, None));
 }
 
 #[test]
@@ -62,11 +72,8 @@ fn a_spherical_joint_below_the_base_plane_is_out_of_reach() {
     // at p = atan(2/3).
     let p = with_reach(loose());
     let edge = (0.2f64 / 0.3).atan();
-    assert_eq!(broken(&p, pose(0.2, 0.0, edge - 1e-6)), None);
-    assert_eq!(
-        broken(&p, pose(0.2, 0.0, edge + 1e-6)),
-        Some((ReachLimit::BelowBase, Some(1)))
-    );
+    let at = |pitch: f64| pose(0.2, 0.0, pitch);
+    binds(&p, at, edge, 1e-6, (ReachLimit::BelowBase, Some(1)));
 }
 
 #[test]
@@ -75,11 +82,7 @@ fn legs_shorter_than_the_default_minimum_are_out_of_reach() {
     let p = Platform::default_paper();
     let h0 = p.home_height_m();
     let at = |h: f64| p.pose_from_heave(h - h0, 0.0, 0.0);
-    assert_eq!(broken(&p, at(0.3 + 1e-9)), None);
-    assert_eq!(
-        broken(&p, at(0.3 - 1e-9)),
-        Some((ReachLimit::LegLength, Some(1)))
-    );
+    binds(&p, at, 0.3, -1e-9, (ReachLimit::LegLength, Some(1)));
 }
 
 #[test]
@@ -90,11 +93,8 @@ fn the_slider_angle_binds_at_the_default_half() {
         ..loose()
     });
     let edge = 0.5f64.acos();
-    assert_eq!(broken(&p, pose(0.9, 0.0, edge - 1e-9)), None);
-    assert_eq!(
-        broken(&p, pose(0.9, 0.0, edge + 1e-9)),
-        Some((ReachLimit::SliderAngle, Some(1)))
-    );
+    let at = |pitch: f64| pose(0.9, 0.0, pitch);
+    binds(&p, at, edge, 1e-9, (ReachLimit::SliderAngle, Some(1)));
 }
 
 #[test]
@@ -161,34 +161,27 @@ fn an_invalid_reach_table_is_an_error_naming_its_key() {
 
 #[test]
 fn platform_ik_below_the_base_exits_2_naming_p_and_the_base_plane() {
-    let out = seakeep(&[
-        "platform",
-        "ik",
-        "--heave-m",
-        "-5",
-        "--roll-deg",
-        "0",
-        "--pitch-deg",
-        "0",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    // `platform ik` at a level pose of `heave_m`: it fails; its error.
+    let ik_error = |heave_m: &str| {
+        let out = seakeep(&[
+            "platform",
+            "ik",
+            "--heave-m",
+            heave_m,
+            "--roll-deg",
+            "0",
+            "--pitch-deg",
+            "0",
+        ]);
+        assert_eq!(out.status.code(), Some(2));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let err = ik_error("-5");
     assert!(err.contains("outside the mechanism's reach"), "{err}");
     assert!(err.contains("universal joint P is at -4.1000 m"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     // A leg too short is named with its leg.
-    let out = seakeep(&[
-        "platform",
-        "ik",
-        "--heave-m",
-        "-0.7",
-        "--roll-deg",
-        "0",
-        "--pitch-deg",
-        "0",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = ik_error("-0.7");
     assert!(err.contains("leg 1: actuator length 0.2000 m"), "{err}");
 }
 
