@@ -194,7 +194,9 @@ fn sea_run(
 /// that rises and falls with the heave acceleration, which the smoother takes for a pitch
 /// offset traded against the forward accelerometer bias (0.36° at 200 Hz on 300 s, half
 /// that at 400 Hz); the trapezoid step the toolkit feeds it
-/// ([`seakeep::motion::Strapdown`]) removes most of it.
+/// ([`seakeep::motion::Strapdown`]) removes most of it. The MRU's data sheet
+/// (`[sensors]`, its 1-mg accelerometer turn-on bias) leaves the bias too little room to
+/// take the error for a trim with either step.
 #[test]
 fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_boat() {
     use seakeep::synth::campaign::{GpsFormat, ImuGrade};
@@ -207,9 +209,17 @@ fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_b
     spec.id = "strapdown".into();
     seakeep::synth::generate_runs(&[spec], &dir, "strapdown", 7).unwrap();
     let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
-    let run = &campaign.runs[0].spec;
+    let with_sheet = &campaign.runs[0].spec;
+    assert!(
+        with_sheet.sensors.is_some(),
+        "synth writes the MRU's data sheet"
+    );
+    // The INS's MEMS defaults (a 5-mg accelerometer-bias prior) on the MRU's data: the
+    // bias is free to take the rectangle step's error for a trim.
+    let mut defaults = with_sheet.clone();
+    defaults.sensors = None;
     let truth = dir.join("strapdown/truth.csv");
-    let offset = |strapdown| {
+    let offset = |run: &seakeep::ingest::TrialSpec, strapdown| {
         let opts = ins_options(InsOptions {
             strapdown,
             ..InsOptions::default()
@@ -221,11 +231,16 @@ fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_b
         );
         pitch_offset_deg(&out, &truth)
     };
-    let rectangle = offset(seakeep::motion::Strapdown::Rectangle);
-    let trapezoid = offset(seakeep::motion::Strapdown::Trapezoid);
+    use seakeep::motion::Strapdown::{Rectangle, Trapezoid};
+    let rectangle = offset(&defaults, Rectangle);
+    let trapezoid = offset(&defaults, Trapezoid);
     eprintln!("mean pitch error: rectangle {rectangle:.3} deg, trapezoid {trapezoid:.3} deg");
     assert!(rectangle > 0.2, "{rectangle}");
     assert!(trapezoid.abs() < 0.08, "{trapezoid}");
+    // With the data sheet's 1-mg prior the bias cannot absorb it: both steps are close.
+    let (r, t) = (offset(with_sheet, Rectangle), offset(with_sheet, Trapezoid));
+    eprintln!("with the data sheet: rectangle {r:.3} deg, trapezoid {t:.3} deg");
+    assert!(r.abs() < 0.08 && t.abs() < 0.08, "{r} {t}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

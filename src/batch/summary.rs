@@ -84,7 +84,7 @@ pub struct NamedStats {
     /// Channel name (`heave`, `roll`, ..., `a_up`).
     pub channel: String,
     /// SI unit.
-    pub unit: String,
+    pub unit: crate::ingest::units::Unit,
     /// The statistics.
     #[serde(flatten)]
     pub stats: ChannelStats,

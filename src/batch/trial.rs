@@ -9,6 +9,7 @@ use crate::checks::stats::{IMPACT_LOWPASS_HZ, IMPACT_THRESHOLD_G};
 use crate::checks::{RequirementSet, channel_stats, impact_stats};
 use crate::dsp::spec::FilterSpec;
 use crate::error::{Error, Result};
+use crate::ingest::units::Unit;
 use crate::ingest::{self, Ingested, TrialSpec};
 use crate::motion::{self, Band, ChainFilters, HeaveMethod, ImuInput, Motion, MotionOptions};
 use crate::platform::{Platform, Sample, Trajectory, trajectory_from_columns, violation_spans};
@@ -443,17 +444,17 @@ fn gnss_aiding(data: &Ingested) -> Option<motion::GnssAiding<'_>> {
     })
 }
 
-const STATS_CHANNELS: [(&str, &str); 10] = [
-    ("heave", "m"),
-    ("heave_velocity", "m/s"),
-    ("heave_accel", "m/s^2"),
-    ("roll", "rad"),
-    ("roll_rate", "rad/s"),
-    ("roll_accel", "rad/s^2"),
-    ("pitch", "rad"),
-    ("pitch_rate", "rad/s"),
-    ("pitch_accel", "rad/s^2"),
-    ("a_up", "m/s^2"),
+const STATS_CHANNELS: [(&str, Unit); 10] = [
+    ("heave", Unit::Metre),
+    ("heave_velocity", Unit::MetrePerSecond),
+    ("heave_accel", Unit::MetrePerSecond2),
+    ("roll", Unit::Rad),
+    ("roll_rate", Unit::RadPerSecond),
+    ("roll_accel", Unit::RadPerSecond2),
+    ("pitch", Unit::Rad),
+    ("pitch_rate", Unit::RadPerSecond),
+    ("pitch_accel", Unit::RadPerSecond2),
+    ("a_up", Unit::MetrePerSecond2),
 ];
 
 fn stats_of(motion: &Motion, inner: std::ops::Range<usize>, fs: f64) -> Result<Vec<NamedStats>> {
@@ -468,7 +469,7 @@ fn stats_of(motion: &Motion, inner: std::ops::Range<usize>, fs: f64) -> Result<V
             let stats = channel_stats(&x[inner.clone()], fs)?;
             Ok(NamedStats {
                 channel: channel.into(),
-                unit: unit.into(),
+                unit,
                 stats,
             })
         })
