@@ -515,3 +515,44 @@ fn rtk_aiding_bridges_a_clipped_accelerometer_and_an_imu_gap() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// One gyro sample off by 3 rad/s (the built-in campaign's hsb-09 and hsb-28) steps the
+/// integrated roll by almost a degree. Ingest's spike rule finds it and the INS doubts it,
+/// so the aiding takes the step out within seconds: with an MRU-class IMU and its data
+/// sheet the spike costs under 0.01° of roll RMS error (on hsb-09 it cost 0.06°, 0.012°
+/// against 0.073°, before the INS was told).
+#[test]
+fn the_ins_doubts_a_gyro_spike() {
+    use seakeep::synth::campaign::{Fault, GpsFormat, ImuGrade};
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-spike-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let specs: Vec<_> = [("clean", vec![]), ("spike", vec![Fault::Spike])]
+        .into_iter()
+        .map(|(id, faults)| {
+            let mut spec = sea_run(9, 2, 25.0, seakeep::synth::encounter::Heading::Head);
+            spec.faults = faults;
+            spec.gps_format = GpsFormat::Csv;
+            (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mru);
+            spec.id = id.into();
+            spec
+        })
+        .collect();
+    seakeep::synth::generate_runs(&specs, &dir, "spike", 9).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let opts = ins_options(InsOptions::default());
+    let roll: Vec<f64> = campaign
+        .runs
+        .iter()
+        .map(|run| {
+            let out = batch::process(&run.spec, &opts).unwrap();
+            let truth = dir.join(format!("{}/truth.csv", run.spec.id));
+            rms_error_deg(&out, &truth, &out.motion.attitude.roll_rad, "roll_rad")
+        })
+        .collect();
+    eprintln!(
+        "roll RMS error: clean {:.4} deg, with the spike {:.4} deg",
+        roll[0], roll[1]
+    );
+    assert!(roll[1] <= roll[0] + 0.01, "{roll:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -238,45 +238,67 @@ fn imu_channels(data: &Ingested) -> [&[f64]; 6] {
     IMU.map(|c| data.channel(c).unwrap_or(&[]))
 }
 
-/// Missing (NaN) and clipped runs of the six IMU channels on the trial's time base, by
-/// ingest's rules with the trial's `[quality]` settings.
+/// Missing (NaN) and clipped runs and one-sample spikes of the six IMU channels on the
+/// trial's time base, by ingest's rules with the trial's `[quality]` settings.
 pub fn input_faults(spec: &TrialSpec, data: &Ingested) -> Vec<InputFault> {
-    let (raw, clip_min_run) = (imu_channels(data), spec.quality.clip_min_run);
+    let q = &spec.quality;
+    let raw = imu_channels(data);
     let mut out = Vec::new();
     for (channel, x) in raw.iter().enumerate() {
-        let mut i = 0;
-        while i < x.len() {
-            if x[i].is_nan() {
-                let start = i;
-                while i < x.len() && x[i].is_nan() {
-                    i += 1;
-                }
-                out.push(InputFault {
-                    channel,
-                    kind: FaultKind::Missing,
-                    start,
-                    len: i - start,
-                });
-            }
-            i += 1;
-        }
-        if channel < 3 {
+        out.extend(nan_runs(x).map(|(start, len)| InputFault {
+            channel,
+            kind: FaultKind::Missing,
+            start,
+            len,
+        }));
+        let clipped = if channel < 3 {
             // Saturation is an accelerometer's in slams; the quality report lists the
             // gyro's too, but a gyro clip is rarer than its rule's false alarms on a
             // quantised, quiet channel.
-            out.extend(
-                crate::ingest::quality::saturated_runs(x, clip_min_run)
-                    .into_iter()
-                    .map(|(start, len)| InputFault {
-                        channel,
-                        kind: FaultKind::Clipped,
-                        start,
-                        len,
-                    }),
-            );
-        }
+            crate::ingest::quality::saturated_runs(x, q.clip_min_run)
+        } else {
+            Vec::new()
+        };
+        out.extend(clipped.iter().map(|&(start, len)| InputFault {
+            channel,
+            kind: FaultKind::Clipped,
+            start,
+            len,
+        }));
+        // As the quality report: the onset and end of a clipped run are kinks, not spikes.
+        let near_clip = |i: usize| {
+            clipped
+                .iter()
+                .any(|&(s, len)| i + 2 >= s && i <= s + len + 1)
+        };
+        out.extend(
+            crate::ingest::quality::spikes(x, q.spike_window, q.spike_z)
+                .into_iter()
+                .filter(|&(i, _)| !near_clip(i))
+                .map(|(start, _)| InputFault {
+                    channel,
+                    kind: FaultKind::Spike,
+                    start,
+                    len: 1,
+                }),
+        );
     }
     out
+}
+
+/// The `(start, len)` runs of NaN in `x`.
+fn nan_runs(x: &[f64]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut i = 0;
+    std::iter::from_fn(move || {
+        while i < x.len() && !x[i].is_nan() {
+            i += 1;
+        }
+        let start = i;
+        while i < x.len() && x[i].is_nan() {
+            i += 1;
+        }
+        (i > start).then_some((start, i - start))
+    })
 }
 
 /// The heave estimator's response to an impulse of acceleration.

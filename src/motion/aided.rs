@@ -202,8 +202,9 @@ pub(super) struct Doubt {
 /// The doubtful steps of `faults` on the six (gap-filled) IMU series `x` (`accel_x..z`
 /// m/s², `gyro_x..z` rad/s), sorted by step. A fault's error is one pulse over its run,
 /// not white noise: its per-sample variance is `σ² · len`, so that the `len` steps'
-/// sum reaches the run's full `(σ len dt)²` of a constant error. A fault at sample `k`
-/// also spoils step `k - 1`, whose trapezoid ([`Strapdown::Trapezoid`]) averages it in.
+/// sum reaches the run's full `(σ len dt)²` of a constant error. A spike's σ is its
+/// excursion from its neighbours' mean. A fault at sample `k` also spoils step `k - 1`,
+/// whose trapezoid ([`Strapdown::Trapezoid`]) averages it in.
 pub(super) fn doubts(faults: &[InputFault], x: [&[f64]; 6], fs: f64) -> Vec<Doubt> {
     let mut by_step = std::collections::BTreeMap::<usize, (ins::Vec3, ins::Vec3)>::new();
     let w = (LOCAL_RANGE_S * fs) as usize;
@@ -221,6 +222,11 @@ pub(super) fn doubts(faults: &[InputFault], x: [&[f64]; 6], fs: f64) -> Vec<Doub
             FaultKind::Clipped => {
                 let mean = around.iter().sum::<f64>() / around.len() as f64;
                 CLIP_EXCESS_STD * (s[f.start] - mean).abs()
+            }
+            // The sample's excursion from its neighbours' mean.
+            FaultKind::Spike => {
+                let (a, b) = (f.start.saturating_sub(1), (f.start + 1).min(s.len() - 1));
+                (s[f.start] - 0.5 * (s[a] + s[b])).abs()
             }
             FaultKind::Missing => {
                 let (mn, mx) = around
@@ -676,5 +682,18 @@ mod tests {
         assert!((d[5].gyro_var[0] - 0.04 * 2.0).abs() < 1e-12, "{:?}", d[5]);
         assert_eq!(d[5].accel_var, ins::Vec3::zeros());
         assert!(doubts(&[], x, fs).is_empty());
+        // A spike of 3 on a quiet 1: its excursion, one sample.
+        let spike = [InputFault {
+            channel: 2,
+            kind: FaultKind::Spike,
+            start: 5,
+            len: 1,
+        }];
+        let mut az = vec![1.0; 40];
+        az[5] = 4.0;
+        let x = [&zero[..], &zero[..], &az[..], &gx[..], &zero[..], &zero[..]];
+        let d = doubts(&spike, x, fs);
+        assert_eq!(d.iter().map(|d| d.step).collect::<Vec<_>>(), vec![4, 5]);
+        assert!((d[1].accel_var[2] - 9.0).abs() < 1e-12, "{:?}", d[1]);
     }
 }

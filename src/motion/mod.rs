@@ -86,10 +86,10 @@ pub struct ImuInput<'a> {
     /// GNSS height and velocity on the same time base, for the aided INS
     /// ([`AttitudeMethod::Ins`]); `None` when the trial has none.
     pub gnss: Option<GnssAiding<'a>>,
-    /// The input faults (clipped and missing runs, found by ingest's rules): the INS
-    /// doubts those samples ([`CLIP_EXCESS_STD`], [`MISSING_STD_OF_RANGE`]) and lets its
-    /// aiding bridge them; the other methods do not use them (validity judges their
-    /// effect).
+    /// The input faults (clipped and missing runs and spikes, found by ingest's rules):
+    /// the INS doubts those samples ([`CLIP_EXCESS_STD`], [`MISSING_STD_OF_RANGE`], a
+    /// spike's excursion) and lets its aiding bridge them; the other methods do not use
+    /// them (validity judges their effect).
     pub faults: &'a [validity::InputFault],
 }
 

@@ -93,6 +93,11 @@ pub enum FaultKind {
     Clipped,
     /// Missing samples (a gap or dropout), interpolated by the motion layer.
     Missing,
+    /// One sample far off the lines through its neighbours (ingest's spike rule): kept
+    /// and reported by the quality check; the INS doubts it (its excursion from its
+    /// neighbours at 1σ), the validity rules leave it to the quality report (the rule's
+    /// false alarms on a slam's peak would otherwise spread an influence over seconds).
+    Spike,
 }
 
 /// How the faults of its inputs affect one derived quantity.
@@ -204,13 +209,18 @@ pub fn apply_faults(
     let mut bound = 0.0f64;
     let mut count = 0;
     let mut used = Vec::new();
-    for f in faults.iter().filter(|f| depends_on.contains(&f.channel)) {
+    // A spike is left to the quality report here, as the estimators take it.
+    let judged = faults
+        .iter()
+        .filter(|f| depends_on.contains(&f.channel) && f.kind != FaultKind::Spike);
+    for f in judged {
         count += 1;
         let lo = f.start.saturating_sub(influence.half_width);
         let hi = (f.start + f.len + influence.half_width).min(n);
         valid[lo..hi].iter_mut().for_each(|v| *v = false);
         let hidden = match f.kind {
             FaultKind::Clipped => f64::INFINITY,
+            FaultKind::Spike => 0.0,
             FaultKind::Missing => {
                 let w = (LOCAL_RANGE_S * fs_hz) as usize;
                 let x = raw[f.channel];
@@ -264,6 +274,7 @@ fn fault_summary(faults: &[InputFault], fs_hz: f64) -> Vec<String> {
                 match k {
                     FaultKind::Clipped => "clipped",
                     FaultKind::Missing => "missing",
+                    FaultKind::Spike => "spike",
                 },
                 if runs == 1 { "" } else { "s" },
                 len as f64 / fs_hz
@@ -301,7 +312,12 @@ pub fn apply_faults_aided(
     let raised = |i: usize| std[i] > INS_RAISED_STD * median;
     let (mut worst, mut reach) = (0.0f64, 0usize);
     let mut used = Vec::new();
-    for f in faults.iter().filter(|f| depends_on.contains(&f.channel)) {
+    // A spike is left to the quality report, as in `apply_faults`: the INS doubted it,
+    // and a lone sample's raised 1σ says nothing that the smoothed 1σ does not.
+    let judged = faults
+        .iter()
+        .filter(|f| depends_on.contains(&f.channel) && f.kind != FaultKind::Spike);
+    for f in judged {
         used.push(*f);
         let mut lo = f.start.saturating_sub(1).min(n);
         let mut hi = (f.start + f.len).min(n);
