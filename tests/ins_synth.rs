@@ -107,6 +107,24 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
         let cov = &out.summary.validity.heave_coverage;
         assert!(!cov.poor && cov.observed_by.as_deref() == Some("gnss height+velocity"));
     }
+    // The default `[processing] motion = "auto"`: the INS with the RTK height, the
+    // complementary filter with a standalone receiver's (below).
+    let defaults = ProcessOptions::new(root.join("filters"));
+    let method = |out: &batch::RunOutput| {
+        serde_json::to_value(out.summary.methods.motion.attitude).unwrap()["method"].clone()
+    };
+    let hsb33 = |c: &seakeep::ingest::Campaign| {
+        c.runs
+            .iter()
+            .find(|r| r.spec.id.starts_with("hsb-33"))
+            .unwrap()
+            .spec
+            .clone()
+    };
+    assert_eq!(
+        method(&batch::process(&hsb33(&rtk), &defaults).unwrap()),
+        "ins"
+    );
     // The trial's own choice: `[processing] motion = "ins"` with `[sensors]` terms.
     let trial = dir.join("hsb-33-ss3-30kn-following/trial.toml");
     let text = std::fs::read_to_string(&trial).unwrap();
@@ -140,6 +158,10 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     );
     let _ = std::fs::remove_dir_all(&dir);
     let (dir, standalone) = campaign(GnssKind::Standalone, "standalone");
+    assert_eq!(
+        method(&batch::process(&hsb33(&standalone), &defaults).unwrap()),
+        "complementary"
+    );
     let run = standalone
         .runs
         .iter()

@@ -135,7 +135,7 @@ fn motion_stage(
     data: &Ingested,
     faults: &[InputFault],
 ) -> Result<(Motion, MotionOptions)> {
-    let motion_opts = motion_options(spec, opts)?;
+    let motion_opts = motion_options(spec, opts, data)?;
     let input = imu_input(spec, data, faults)?;
     let motion = motion::reconstruct(&input, &motion_opts).map_err(|e| {
         Error::input(
@@ -327,7 +327,11 @@ fn trial_path(spec: &TrialSpec) -> PathBuf {
 }
 
 /// The trial's `[processing]` with the options' overrides, filters read from files.
-fn motion_options(spec: &TrialSpec, opts: &ProcessOptions) -> Result<MotionOptions> {
+fn motion_options(
+    spec: &TrialSpec,
+    opts: &ProcessOptions,
+    data: &Ingested,
+) -> Result<MotionOptions> {
     let by_name = |name: &str| -> Result<crate::dsp::IirSpec> {
         let f = FilterSpec::by_name(&opts.filters_dir, name)?;
         let path = opts.filters_dir.join(format!("{name}.toml"));
@@ -358,11 +362,14 @@ fn motion_options(spec: &TrialSpec, opts: &ProcessOptions) -> Result<MotionOptio
     Ok(MotionOptions {
         attitude: opts
             .attitude
-            .unwrap_or_else(|| match spec.processing.motion {
-                ingest::trial::MotionEstimator::Complementary => defaults.attitude,
-                ingest::trial::MotionEstimator::Gyro => motion::AttitudeMethod::Gyro,
-                ingest::trial::MotionEstimator::Ins => {
-                    motion::AttitudeMethod::Ins(Default::default())
+            .unwrap_or_else(|| {
+                use ingest::trial::MotionEstimator as E;
+                let ins = motion::AttitudeMethod::Ins(Default::default());
+                match spec.processing.motion {
+                    E::Auto if rtk_class_height(data) => ins,
+                    E::Auto | E::Complementary => defaults.attitude,
+                    E::Gyro => motion::AttitudeMethod::Gyro,
+                    E::Ins => ins,
                 }
             })
             .with_sensors(spec.sensors.as_ref()),
@@ -372,6 +379,28 @@ fn motion_options(spec: &TrialSpec, opts: &ProcessOptions) -> Result<MotionOptio
         angle_drift: by_name(&spec.processing.angle_filter)?,
         ..defaults
     })
+}
+
+/// Whether the trial's GNSS gives an RTK-class height: at least half of its fixes
+/// (finite `alt` samples) with a 1σ (`alt_std`, else the fix quality's,
+/// [`motion::default_alt_std_m`]) of at most [`motion::MAX_ALT_STD_WITH_VELOCITY_M`],
+/// the height the INS takes the heave from.
+fn rtk_class_height(data: &Ingested) -> bool {
+    let Some(alt) = data.channel("alt") else {
+        return false;
+    };
+    let at = |name: &str, k: usize| {
+        data.channel(name)
+            .and_then(|x| x.get(k).copied())
+            .filter(|v| v.is_finite())
+    };
+    let (mut fixes, mut rtk) = (0usize, 0usize);
+    for k in (0..alt.len()).filter(|&k| alt[k].is_finite()) {
+        fixes += 1;
+        let std = at("alt_std", k).unwrap_or_else(|| motion::default_alt_std_m(at("gps_fix", k)));
+        rtk += usize::from(std <= motion::MAX_ALT_STD_WITH_VELOCITY_M);
+    }
+    fixes > 0 && 2 * rtk >= fixes
 }
 
 /// The IMU channels of the ingested frame, with the accelerometer's position.

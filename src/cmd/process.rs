@@ -36,7 +36,8 @@ pub struct Args {
     /// Integration band: `auto` or `LOW,HIGH` in Hz, overriding the trial's.
     #[arg(long)]
     pub band: Option<String>,
-    /// Attitude estimator.
+    /// Attitude estimator, overriding the trial's `[processing] motion` (whose default,
+    /// `auto`, is the INS with an RTK-class GNSS height, else the complementary filter).
     #[arg(long, value_parser = ["complementary", "gyro", "ins"])]
     pub attitude: Option<String>,
     /// Leave out the platform stage.

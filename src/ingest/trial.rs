@@ -182,8 +182,12 @@ pub struct Processing {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MotionEstimator {
-    /// Complementary fusion of the accelerometer's tilt and the gyro.
+    /// The aided INS when the trial's GNSS gives an RTK-class height (there it is the
+    /// better on the built-in campaign: heave and verdicts), else the complementary
+    /// filter (better on the level without such a height).
     #[default]
+    Auto,
+    /// Complementary fusion of the accelerometer's tilt and the gyro.
     Complementary,
     /// The paper's gyro integration.
     Gyro,
