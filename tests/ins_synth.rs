@@ -266,6 +266,17 @@ fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_b
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `(sample, estimate − truth)` of `name` inside the run's statistics window.
+fn window_errors(
+    out: &batch::RunOutput,
+    truth_csv: &std::path::Path,
+    est: &[f64],
+    name: &str,
+) -> Vec<(usize, f64)> {
+    let truth = truth_column(truth_csv, name);
+    out.window.clone().map(|i| (i, est[i] - truth[i])).collect()
+}
+
 /// RMS of `est - truth` inside the run's statistics window, degrees.
 fn rms_error_deg(
     out: &batch::RunOutput,
@@ -273,10 +284,8 @@ fn rms_error_deg(
     est: &[f64],
     name: &str,
 ) -> f64 {
-    let truth = truth_column(truth_csv, name);
-    let w = out.window.clone();
-    let n = w.len() as f64;
-    (w.map(|i| (est[i] - truth[i]).powi(2)).sum::<f64>() / n)
+    let d = window_errors(out, truth_csv, est, name);
+    (d.iter().map(|(_, e)| e * e).sum::<f64>() / d.len() as f64)
         .sqrt()
         .to_degrees()
 }
@@ -430,23 +439,17 @@ fn truth_verdict(truth_json: &std::path::Path, channel: &str) -> &'static str {
     }
 }
 
-/// Largest |estimate − truth| of `name` (heave with the window's mean error removed) over
-/// the window's samples that `valid` marks invalid, in SI units.
-fn worst_invalid_error(
-    out: &batch::RunOutput,
-    truth_csv: &std::path::Path,
-    est: &[f64],
-    name: &str,
-) -> f64 {
-    let truth = truth_column(truth_csv, name);
-    let w = out.window.clone();
-    let mean = if name == "heave_m" {
-        w.clone().map(|i| est[i] - truth[i]).sum::<f64>() / w.len() as f64
+/// Largest |error| of [`window_errors`] `d` (with their mean removed when `demean`, as
+/// for heave) over the samples that `out.valid` marks invalid, in SI units.
+fn worst_invalid_error(out: &batch::RunOutput, d: &[(usize, f64)], demean: bool) -> f64 {
+    let mean = if demean {
+        d.iter().map(|(_, e)| e).sum::<f64>() / d.len() as f64
     } else {
         0.0
     };
-    w.filter(|&i| !out.valid[i])
-        .map(|i| (est[i] - truth[i] - mean).abs())
+    d.iter()
+        .filter(|(i, _)| !out.valid[*i])
+        .map(|(_, e)| (e - mean).abs())
         .fold(0.0, f64::max)
 }
 
@@ -511,7 +514,8 @@ fn rtk_aiding_bridges_a_clipped_accelerometer_and_an_imu_gap() {
                 v.attitude_faults.error_bound,
             ),
         ] {
-            let worst = worst_invalid_error(&out, &truth, est, name);
+            let errors = window_errors(&out, &truth, est, name);
+            let worst = worst_invalid_error(&out, &errors, name == "heave_m");
             // Roll and pitch carry the level error no filter observes (a MEMS bias over
             // g, up to 0.5°) besides what the fault adds.
             let unobservable = if name == "heave_m" {
