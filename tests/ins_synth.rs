@@ -582,3 +582,37 @@ fn the_ins_doubts_a_gyro_spike() {
     assert!(roll[1] <= roll[0] + 0.01, "{roll:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A boat rolling in a beam sea (sea state 3, 30 kn) logged by an MRU-class IMU with its
+/// data sheet and RTK. The rectangle rule's attitude step integrates each interval's rate
+/// from its first sample, so the attitude lags the motion by half a sample: an error of
+/// `ω A dt / 2` that no aiding sees at wave frequencies (the built-in campaign's hsb-30:
+/// 0.037° of roll). The trapezoid step ([`seakeep::motion::Strapdown`]) feeds the
+/// interval's mean rate, and the lag goes.
+#[test]
+fn the_trapezoid_strapdown_step_removes_the_half_sample_lag_of_a_rolling_boat() {
+    use seakeep::synth::campaign::{GpsFormat, ImuGrade};
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-roll-lag-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut spec = sea_run(30, 3, 30.0, seakeep::synth::encounter::Heading::Beam);
+    spec.gps_format = GpsFormat::Csv;
+    (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mru);
+    spec.id = "beam".into();
+    seakeep::synth::generate_runs(&[spec], &dir, "beam", 30).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let run = &campaign.runs[0].spec;
+    let truth = dir.join("beam/truth.csv");
+    let roll = |strapdown| {
+        let opts = ins_options(InsOptions {
+            strapdown,
+            ..InsOptions::default()
+        });
+        let out = batch::process(run, &opts).unwrap();
+        rms_error_deg(&out, &truth, &out.motion.attitude.roll_rad, "roll_rad")
+    };
+    use seakeep::motion::Strapdown::{Rectangle, Trapezoid};
+    let (r, t) = (roll(Rectangle), roll(Trapezoid));
+    eprintln!("roll RMS error: rectangle {r:.4} deg, trapezoid {t:.4} deg");
+    assert!(t < 0.015 && r > 2.0 * t, "{r} {t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -168,11 +168,17 @@ fn default_accel_bias_std() -> f64 {
 /// 400 Hz, with an equal forward-bias estimate over g; smsfusion 1.9.1 itself gives
 /// 0.363° on the 200-Hz run). Fed the interval's mean force `(f_k + f_{k+1})/2` the
 /// step is the trapezoid rule, and the offset falls to 0.04° (0.065° at 100 Hz). The
-/// filter itself is unchanged, so its golden vectors against smsfusion still hold.
+/// attitude step likewise: the rectangle rule's `q += dt ½ q ⊗ w_k` integrates the rate
+/// half a sample late, so the estimate lags the motion by `dt/2`, an error of
+/// `ω A dt / 2` on a roll of amplitude `A` at `ω` (0.04° for 5° at 0.5 Hz and 200 Hz:
+/// the built-in campaign's beam-sea runs with an MRU-class IMU were 0.037-0.045° off in
+/// roll; with the interval's mean rate `(w_k + w_{k+1})/2`, 0.003-0.030°). The filter
+/// itself is unchanged, so its golden vectors against smsfusion still hold.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Strapdown {
-    /// The interval's mean specific force (the trapezoid rule for velocity).
+    /// The interval's mean specific force and rate (the trapezoid rule for velocity and
+    /// attitude).
     #[default]
     Trapezoid,
     /// Each sample as it is (smsfusion's rectangle rule).
@@ -290,11 +296,16 @@ fn run_filter<const N: usize>(
 fn strapdown_sample(f: [&[f64]; 3], w: [&[f64]; 3], k: usize, how: Strapdown) -> ins::ImuSample {
     let at = |x: [&[f64]; 3], i: usize| ins::Vec3::new(x[0][i], x[1][i], x[2][i]);
     let next = (k + 1).min(f[0].len() - 1);
-    let f = match how {
-        Strapdown::Trapezoid => (at(f, k) + at(f, next)) * 0.5,
-        Strapdown::Rectangle => at(f, k),
-    };
-    ins::ImuSample { f, w: at(w, k) }
+    match how {
+        Strapdown::Trapezoid => ins::ImuSample {
+            f: (at(f, k) + at(f, next)) * 0.5,
+            w: (at(w, k) + at(w, next)) * 0.5,
+        },
+        Strapdown::Rectangle => ins::ImuSample {
+            f: at(f, k),
+            w: at(w, k),
+        },
+    }
 }
 
 /// The filter's parameters in the toolkit's frames (ENU world, FLU body), cold-started,
