@@ -211,6 +211,26 @@ fn sea_run(
     spec
 }
 
+/// Writes `spec` as the one run `id` of a campaign in a fresh temporary directory, logged
+/// by an MRU-class IMU (with its data sheet) and an RTK receiver as CSV; returns the
+/// directory (the run's files under `id/`) and the run's trial.
+fn mru_rtk_run(
+    mut spec: seakeep::synth::campaign::RunSpec,
+    id: &str,
+    seed: u64,
+) -> (std::path::PathBuf, seakeep::ingest::TrialSpec) {
+    use seakeep::synth::campaign::{GpsFormat, ImuGrade};
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-{id}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    spec.gps_format = GpsFormat::Csv;
+    (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mru);
+    spec.id = id.into();
+    seakeep::synth::generate_runs(&[spec], &dir, id, seed).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let run = campaign.runs[0].spec.clone();
+    (dir, run)
+}
+
 /// A boat pitching as it heaves (sea state 4, 15 kn, head sea) logged by an MRU-class IMU
 /// with RTK height and velocity. The filter's rectangle-rule velocity step makes an error
 /// that rises and falls with the heave acceleration, which the smoother takes for a pitch
@@ -221,17 +241,10 @@ fn sea_run(
 /// take the error for a trim with either step.
 #[test]
 fn the_trapezoid_strapdown_step_removes_the_pitch_offset_of_a_heaving_pitching_boat() {
-    use seakeep::synth::campaign::{GpsFormat, ImuGrade};
-    let dir = std::env::temp_dir().join(format!("seakeep-ins-strapdown-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
     let mut spec = sea_run(7, 4, 15.0, seakeep::synth::encounter::Heading::Head);
     spec.spreading_n = Some(2.0);
-    spec.gps_format = GpsFormat::Csv;
-    (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mru);
-    spec.id = "strapdown".into();
-    seakeep::synth::generate_runs(&[spec], &dir, "strapdown", 7).unwrap();
-    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
-    let with_sheet = &campaign.runs[0].spec;
+    let (dir, with_sheet) = mru_rtk_run(spec, "strapdown", 7);
+    let with_sheet = &with_sheet;
     assert!(
         with_sheet.sensors.is_some(),
         "synth writes the MRU's data sheet"
@@ -591,16 +604,9 @@ fn the_ins_doubts_a_gyro_spike() {
 /// interval's mean rate, and the lag goes.
 #[test]
 fn the_trapezoid_strapdown_step_removes_the_half_sample_lag_of_a_rolling_boat() {
-    use seakeep::synth::campaign::{GpsFormat, ImuGrade};
-    let dir = std::env::temp_dir().join(format!("seakeep-ins-roll-lag-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut spec = sea_run(30, 3, 30.0, seakeep::synth::encounter::Heading::Beam);
-    spec.gps_format = GpsFormat::Csv;
-    (spec.gnss, spec.imu) = (GnssKind::Rtk, ImuGrade::Mru);
-    spec.id = "beam".into();
-    seakeep::synth::generate_runs(&[spec], &dir, "beam", 30).unwrap();
-    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
-    let run = &campaign.runs[0].spec;
+    let spec = sea_run(30, 3, 30.0, seakeep::synth::encounter::Heading::Beam);
+    let (dir, run) = mru_rtk_run(spec, "beam", 30);
+    let run = &run;
     let truth = dir.join("beam/truth.csv");
     let roll = |strapdown| {
         let opts = ins_options(InsOptions {
