@@ -389,15 +389,13 @@ fn rtk_class_height(data: &Ingested) -> bool {
     let Some(alt) = data.channel("alt") else {
         return false;
     };
-    let at = |name: &str, k: usize| {
-        data.channel(name)
-            .and_then(|x| x.get(k).copied())
-            .filter(|v| v.is_finite())
-    };
+    let (alt_std, fix) = (data.channel("alt_std"), data.channel("gps_fix"));
+    let at =
+        |x: Option<&[f64]>, k: usize| x.and_then(|x| x.get(k).copied()).filter(|v| v.is_finite());
     let (mut fixes, mut rtk) = (0usize, 0usize);
     for k in (0..alt.len()).filter(|&k| alt[k].is_finite()) {
         fixes += 1;
-        let std = at("alt_std", k).unwrap_or_else(|| motion::default_alt_std_m(at("gps_fix", k)));
+        let std = at(alt_std, k).unwrap_or_else(|| motion::default_alt_std_m(at(fix, k)));
         rtk += usize::from(std <= motion::MAX_ALT_STD_WITH_VELOCITY_M);
     }
     fixes > 0 && 2 * rtk >= fixes

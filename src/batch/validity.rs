@@ -8,7 +8,7 @@ use std::ops::Range;
 use crate::checks::ChannelValidity;
 use crate::dsp::integrate::{FftIntegrator, Phase};
 use crate::ingest::trial::{Conditions, WaveHeading};
-use crate::ingest::{Ingested, TrialSpec};
+use crate::ingest::{Ingested, TrialSpec, quality};
 use crate::motion::validity::{
     FaultEffect, FaultKind, HeaveCoverage, Influence, InputFault, SeaConditions, Validity,
     angle_influence, apply_faults, apply_faults_aided, influence_of, motion_coverage,
@@ -245,60 +245,36 @@ pub fn input_faults(spec: &TrialSpec, data: &Ingested) -> Vec<InputFault> {
     let raw = imu_channels(data);
     let mut out = Vec::new();
     for (channel, x) in raw.iter().enumerate() {
-        out.extend(nan_runs(x).map(|(start, len)| InputFault {
-            channel,
-            kind: FaultKind::Missing,
-            start,
-            len,
-        }));
+        let fault = |kind| {
+            move |(start, len)| InputFault {
+                channel,
+                kind,
+                start,
+                len,
+            }
+        };
+        out.extend(
+            quality::nan_runs(x)
+                .into_iter()
+                .map(fault(FaultKind::Missing)),
+        );
         let clipped = if channel < 3 {
             // Saturation is an accelerometer's in slams; the quality report lists the
             // gyro's too, but a gyro clip is rarer than its rule's false alarms on a
             // quantised, quiet channel.
-            crate::ingest::quality::saturated_runs(x, q.clip_min_run)
+            quality::saturated_runs(x, q.clip_min_run)
         } else {
             Vec::new()
         };
-        out.extend(clipped.iter().map(|&(start, len)| InputFault {
-            channel,
-            kind: FaultKind::Clipped,
-            start,
-            len,
-        }));
-        // As the quality report: the onset and end of a clipped run are kinks, not spikes.
-        let near_clip = |i: usize| {
-            clipped
-                .iter()
-                .any(|&(s, len)| i + 2 >= s && i <= s + len + 1)
-        };
+        out.extend(clipped.iter().copied().map(fault(FaultKind::Clipped)));
+        let spikes = quality::unclipped_spikes(x, &clipped, q.spike_window, q.spike_z);
         out.extend(
-            crate::ingest::quality::spikes(x, q.spike_window, q.spike_z)
+            spikes
                 .into_iter()
-                .filter(|&(i, _)| !near_clip(i))
-                .map(|(start, _)| InputFault {
-                    channel,
-                    kind: FaultKind::Spike,
-                    start,
-                    len: 1,
-                }),
+                .map(|(i, _)| fault(FaultKind::Spike)((i, 1))),
         );
     }
     out
-}
-
-/// The `(start, len)` runs of NaN in `x`.
-fn nan_runs(x: &[f64]) -> impl Iterator<Item = (usize, usize)> + '_ {
-    let mut i = 0;
-    std::iter::from_fn(move || {
-        while i < x.len() && !x[i].is_nan() {
-            i += 1;
-        }
-        let start = i;
-        while i < x.len() && x[i].is_nan() {
-            i += 1;
-        }
-        (i > start).then_some((start, i - start))
-    })
 }
 
 /// The heave estimator's response to an impulse of acceleration.

@@ -230,6 +230,30 @@ fn runs(flags: impl Iterator<Item = bool>) -> Vec<(usize, usize)> {
     out
 }
 
+/// Runs of NaN in `values`, as (start, length).
+pub fn nan_runs(values: &[f64]) -> Vec<(usize, usize)> {
+    runs(values.iter().map(|v| v.is_nan()))
+}
+
+/// The spikes ([`spikes`]) of `values` that are not within two samples of a clipped run
+/// of `clipped` ((start, length), [`saturated_runs`]): the onset and end of a clipped run
+/// are kinks, not spikes (the run itself is the finding).
+pub fn unclipped_spikes(
+    values: &[f64],
+    clipped: &[(usize, usize)],
+    window: usize,
+    z_max: f64,
+) -> Vec<(usize, f64)> {
+    let near_clip = |i: usize| {
+        clipped
+            .iter()
+            .any(|&(s, len)| i + 2 >= s && i <= s + len + 1)
+    };
+    let mut found = spikes(values, window, z_max);
+    found.retain(|(i, _)| !near_clip(*i));
+    found
+}
+
 /// Checks one channel of a source (canonical units, after time checks): NaN runs (excluding
 /// `parse_failed`, already reported by the reader), implausible values (set to NaN),
 /// clipping and spikes. Values other than implausible ones are kept.
@@ -252,7 +276,7 @@ pub(crate) fn check_channel(
         return;
     }
     let nan_runs = if bad.is_empty() {
-        runs(values.iter().map(|v| v.is_nan()))
+        nan_runs(values)
     } else {
         let mut is_bad = vec![false; values.len()];
         for &b in bad {
@@ -455,15 +479,8 @@ fn check_extremes(
         }
     }
     if !units::wraps(name) && name != "gps_fix" && !units::is_accuracy(name) {
-        // The onset and end of a clipped run are kinks, not spikes: samples within two of
-        // one are not reported (the run itself is).
-        let near_clip = |i: usize| {
-            clipped
-                .iter()
-                .any(|&(s, len)| i + 2 >= s && i <= s + len + 1)
-        };
-        let found = spikes(values, settings.spike_window, settings.spike_z);
-        for (i, z) in found.into_iter().filter(|(i, _)| !near_clip(*i)) {
+        let found = unclipped_spikes(values, &clipped, settings.spike_window, settings.spike_z);
+        for (i, z) in found {
             let row = src.rows.get(i);
             out.warning(FindingKind::Spike, file)
                 .channel(name)

@@ -216,14 +216,10 @@ pub(super) fn doubts(faults: &[InputFault], x: [&[f64]; 6], fs: f64) -> Vec<Doub
     let w = (LOCAL_RANGE_S * fs) as usize;
     for f in faults.iter().filter(|f| f.channel < 6 && f.len > 0) {
         let s = x[f.channel];
-        let (lo, hi) = (
-            f.start.saturating_sub(w),
-            (f.start + f.len + w).min(s.len()),
-        );
         if f.start >= s.len() {
             continue;
         }
-        let around = &s[lo..hi];
+        let around = &s[f.start.saturating_sub(w)..(f.start + f.len + w).min(s.len())];
         let std = match f.kind {
             FaultKind::Clipped => {
                 let mean = around.iter().sum::<f64>() / around.len() as f64;

@@ -306,9 +306,9 @@ pub fn apply_faults_aided(
     fs_hz: f64,
 ) -> FaultEffect {
     let n = valid.len().min(std.len());
-    let mut in_window: Vec<f64> = std[window.start.min(n)..window.end.min(n)].to_vec();
-    in_window.sort_by(f64::total_cmp);
-    let median = in_window.get(in_window.len() / 2).copied().unwrap_or(0.0);
+    let in_window = &std[window.start.min(n)..window.end.min(n)];
+    let median =
+        crate::ingest::quality::median(in_window.iter().copied(), in_window.len()).unwrap_or(0.0);
     let raised = |i: usize| std[i] > INS_RAISED_STD * median;
     let (mut worst, mut reach) = (0.0f64, 0usize);
     let mut used = Vec::new();
