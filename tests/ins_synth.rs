@@ -622,3 +622,43 @@ fn the_trapezoid_strapdown_step_removes_the_half_sample_lag_of_a_rolling_boat() 
     assert!(t < 0.015 && r > 2.0 * t, "{r} {t}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The RTK-aided INS height observes heave to zero frequency, but the heave is that
+/// height above its band's lower edge, and a 10-s record cannot tell heave slower than
+/// itself from the slow mean: in a following sea (sea state 3, 20 kn) the conditions put
+/// 39 % of the heave variance below 0.1 Hz, so the heave is a lower bound and its check
+/// cannot pass. The same sea over 150 s keeps 98 % of it above 0.0067 Hz: covered.
+#[test]
+fn a_short_rtk_record_in_a_following_sea_is_a_lower_bound_of_the_heave() {
+    let mut coverage = Vec::new();
+    for duration_s in [10.0, 150.0] {
+        let mut spec = sea_run(4, 3, 20.0, seakeep::synth::encounter::Heading::Following);
+        spec.duration_s = duration_s;
+        let id = format!("following-{duration_s}");
+        let (dir, run) = mru_rtk_run(spec, &id, 4);
+        let out = batch::process(&run, &ins_options(InsOptions::default())).unwrap();
+        let c = out.summary.validity.heave_coverage.clone();
+        let heave = out
+            .summary
+            .checks
+            .iter()
+            .find(|c| c.channel == "heave")
+            .unwrap();
+        eprintln!("{duration_s} s: {c:?}; heave {}", heave.status.name());
+        assert_eq!(c.observed_by.as_deref(), Some("gnss height+velocity"));
+        coverage.push((c, heave.status.name()));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let (short, long) = (&coverage[0], &coverage[1]);
+    let min = seakeep::motion::validity::MIN_COVERAGE;
+    assert!(
+        short.0.poor && short.0.from_conditions.unwrap() < min,
+        "{short:?}"
+    );
+    // A lower bound never passes: it fails only where it exceeds the limit already.
+    assert_ne!(short.1, "pass");
+    assert!(
+        !long.0.poor && long.0.from_conditions.unwrap() > min,
+        "{long:?}"
+    );
+}

@@ -452,15 +452,15 @@ pub fn motion_coverage(
         .as_ref()
         .is_some_and(|e| e.heave_std_m.is_some());
     if let Some(aid) = motion.info.aiding.as_deref().filter(|_| heave_is_ins) {
-        // The INS's height, aided by a GNSS height, observes heave down to zero frequency.
+        // The INS's height, aided by a GNSS height, observes heave down to zero frequency,
+        // and the heave is that height above its band's lower edge: the INS's 500-s
+        // period, or a shorter record's own length, below which a short record cannot
+        // tell heave from the slow mean. The conditions say how much of the sea's heave
+        // lies below it (the accelerometer's spectrum, which the height does not need, is
+        // not asked).
         return HeaveCoverage {
-            band_hz: band,
-            from_conditions: None,
-            edge_ratio: None,
-            edge_snr: None,
-            poor: false,
-            reason: None,
             observed_by: Some(aid.to_string()),
+            ..heave_coverage(None, band, sea)
         };
     }
     let a = &motion.a_up_mps2[window];
