@@ -310,6 +310,23 @@ fn check_one(l: &Limit, t: &[f64], x: &[f64], factor: f64, v: &ChannelValidity) 
     }
 }
 
+/// A fraction as a percentage with one decimal, or two below 0.1 % (a few invalid samples
+/// of a long record are not "0.0 %"), or "< 0.01 %" below that.
+///
+/// ```text
+/// 0.237 -> "23.7 %", 0.00015 -> "0.01 %", 0.00002 -> "< 0.01 %"
+/// ```
+fn percent(fraction: f64) -> String {
+    let p = 100.0 * fraction;
+    if p >= 0.095 || p == 0.0 {
+        format!("{p:.1} %")
+    } else if p >= 0.005 {
+        format!("{p:.2} %")
+    } else {
+        "< 0.01 %".to_string()
+    }
+}
+
 /// The three-valued outcome of a check computed on the valid samples (see
 /// [`RequirementSet::check_valid`]).
 fn judge(mut r: CheckResult, x: &[f64], factor: f64, v: &ChannelValidity) -> CheckResult {
@@ -340,10 +357,10 @@ fn judge(mut r: CheckResult, x: &[f64], factor: f64, v: &ChannelValidity) -> Che
         } else {
             format!(" ({})", v.faults.join("; "))
         };
-        let share = 100.0 * r.invalid_fraction;
+        let share = percent(r.invalid_fraction);
         if worst + bound <= r.limit {
             r.reasons.push(format!(
-                "holds despite {share:.1} % invalid samples{what}: their peak {worst:.3} {u} plus the worst error they can cause {bound:.3} {u} stays within {} {u}",
+                "holds despite {share} invalid samples{what}: their peak {worst:.3} {u} plus the worst error they can cause {bound:.3} {u} stays within {} {u}",
                 r.limit,
                 u = r.unit
             ));
@@ -355,7 +372,7 @@ fn judge(mut r: CheckResult, x: &[f64], factor: f64, v: &ChannelValidity) -> Che
                 "the error a clipped input can cause is unbounded (the pulse beyond the clip is unknown)".to_string()
             };
             r.reasons.push(format!(
-                "{share:.1} % of the samples are invalid{what}; {cause}, so the limit of {} {} may be exceeded there",
+                "{share} of the samples are invalid{what}; {cause}, so the limit of {} {} may be exceeded there",
                 r.limit, r.unit
             ));
         }
@@ -366,6 +383,16 @@ fn judge(mut r: CheckResult, x: &[f64], factor: f64, v: &ChannelValidity) -> Che
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn small_invalid_shares_are_not_zero_percent() {
+        assert_eq!(percent(0.237), "23.7 %");
+        assert_eq!(percent(0.001), "0.1 %");
+        assert_eq!(percent(7.0 / 48000.0), "0.01 %");
+        assert_eq!(percent(0.0004), "0.04 %");
+        assert_eq!(percent(1.0 / 480000.0), "< 0.01 %");
+        assert_eq!(percent(0.0), "0.0 %");
+    }
 
     #[test]
     fn exceedances_are_timed() {
