@@ -88,7 +88,7 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
             "{}: {err} of {truth}",
             run.spec.id
         );
-        // The smoothed 1σ the summary gives, against the error found: measured 1.6-3 times
+        // The smoothed 1σ the summary gives, against the error found: measured 1.2-2.5 times
         // smaller (the filter takes the GNSS errors as white, the synthetic ones are
         // correlated), held here to a factor of 4.
         let est = out.motion.info.ins.as_ref().unwrap();
@@ -131,7 +131,7 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     let chosen = dir.join("hsb-33-ss3-30kn-following/chosen.toml");
     std::fs::write(
         &chosen,
-        format!("{text}\n[processing]\nmotion = \"ins\"\n\n[sensors]\ngyro_noise_density = 2e-4\naccel_turn_on_bias = 1e-3\n"),
+        format!("{text}\n[processing]\nmotion = \"ins\"\n\n[sensors]\ngyro_noise_density = 2e-4\naccel_turn_on_bias = 1e-3\naccel_bias_random_walk = 0.0\ngyro_bias_random_walk = 3e-6\n"),
     )
     .unwrap();
     let spec = seakeep::ingest::TrialSpec::from_path(&chosen).unwrap();
@@ -140,6 +140,10 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     assert_eq!(att["method"], "ins");
     assert_eq!(att["gyro"]["white_noise_density"], 2e-4);
     assert_eq!(att["accel_bias_std_mps2"], 1e-3);
+    // A random walk may be 0 (a data sheet without the term); the bias model is recorded.
+    assert_eq!(att["accel"]["bias_random_walk"], 0.0);
+    assert_eq!(att["gyro"]["bias_random_walk"], 3e-6);
+    assert_eq!(att["bias_model"], "random_walk");
     assert_eq!(
         out.motion.info.aiding.as_deref(),
         Some("gnss height+velocity")
@@ -154,6 +158,18 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
         .to_string();
     assert!(
         err.contains("sensors.gyro_bias_corr_s") && err.contains("-1"),
+        "{err}"
+    );
+    std::fs::write(
+        &chosen,
+        format!("{text}\n[sensors]\naccel_bias_random_walk = -1e-4\n"),
+    )
+    .unwrap();
+    let err = seakeep::ingest::TrialSpec::from_path(&chosen)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("sensors.accel_bias_random_walk") && err.contains(">= 0"),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
@@ -345,8 +361,9 @@ fn an_nmea_course_aids_the_horizontal_channels_and_a_standalone_height_not_the_h
     assert!(err <= 0.02f64.max(0.02 * rms), "{err} of {rms}");
     // The level error no filter observes on a straight run: the drawn forward bias over g
     // and misalignment (README, Aided INS): 0.31° of pitch on this run. Aided by the
-    // course the pitch is within the 1.25 times it (1.23; 1.79 and 0.55° with the
-    // VRU's pseudo-measurements), the roll at 0.12° (0.24°).
+    // course the pitch is within the 1.25 times it (0.96; 1.23 with smsfusion's
+    // decaying bias and no random walk, 1.79 and 0.55° with the VRU's pseudo-measurements), the roll at
+    // 0.06° (0.12°, 0.24°).
     let acc = &serde_json::from_str::<serde_json::Value>(
         &std::fs::read_to_string(dir.join("nmea-rtk/truth.json")).unwrap(),
     )
@@ -661,4 +678,83 @@ fn a_short_rtk_record_in_a_following_sea_is_a_lower_bound_of_the_heave() {
         !long.0.poor && long.0.from_conditions.unwrap() > min,
         "{long:?}"
     );
+}
+
+/// The level error a MEMS IMU's drawn errors set on a straight run, roll and pitch,
+/// degrees: `|G_yz + b_y/g|` and `|G_xz + b_x/g|` (README, Aided INS).
+fn unobservable_level_deg(truth_json: &std::path::Path) -> [f64; 2] {
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(truth_json).unwrap()).unwrap();
+    let acc = &t["sensors"]["accel"];
+    let g = seakeep::ingest::units::STANDARD_GRAVITY_MPS2;
+    let term = |i: usize| {
+        (acc["gain"][i][2].as_f64().unwrap() + acc["turn_on_bias"][i].as_f64().unwrap() / g)
+            .abs()
+            .to_degrees()
+    };
+    [term(1), term(0)]
+}
+
+/// A calm sea (the built-in campaign's hsb-10: sea state 2, head seas at 35 kn, NMEA RTK
+/// receiver, MEMS IMU, without its stuck-receiver fault), where the heave accelerations
+/// are too small to tell a tilt from a horizontal accelerometer bias. smsfusion's
+/// Gauss–Markov bias forgets the 5-mg turn-on prior within minutes: the smoother reports
+/// a roll 1σ of 0.06° and is 0.50° off (the bound the drawn errors set is 0.43°; on the
+/// campaign's hsb-10, with its fault, 0.91°). With the turn-on bias a drifting constant
+/// ([`seakeep::motion::ins::BiasModel::RandomWalk`], the default) and the data sheet's
+/// bias random walk, the level is within 1.25 times its bound and within 3 times its own
+/// smoothed 1σ (measured: 0.30° / 0.22° against bounds of 0.43° / 0.26° and a 1σ of
+/// 0.18°).
+#[test]
+fn a_turn_on_bias_that_does_not_decay_keeps_the_calm_sea_level_honest() {
+    use seakeep::motion::ins::BiasModel;
+    use seakeep::synth::campaign::plan;
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-calm-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut spec = plan(40, 300.0, 200.0, 7).remove(9);
+    assert!(spec.id.starts_with("hsb-10-ss2-35kn-head"), "{}", spec.id);
+    spec.faults = Vec::new();
+    spec.gnss = GnssKind::Rtk;
+    spec.id = "calm".into();
+    seakeep::synth::generate_runs(&[spec], &dir, "calm", 10).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let run = &campaign.runs[0].spec;
+    let truth = dir.join("calm/truth.csv");
+    let bound = unobservable_level_deg(&dir.join("calm/truth.json"));
+    // [roll, pitch] RMS errors and smoothed 1σ, degrees.
+    let level = |bias_model| {
+        let out = batch::process(
+            run,
+            &ins_options(InsOptions {
+                bias_model,
+                ..InsOptions::default()
+            }),
+        )
+        .unwrap();
+        assert_eq!(
+            out.motion.info.aiding.as_deref(),
+            Some("gnss height+course")
+        );
+        let a = &out.motion.attitude;
+        let err = [
+            rms_error_deg(&out, &truth, &a.roll_rad, "roll_rad"),
+            rms_error_deg(&out, &truth, &a.pitch_rad, "pitch_rad"),
+        ];
+        let est = out.motion.info.ins.as_ref().unwrap();
+        let std = [est.roll_std_rad, est.pitch_std_rad].map(f64::to_degrees);
+        eprintln!("{bias_model:?}: roll/pitch {err:.3?} deg, 1σ {std:.3?}, bound {bound:.3?}");
+        (err, std)
+    };
+    let (err, std) = level(BiasModel::RandomWalk);
+    for i in 0..2 {
+        assert!(err[i] <= 1.25 * bound[i], "{err:?} against {bound:?}");
+        assert!(err[i] <= 3.0 * std[i], "{err:?} against 1σ {std:?}");
+    }
+    // smsfusion's bias model on the same run: an error its 1σ does not cover.
+    let (err, std) = level(BiasModel::GaussMarkov);
+    assert!(
+        (0..2).any(|i| err[i] > 3.0 * std[i]),
+        "{err:?} against 1σ {std:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

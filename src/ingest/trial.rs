@@ -212,6 +212,9 @@ pub struct Sensors {
     /// Accelerometer turn-on bias (1σ), m/s².
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub accel_turn_on_bias: Option<f64>,
+    /// Accelerometer bias random walk, m/s²/√s (0 for none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_bias_random_walk: Option<f64>,
     /// Gyro white-noise density (angle random walk), rad/s/√Hz.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro_noise_density: Option<f64>,
@@ -224,20 +227,29 @@ pub struct Sensors {
     /// Gyro turn-on bias (1σ), rad/s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro_turn_on_bias: Option<f64>,
+    /// Gyro bias (rate) random walk, rad/s/√s (0 for none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gyro_bias_random_walk: Option<f64>,
 }
+
+/// The `[sensors]` keys that may be 0 (a data sheet without that term); the others must
+/// be positive.
+const SENSORS_MAY_BE_ZERO: [&str; 2] = ["accel_bias_random_walk", "gyro_bias_random_walk"];
 
 impl Sensors {
     /// The keys with their values, for validation and merging.
-    pub fn entries(&self) -> [(&'static str, Option<f64>); 8] {
+    pub fn entries(&self) -> [(&'static str, Option<f64>); 10] {
         [
             ("accel_noise_density", self.accel_noise_density),
             ("accel_bias_instability", self.accel_bias_instability),
             ("accel_bias_corr_s", self.accel_bias_corr_s),
             ("accel_turn_on_bias", self.accel_turn_on_bias),
+            ("accel_bias_random_walk", self.accel_bias_random_walk),
             ("gyro_noise_density", self.gyro_noise_density),
             ("gyro_bias_instability", self.gyro_bias_instability),
             ("gyro_bias_corr_s", self.gyro_bias_corr_s),
             ("gyro_turn_on_bias", self.gyro_turn_on_bias),
+            ("gyro_bias_random_walk", self.gyro_bias_random_walk),
         ]
     }
 }
@@ -517,14 +529,19 @@ impl TrialSpec {
         }
         self.quality.validate(path)?;
         for (key, value) in self.sensors.iter().flat_map(|s| s.entries()) {
+            let zero_ok = SENSORS_MAY_BE_ZERO.contains(&key);
             if let Some(v) = value
-                && !(v.is_finite() && v > 0.0)
+                && !(v.is_finite() && (v > 0.0 || zero_ok && v == 0.0))
             {
                 return Err(spec_error(
                     path,
                     &format!("sensors.{key}"),
                     v.to_string(),
-                    "not a positive number",
+                    if zero_ok {
+                        "not a number >= 0"
+                    } else {
+                        "not a positive number"
+                    },
                     "give the data sheet's value in SI units (m/s², rad/s, s)",
                 ));
             }

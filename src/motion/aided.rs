@@ -95,6 +95,8 @@ impl AttitudeMethod {
         set(&mut o.gyro.bias_corr_time, s.gyro_bias_corr_s);
         set(&mut o.gyro_bias_std_radps, s.gyro_turn_on_bias);
         set(&mut o.accel_bias_std_mps2, s.accel_turn_on_bias);
+        set(&mut o.accel.bias_random_walk, s.accel_bias_random_walk);
+        set(&mut o.gyro.bias_random_walk, s.gyro_bias_random_walk);
         AttitudeMethod::Ins(o)
     }
 }
@@ -121,13 +123,22 @@ pub struct InsOptions {
     /// How the samples drive the strapdown step.
     #[serde(default)]
     pub strapdown: Strapdown,
+    /// How the bias errors evolve: a turn-on constant that drifts by default (see
+    /// [`ins_params`]), or smsfusion's Gauss–Markov.
+    #[serde(default = "default_bias_model")]
+    pub bias_model: ins::BiasModel,
+}
+
+fn default_bias_model() -> ins::BiasModel {
+    ins::BiasModel::RandomWalk
 }
 
 impl Default for InsOptions {
     /// A MEMS IMU of the paper's class (the built-in campaign's model, whose figures are
     /// those of a consumer MEMS data sheet): accelerometer 150 µg/√Hz, 0.1 mg bias
-    /// stability over 100 s; gyro 0.01 °/s/√Hz, 10 °/h bias stability over 300 s,
-    /// 0.2 °/s turn-on bias; accelerometer turn-on bias 5 mg; tilt known to 0.1 rad at the
+    /// stability over 100 s, 5e-4 m/s²/√s bias random walk; gyro 0.01 °/s/√Hz, 10 °/h
+    /// bias stability over 300 s, 2e-5 rad/s/√s bias random walk, 0.2 °/s turn-on bias;
+    /// accelerometer turn-on bias 5 mg; tilt known to 0.1 rad at the
     /// start.
     fn default() -> Self {
         InsOptions {
@@ -135,16 +146,19 @@ impl Default for InsOptions {
                 white_noise_density: 150e-6 * STANDARD_GRAVITY_MPS2,
                 bias_stability: 0.1e-3 * STANDARD_GRAVITY_MPS2,
                 bias_corr_time: 100.0,
+                bias_random_walk: 5e-4,
             },
             gyro: ins::SensorNoise {
                 white_noise_density: 0.01f64.to_radians(),
                 bias_stability: (10.0f64 / 3600.0).to_radians(),
                 bias_corr_time: 300.0,
+                bias_random_walk: 2e-5,
             },
             attitude_std_rad: 0.1,
             gyro_bias_std_radps: 0.2f64.to_radians(),
             accel_bias_std_mps2: default_accel_bias_std(),
             strapdown: Strapdown::Trapezoid,
+            bias_model: default_bias_model(),
         }
     }
 }
@@ -305,8 +319,17 @@ fn strapdown_sample(f: [&[f64]; 3], w: [&[f64]; 3], k: usize, how: Strapdown) ->
 }
 
 /// The filter's parameters in the toolkit's frames (ENU world, FLU body), cold-started,
-/// with the exact heading row; `p0_std` = initial 1σ of position (m), velocity (m/s) and
-/// accelerometer bias (m/s²), the attitude's and gyro bias's from the options.
+/// with the exact heading row and the options' bias model; `p0_std` = initial 1σ of position
+/// (m), velocity (m/s) and accelerometer bias (m/s²), the attitude's and gyro bias's from
+/// the options.
+///
+/// By default the biases are random constants that drift
+/// ([`ins::BiasModel::RandomWalk`]), not smsfusion's Gauss–Markov: the data sheet's turn-on bias does not decay, and a filter
+/// whose bias error decays to the in-run stability within minutes believes it knows a
+/// horizontal bias that only its prior sets on a straight run. On the built-in MEMS+RTK
+/// campaign the Gauss–Markov bias gave hsb-10 a smoothed roll 1σ of 0.055° against a
+/// 0.91° error (normalised error squared, median of the 40 runs: 11 in roll and pitch);
+/// the random walk gives it 0.18° against 0.29° (medians 0.5 and 1.5).
 fn ins_params(fs: f64, g: f64, o: &InsOptions, p0_std: [f64; 3]) -> ins::InsParams {
     let [pos, vel, b_acc] = p0_std;
     let mut params = ins::InsParams::new(fs).with_p0_std(
@@ -322,6 +345,7 @@ fn ins_params(fs: f64, g: f64, o: &InsOptions, p0_std: [f64; 3]) -> ins::InsPara
     params.nav_frame = ins::NavFrame::Enu;
     params.heading_jacobian = ins::HeadingJacobian::Exact;
     params.cold_start = true;
+    params.bias_model = o.bias_model;
     params
 }
 

@@ -63,11 +63,14 @@
 //!
 //! with white-noise PSDs `W = diag(N_a² I, N_g² I, 2 B_a² β_a I, 2 B_g² β_g I)`
 //! (`N` velocity/angle random walk density, `B` bias stability, `τ_cb` bias
-//! correlation time: first-order Gauss–Markov bias, Groves 2013 ch. 14).
+//! correlation time: first-order Gauss–Markov bias, Groves 2013 ch. 14). Beyond
+//! smsfusion, a rate random walk `K` adds `K²` to the bias PSDs, and
+//! [`BiasModel::RandomWalk`] sets `β = 0` in `F` (a turn-on bias that does not decay);
+//! the defaults (`K = 0`, Gauss–Markov) are smsfusion's model.
 //!
 //! **Discretisation** (first order): `Φ = I + dt F`, `Q = dt G W Gᵀ`, i.e.
 //! `Q` block-diagonal with `dt N_a² R Rᵀ` (δv), `dt N_g² I` (δa),
-//! `dt 2 B² β I` (biases).
+//! `dt (2 B² β + K²) I` (biases).
 //! `F` and `G` are evaluated at the *a-priori* nominal state of the sample
 //! (before the measurement reset), with bias-compensated IMU values.
 //!
@@ -229,6 +232,11 @@ pub struct SensorNoise {
     pub bias_stability: f64,
     /// Bias correlation time `τ_cb` \[s\].
     pub bias_corr_time: f64,
+    /// Bias (rate) random walk `K`: (m/s²)/√s or (rad/s)/√s, the bias drifting with
+    /// standard deviation `K √t` (IEEE Std 952-1997's rate random walk); 0 for none,
+    /// as in smsfusion.
+    #[serde(default)]
+    pub bias_random_walk: f64,
 }
 
 impl SensorNoise {
@@ -237,12 +245,14 @@ impl SensorNoise {
         white_noise_density: 0.0007,
         bias_stability: 0.0005,
         bias_corr_time: 50.0,
+        bias_random_walk: 0.0,
     };
     /// smsfusion's default gyro (SMS Motion gen. 2).
     pub const MOTION2_GYRO: SensorNoise = SensorNoise {
         white_noise_density: 0.00005,
         bias_stability: 0.00005,
         bias_corr_time: 50.0,
+        bias_random_walk: 0.0,
     };
 
     /// Inverse correlation time `β = 1/τ_cb` \[1/s\].
@@ -250,10 +260,31 @@ impl SensorNoise {
         1.0 / self.bias_corr_time
     }
 
-    /// Driving-noise PSD of the Gauss–Markov bias, `2 B² β`.
+    /// Driving-noise PSD of the bias, `2 B² β + K²`: the Gauss–Markov's and the random
+    /// walk's.
     fn bias_psd(&self) -> f64 {
         2.0 * self.bias_stability * self.bias_stability * self.beta()
+            + self.bias_random_walk * self.bias_random_walk
     }
+}
+
+/// How the bias errors evolve between samples (both models driven by the PSD
+/// `2 B² β + K²` of [`SensorNoise`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BiasModel {
+    /// smsfusion's first-order Gauss–Markov bias, `δḃ = -β δb + w`: whatever `P0` held,
+    /// the bias error decays to its stationary σ `B` within a few correlation times.
+    #[default]
+    GaussMarkov,
+    /// A random constant that drifts, `δḃ = w`: the turn-on bias keeps the uncertainty
+    /// `P0` gave it until the aiding observes it, and the in-run instability and rate
+    /// random walk add to it as a random walk (the Gauss–Markov's drift over times
+    /// short against `τ_cb`, more over longer ones: conservative). A data sheet's
+    /// turn-on bias is such a constant; modelled as a Gauss–Markov with its in-run `τ`
+    /// the filter forgets it within minutes and reports a level it cannot know (see
+    /// `motion::aided`).
+    RandomWalk,
 }
 
 /// Filter configuration.
@@ -277,6 +308,8 @@ pub struct InsParams {
     pub cold_start: bool,
     /// Heading-aiding measurement row (default: as smsfusion).
     pub heading_jacobian: HeadingJacobian,
+    /// Bias dynamics (default: as smsfusion).
+    pub bias_model: BiasModel,
     /// Initial error covariance in the *full* 15-state order
     /// `[δp, δv, δa, δb_a, δb_g]`; for `N = 12` the δb_a rows/columns are dropped.
     pub p0: SMatrix<f64, 15, 15>,
@@ -295,6 +328,7 @@ impl InsParams {
             lever_arm: Vec3::zeros(),
             cold_start: true,
             heading_jacobian: HeadingJacobian::Smsfusion,
+            bias_model: BiasModel::GaussMarkov,
             p0: SMatrix::<f64, 15, 15>::identity() * 1e-6,
         }
     }
@@ -555,6 +589,10 @@ impl<const N: usize> AidedIns<N> {
         }
         let mut ins = x0;
         ins.q = normalize_q(ins.q);
+        let decay = |n: &SensorNoise| match params.bias_model {
+            BiasModel::GaussMarkov => n.beta(),
+            BiasModel::RandomWalk => 0.0,
+        };
         Ok(Self {
             dt: 1.0 / params.fs,
             g_n: params.nav_frame.gravity(params.gravity),
@@ -566,8 +604,8 @@ impl<const N: usize> AidedIns<N> {
             psd_gyro: params.gyro.white_noise_density.powi(2),
             psd_bacc: params.acc.bias_psd(),
             psd_bgyro: params.gyro.bias_psd(),
-            beta_acc: params.acc.beta(),
-            beta_gyro: params.gyro.beta(),
+            beta_acc: decay(&params.acc),
+            beta_gyro: decay(&params.gyro),
             ins,
             x: ins,
             p_prior: p0,

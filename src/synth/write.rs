@@ -210,10 +210,12 @@ fn data_sheet(imu: ImuGrade) -> Option<Sensors> {
         accel_bias_instability: Some(a.bias_instability),
         accel_bias_corr_s: Some(a.bias_corr_s),
         accel_turn_on_bias: Some(a.bias_sigma),
+        accel_bias_random_walk: Some(a.random_walk),
         gyro_noise_density: Some(g.noise_density),
         gyro_bias_instability: Some(g.bias_instability),
         gyro_bias_corr_s: Some(g.bias_corr_s),
         gyro_turn_on_bias: Some(g.bias_sigma),
+        gyro_bias_random_walk: Some(g.random_walk),
     })
 }
 

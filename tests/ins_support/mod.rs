@@ -132,11 +132,13 @@ impl Golden {
             white_noise_density: p.err_acc.n,
             bias_stability: p.err_acc.b,
             bias_corr_time: p.err_acc.tau_cb,
+            bias_random_walk: 0.0,
         };
         ip.gyro = SensorNoise {
             white_noise_density: p.err_gyro.n,
             bias_stability: p.err_gyro.b,
             bias_corr_time: p.err_gyro.tau_cb,
+            bias_random_walk: 0.0,
         };
         ip.cold_start = p.cold_start;
         // P0 given in the filter's own order: 15 or 12 (no acc-bias rows).
