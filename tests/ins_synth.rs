@@ -88,9 +88,11 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
             "{}: {err} of {truth}",
             run.spec.id
         );
-        // The smoothed 1σ the summary gives, against the error found: measured 1.2-2.5 times
-        // smaller (the filter takes the GNSS errors as white, the synthetic ones are
-        // correlated), held here to a factor of 4.
+        // The heave's 1σ the summary gives, against the error found. The filter takes the
+        // GNSS height's errors as white and its own 1σ was 1.2-2.5 times smaller than the
+        // error (the synthetic ones are correlated over 100 s); with the heights' 1σ as
+        // its floor (`InsStd::heave_floor_m`) it covers the error: 2.6-3.5 times it on
+        // these 60-s runs (0.26-1.04 of it on the 300-s campaign), held to at most 4.
         let est = out.motion.info.ins.as_ref().unwrap();
         let sigma = est.heave_std_m.unwrap();
         eprintln!(
@@ -103,7 +105,11 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
             est.nis_band_95
         );
         assert!(est.nis_mean.is_some_and(|m| m > 0.0 && m.is_finite()));
-        assert!(sigma > err / 4.0 && sigma < 4.0 * err, "{sigma} vs {err}");
+        let floor = seakeep::synth::sensors::GnssModel::rtk(10.0).alt_sigma_m();
+        assert!(
+            sigma >= floor && sigma >= err && sigma < 4.0 * err,
+            "{sigma} vs {err} (floor {floor})"
+        );
         let cov = &out.summary.validity.heave_coverage;
         assert!(!cov.poor && cov.observed_by.as_deref() == Some("gnss height+velocity"));
     }

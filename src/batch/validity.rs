@@ -75,7 +75,14 @@ fn fault_effects(
         .as_ref()
         .filter(|_| ins_misfit(motion).is_none());
     let heave_faults = match aided.and_then(|s| s.heave_m.as_deref()) {
-        Some(std) => apply_faults_aided(heave_valid, window, faults, &INS_ATTITUDE_INPUTS, std, fs),
+        Some(std) => apply_faults_aided(
+            heave_valid,
+            window,
+            faults,
+            &INS_ATTITUDE_INPUTS,
+            (std, aided.and_then(|s| s.heave_floor_m).unwrap_or(0.0)),
+            fs,
+        ),
         None => apply_faults(
             heave_valid,
             window,
@@ -100,7 +107,7 @@ fn fault_effects(
                 window,
                 faults,
                 &INS_ATTITUDE_INPUTS,
-                &std,
+                (&std, 0.0),
                 fs,
             )
         }

@@ -444,6 +444,8 @@ pub(super) fn ins_aided(
     let filter = ins::AidedIns15::new(&params, x0).expect("15 error states are built");
     let mut smoother = ins::Smoother::new(filter, n, true);
     let (mut used_h, mut used_v, mut rtk_class_h) = (false, false, false);
+    // The 1σ of each RTK-class height that aided it, for the heave's floor.
+    let mut height_std = Vec::new();
     // Normalised innovations squared of the GNSS epochs' scalar updates: (sum, count).
     let mut nis = (0.0, 0usize);
     let epoch_aiding = |k: usize, imu: &ins::ImuSample, s: &ins::Smoother<15>| {
@@ -473,7 +475,10 @@ pub(super) fn ins_aided(
             pos.var[2] = std * std;
             aid.pos = Some(pos);
             used_h = true;
-            rtk_class_h |= std <= MAX_ALT_STD_WITH_VELOCITY_M;
+            if std <= MAX_ALT_STD_WITH_VELOCITY_M {
+                rtk_class_h = true;
+                height_std.push(std);
+            }
         }
         if let Some(v_ant) = vel(k) {
             // The antenna's velocity less the rotation's share, ω × l in the world.
@@ -504,7 +509,10 @@ pub(super) fn ins_aided(
         count_nis,
     );
     let smoothed = smoother.smooth();
-    let std = InsStd::of(&smoothed, rtk_class_h);
+    let floor = rtk_class_h.then(|| {
+        crate::ingest::quality::median(height_std.iter().copied(), height_std.len()).unwrap_or(0.0)
+    });
+    let std = InsStd::of(&smoothed, floor);
     let mut roll = Vec::with_capacity(n);
     let mut pitch = Vec::with_capacity(n);
     let mut z = Vec::with_capacity(n);
@@ -530,7 +538,9 @@ pub(super) fn ins_aided(
             roll_rad: roll,
             pitch_rad: pitch,
         },
-        estimates: InsEstimates::of(&smoothed, rtk_class_h.then_some(9)).with_nis(nis),
+        estimates: InsEstimates::of(&smoothed, rtk_class_h.then_some(9))
+            .with_heave_floor(floor)
+            .with_nis(nis),
         height_m: rtk_class_h.then_some(z),
         aiding: what,
         std,
@@ -555,8 +565,15 @@ pub(super) struct Aided {
 /// effect by when GNSS aided the filter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InsStd {
-    /// Of the height, m, when heave is the INS's.
+    /// Of the height, m, when heave is the INS's (the filter's own, which takes the GNSS
+    /// height's errors as white).
     pub heave_m: Option<Vec<f64>>,
+    /// The heave's 1σ floor, m, when heave is the INS's: the median 1σ of the heights that
+    /// aided it. A receiver's height error is correlated over tens of seconds (multipath,
+    /// troposphere), and the part of it within the heave's band is not averaged down by
+    /// the filter; with no correlation time given, the whole 1σ is taken (conservative:
+    /// on the built-in campaign's RTK runs the error is 0.3-0.6 times it).
+    pub heave_floor_m: Option<f64>,
     /// Of roll (the body-x attitude error), rad.
     pub roll_rad: Vec<f64>,
     /// Of pitch, rad.
@@ -564,11 +581,13 @@ pub struct InsStd {
 }
 
 impl InsStd {
-    /// From a smoothed 15-state trajectory; the height's when `heave` (it is the INS's).
-    fn of(t: &ins::Trajectory<15>, heave: bool) -> Self {
+    /// From a smoothed 15-state trajectory; the height's when heave is the INS's, with its
+    /// `floor`.
+    fn of(t: &ins::Trajectory<15>, floor: Option<f64>) -> Self {
         let col = |k: usize| t.p_diag.iter().map(|p| p[k].max(0.0).sqrt()).collect();
         InsStd {
-            heave_m: heave.then(|| col(2)),
+            heave_m: floor.map(|_| col(2)),
+            heave_floor_m: floor,
             roll_rad: col(6),
             pitch_rad: col(7),
         }
@@ -590,8 +609,9 @@ pub struct InsEstimates {
     pub roll_std_rad: f64,
     /// Median over the record of the smoothed 1σ of pitch, rad.
     pub pitch_std_rad: f64,
-    /// Median over the record of the smoothed 1σ of the height, m, when heave is the
-    /// INS's.
+    /// 1σ of the heave, m, when heave is the INS's: the median over the record of the
+    /// smoothed height's 1σ, root-sum-squared with the GNSS height's floor
+    /// ([`InsStd::heave_floor_m`]).
     pub heave_std_m: Option<f64>,
     /// Mean normalised innovation squared of the GNSS updates (per scalar measurement;
     /// 1 for a filter whose noise model fits the data), when GNSS aided it.
@@ -624,6 +644,14 @@ impl InsEstimates {
             nis_mean: None,
             nis_band_95: None,
         }
+    }
+
+    /// With the heave's 1σ floor (see [`InsStd::heave_floor_m`]) added to its 1σ.
+    fn with_heave_floor(mut self, floor: Option<f64>) -> Self {
+        if let (Some(s), Some(f)) = (self.heave_std_m.as_mut(), floor) {
+            *s = s.hypot(f);
+        }
+        self
     }
 
     /// With the GNSS updates' `(sum, count)` of normalised innovations squared.

@@ -295,14 +295,34 @@ pub const INS_BOUND_SIGMAS: f64 = 3.0;
 /// says how far the fault spoils it. Marks `valid[i] = false` over each fault of a
 /// channel in `depends_on` and on both sides of it while `std` stays above
 /// [`INS_RAISED_STD`] times its median over `window`, and bounds the error by
-/// [`INS_BOUND_SIGMAS`] times the largest `std` there (instead of [`apply_faults`]'s
-/// impulse rule, which assumes no aiding).
+/// [`INS_BOUND_SIGMAS`] times the largest `std` there, root-sum-squared with `floor`
+/// (an error the filter's 1σ leaves out, such as the GNSS height's correlated part;
+/// 0 for none), instead of [`apply_faults`]'s impulse rule, which assumes no aiding.
+///
+/// ```
+/// use seakeep::motion::validity::{FaultKind, InputFault, apply_faults_aided};
+/// // 1σ of 4 mm, raised to 10-30 mm around a 2-sample gap at 5..7.
+/// let mut std = vec![0.004; 12];
+/// std[4..9].copy_from_slice(&[0.01, 0.03, 0.03, 0.02, 0.01]);
+/// let gap = InputFault { channel: 2, kind: FaultKind::Missing, start: 5, len: 2 };
+/// let mut valid = vec![true; 12];
+/// let e = apply_faults_aided(&mut valid, &(0..12), &[gap], &[2], (&std, 0.016), 100.0);
+/// // Invalid over the gap and while the 1σ stays above twice its median (4 mm).
+/// assert_eq!(valid.iter().position(|v| !v), Some(4));
+/// assert_eq!(valid.iter().rposition(|v| !v), Some(8));
+/// // 3 × hypot(30 mm, the 16-mm floor) = 0.102 m.
+/// assert!((e.error_bound - 3.0 * 0.03f64.hypot(0.016)).abs() < 1e-12);
+/// // No fault of a channel it depends on: nothing is invalid and there is no bound.
+/// let mut valid = vec![true; 12];
+/// let e = apply_faults_aided(&mut valid, &(0..12), &[gap], &[0], (&std, 0.016), 100.0);
+/// assert!(valid.iter().all(|v| *v) && e.error_bound == 0.0);
+/// ```
 pub fn apply_faults_aided(
     valid: &mut [bool],
     window: &Range<usize>,
     faults: &[InputFault],
     depends_on: &[usize],
-    std: &[f64],
+    (std, floor): (&[f64], f64),
     fs_hz: f64,
 ) -> FaultEffect {
     let n = valid.len().min(std.len());
@@ -339,7 +359,11 @@ pub fn apply_faults_aided(
         invalid_samples: invalid,
         invalid_fraction: invalid as f64 / window.len().max(1) as f64,
         influence_s: reach as f64 / fs_hz,
-        error_bound: INS_BOUND_SIGMAS * worst,
+        error_bound: if used.is_empty() {
+            0.0
+        } else {
+            INS_BOUND_SIGMAS * worst.hypot(floor)
+        },
         summary: fault_summary(&used, fs_hz),
     }
 }
