@@ -39,6 +39,14 @@ def tilt_bound_deg(run: Path):
     return abs(math.degrees(roll)), abs(math.degrees(pitch))
 
 
+def misalignment_deg(run: Path):
+    """The level error no aiding removes even where it observes the bias: the
+    accelerometer triad's tilt against the hull, roll ``G_yz``, pitch ``-G_xz``, degrees
+    (absolute)."""
+    gain = json.loads((run / "truth.json").read_text())["sensors"]["accel"]["gain"]
+    return abs(math.degrees(gain[1][2])), abs(math.degrees(gain[0][2]))
+
+
 def errors(run: Path, out: Path):
     tr = np.genfromtxt(run / "truth.csv", delimiter=",", names=True)
     mo = np.genfromtxt(out / "motion.csv", delimiter=",", names=True)
@@ -57,6 +65,7 @@ def errors(run: Path, out: Path):
     e["within_2"] = e["heave_m"] <= max(0.02, 0.02 * rms_truth)
     e["within_5"] = e["heave_m"] <= max(0.05, 0.05 * rms_truth)
     e["bound"] = tilt_bound_deg(run)
+    e["misalignment"] = misalignment_deg(run)
     # The checks' verdicts against the truth's (a channel the truth lists in `exceeds`
     # fails, the others pass).
     exceeds = set(json.loads((run / "truth.json").read_text())["exceeds"])
@@ -128,6 +137,14 @@ def main():
                 f"{len(col)} (ratio median {np.median(ratio):.2f}, max {max(ratio):.2f}); "
                 f"below the bound on {sum(q < 1.0 for q in ratio)}; median bound "
                 f"{np.median([c['bound'][i] for c in col]):.3f} deg"
+            )
+            # Where the aiding observes the bias, the error tends to the misalignment
+            # alone, which is larger than the bound where the two have opposite signs.
+            wide = [c[k] / max(c["bound"][i], c["misalignment"][i]) for c in col]
+            print(
+                f"  {axis}: within 1.25x max(bound, misalignment) on "
+                f"{sum(q <= 1.25 for q in wide)} of {len(col)}; misses "
+                + ", ".join(f"{name[:6]} {q:.2f}" for (name, _), q in zip(rows, wide) if q > 1.25)
             )
         nees = [c["nees"] for c in col if "nees" in c]
         if nees:
