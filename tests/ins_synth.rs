@@ -154,30 +154,20 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
         out.motion.info.aiding.as_deref(),
         Some("gnss height+velocity")
     );
-    std::fs::write(
-        &chosen,
-        format!("{text}\n[sensors]\ngyro_bias_corr_s = -1\n"),
-    )
-    .unwrap();
-    let err = seakeep::ingest::TrialSpec::from_path(&chosen)
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("sensors.gyro_bias_corr_s") && err.contains("-1"),
-        "{err}"
-    );
-    std::fs::write(
-        &chosen,
-        format!("{text}\n[sensors]\naccel_bias_random_walk = -1e-4\n"),
-    )
-    .unwrap();
-    let err = seakeep::ingest::TrialSpec::from_path(&chosen)
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("sensors.accel_bias_random_walk") && err.contains(">= 0"),
-        "{err}"
-    );
+    // Bad terms are one-line errors naming the key, its value and what it must be.
+    for (key, value, must) in [
+        ("gyro_bias_corr_s", "-1", "positive"),
+        ("accel_bias_random_walk", "-0.0001", ">= 0"),
+    ] {
+        std::fs::write(&chosen, format!("{text}\n[sensors]\n{key} = {value}\n")).unwrap();
+        let err = seakeep::ingest::TrialSpec::from_path(&chosen)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(&format!("sensors.{key}")) && err.contains(value) && err.contains(must),
+            "{err}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
     let (dir, standalone) = campaign(GnssKind::Standalone, "standalone");
     assert_eq!(
