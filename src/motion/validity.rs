@@ -20,7 +20,8 @@
 //!   pitch) is then judged by its own smoothed 1σ instead ([`apply_faults_aided`]): the
 //!   samples over the fault and around it while the 1σ stays above
 //!   [`INS_RAISED_STD`] times its median are invalid, with an error bound of
-//!   [`INS_BOUND_SIGMAS`] times the largest 1σ there.
+//!   [`INS_BOUND_SIGMAS`] times the largest 1σ there (for heave, with the GNSS height's
+//!   1σ as its floor: the filter takes that correlated error as white).
 //! - **Observability of heave** ([`heave_coverage`]): the fraction of the heave that lies
 //!   inside the integration band, from the sea conditions (encounter frequency of a
 //!   JONSWAP sea with cos² spreading) when the trial gives them, and from the
