@@ -217,6 +217,9 @@ pub(super) struct Doubt {
     pub accel_var: ins::Vec3,
     /// Gyro error variance, (rad/s)².
     pub gyro_var: ins::Vec3,
+    /// The largest error variance of one gyro reading of the step, (rad/s)²: `σ²` of
+    /// the fault, without the pulse model's `len` (for the antenna's `ω × l`).
+    pub gyro_reading_var: f64,
 }
 
 /// The doubtful steps of `faults` on the six (gap-filled) IMU series `x` (`accel_x..z`
@@ -226,7 +229,7 @@ pub(super) struct Doubt {
 /// excursion from its neighbours' mean. A fault at sample `k` also spoils step `k - 1`,
 /// whose trapezoid ([`Strapdown::Trapezoid`]) averages it in.
 pub(super) fn doubts(faults: &[InputFault], x: [&[f64]; 6], fs: f64) -> Vec<Doubt> {
-    let mut by_step = std::collections::BTreeMap::<usize, (ins::Vec3, ins::Vec3)>::new();
+    let mut by_step = std::collections::BTreeMap::<usize, (ins::Vec3, ins::Vec3, f64)>::new();
     let w = (LOCAL_RANGE_S * fs) as usize;
     for f in faults.iter().filter(|f| f.channel < 6 && f.len > 0) {
         let s = x[f.channel];
@@ -261,17 +264,21 @@ pub(super) fn doubts(faults: &[InputFault], x: [&[f64]; 6], fs: f64) -> Vec<Doub
         for k in f.start.saturating_sub(1)..end {
             let e = by_step
                 .entry(k)
-                .or_insert((ins::Vec3::zeros(), ins::Vec3::zeros()));
+                .or_insert((ins::Vec3::zeros(), ins::Vec3::zeros(), 0.0));
             let slot = if f.channel < 3 { &mut e.0 } else { &mut e.1 };
             slot[f.channel % 3] = slot[f.channel % 3].max(var);
+            if f.channel >= 3 {
+                e.2 = e.2.max(std * std);
+            }
         }
     }
     by_step
         .into_iter()
-        .map(|(step, (accel_var, gyro_var))| Doubt {
+        .map(|(step, (accel_var, gyro_var, gyro_reading_var))| Doubt {
             step,
             accel_var,
             gyro_var,
+            gyro_reading_var,
         })
         .collect()
 }
@@ -448,7 +455,16 @@ pub(super) fn ins_aided(
     let mut height_std = Vec::new();
     // Normalised innovations squared of the GNSS epochs' scalar updates: (sum, count).
     let mut nis = (0.0, 0usize);
-    let epoch_aiding = |k: usize, imu: &ins::ImuSample, s: &ins::Smoother<15>| {
+    // The error variance of sample `k`'s gyro reading when the INS doubts it (the steps
+    // into and out of it), else 0.
+    let gyro_reading_var = |k: usize| {
+        let from = doubts.partition_point(|d| d.step + 1 < k);
+        doubts[from..]
+            .iter()
+            .take_while(|d| d.step <= k)
+            .fold(0.0f64, |a, d| a.max(d.gyro_reading_var))
+    };
+    let epoch_aiding = |k: usize, _: &ins::ImuSample, s: &ins::Smoother<15>| {
         // Without GNSS velocity the horizontal channels get the VRU's pseudo-measurements
         // (zero position and velocity, loosely): a boat at a steady speed has no
         // horizontal acceleration to integrate, and without them the level drifts.
@@ -481,13 +497,22 @@ pub(super) fn ins_aided(
             }
         }
         if let Some(v_ant) = vel(k) {
-            // The antenna's velocity less the rotation's share, ω × l in the world.
-            let r = s.ins().state().rot();
-            let v = v_ant - r * imu.w.cross(&lever);
+            // The antenna's velocity less the rotation's share, ω × l in the world, with
+            // the rate of the fix's own sample less the gyro bias. (The strapdown sample's
+            // rate is the interval's mean, half a sample later: on a mast-top antenna that
+            // is `l dt/2` times the angular acceleration, which rises and falls with the
+            // heave in a head or bow sea, and the smoother took it for a pitch error
+            // traded against the forward accelerometer bias; hsb-28, MEMS IMU with RTK:
+            // 0.157° of pitch RMS error, 0.025° with the antenna at the IMU.) Where the
+            // INS doubts that rate, its error variance times |l|² adds to the velocity's.
+            let st = s.ins().state();
+            let w_k = ins::Vec3::new(w[0][k], w[1][k], w[2][k]) - st.bias_gyro;
+            let v = v_ant - st.rot() * w_k.cross(&lever);
             let std = finite(gnss.vel_std_mps, k).unwrap_or(DEFAULT_GNSS_VEL_STD_MPS);
+            let var = std * std + lever.norm_squared() * gyro_reading_var(k);
             aid.vel = Some(ins::VecAiding {
                 value: v,
-                var: ins::Vec3::repeat(std * std),
+                var: ins::Vec3::repeat(var),
             });
             used_v = true;
         }
