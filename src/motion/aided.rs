@@ -331,12 +331,13 @@ fn strapdown_sample(f: [&[f64]; 3], w: [&[f64]; 3], k: usize, how: Strapdown) ->
 /// the options.
 ///
 /// By default the biases are random constants that drift
-/// ([`ins::BiasModel::RandomWalk`]), not smsfusion's Gauss–Markov: the data sheet's turn-on bias does not decay, and a filter
-/// whose bias error decays to the in-run stability within minutes believes it knows a
-/// horizontal bias that only its prior sets on a straight run. On the built-in MEMS+RTK
-/// campaign the Gauss–Markov bias gave hsb-10 a smoothed roll 1σ of 0.055° against a
-/// 0.91° error (normalised error squared, median of the 40 runs: 11 in roll and pitch);
-/// the random walk gives it 0.18° against 0.29° (medians 0.5 and 1.5).
+/// ([`ins::BiasModel::RandomWalk`]), not smsfusion's Gauss–Markov: the data sheet's
+/// turn-on bias does not decay, and a filter whose bias error decays to the in-run
+/// stability within minutes believes it knows a horizontal bias that only its prior sets
+/// on a straight run. On the built-in MEMS+RTK campaign the Gauss–Markov bias gave
+/// hsb-10 a smoothed roll 1σ of 0.055° against a 0.91° error (normalised error squared,
+/// median of the 40 runs: 11 in roll and pitch); the random walk gives it 0.18° against
+/// 0.30° (medians 0.6 and 1.0).
 fn ins_params(fs: f64, g: f64, o: &InsOptions, p0_std: [f64; 3]) -> ins::InsParams {
     let [pos, vel, b_acc] = p0_std;
     let mut params = ins::InsParams::new(fs).with_p0_std(
@@ -597,7 +598,8 @@ pub struct InsStd {
     /// aided it. A receiver's height error is correlated over tens of seconds (multipath,
     /// troposphere), and the part of it within the heave's band is not averaged down by
     /// the filter; with no correlation time given, the whole 1σ is taken (conservative:
-    /// on the built-in campaign's RTK runs the error is 0.3-0.6 times it).
+    /// on the built-in campaign's RTK runs the heave error is 0.26-1.04 times the 1σ
+    /// this gives, median 0.50).
     pub heave_floor_m: Option<f64>,
     /// Of roll (the body-x attitude error), rad.
     pub roll_rad: Vec<f64>,
