@@ -5,8 +5,10 @@ Writes a 300-s, 100-Hz aided input (the kind of ``tests/golden/gen_ins.py``'s
 ``ins_aided``: IMU with biases and noise, 10 Hz position, velocity and heading aiding, a
 1 Hz gravity reference) in the golden format, times smsfusion's ``AidedINS`` inside its
 ``FixedIntervalSmoother`` (covariance smoothing on) on it, runs ``cargo bench --bench
-ins`` on the same file and prints both and their ratio (wall clock on both sides; the
-bench also prints its thread CPU time, steadier when the machine is shared).
+ins`` on the same file and prints both and their ratios (wall clock on both sides; the
+bench also prints its thread CPU time, steadier when the machine is shared). The bench
+times seakeep's filter with the covariance carried every sample (smsfusion's filter, the
+one the golden vectors check) and between updates (the toolkit's default).
 
     pip install smsfusion==1.9.1 numpy scipy
     python3 benches/ins_vs_smsfusion.py [--seconds 300]
@@ -51,8 +53,8 @@ def main():
         check=True,
     )
     print(res.stdout.strip())
-    ours = float(re.search(r"total (\d+) ns/sample", res.stdout).group(1))
-    print(f"ratio: seakeep is {sms / ours:.1f}x smsfusion's per-sample time")
+    for what, ours in re.findall(r"covariance ([^,]+), [^:]*: .*total (\d+) ns/sample", res.stdout):
+        print(f"ratio, covariance {what}: seakeep is {sms / float(ours):.1f}x smsfusion's per-sample time")
 
 
 if __name__ == "__main__":

@@ -759,3 +759,74 @@ fn a_turn_on_bias_that_does_not_decay_keeps_the_calm_sea_level_honest() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The covariance carried only between updates (the toolkit's default) against every
+/// sample (smsfusion's filter) on the built-in campaign's hsb-27 with RTK aiding, 150 s:
+/// its clipped accelerometer makes doubted samples, which end the spans. The two are the
+/// same filter to third order in the 0.1-s aiding interval: heave, roll and pitch agree
+/// to far below their errors (measured on the 300-s RTK campaigns: heave within 1.2 µm,
+/// roll and pitch within 5e-7 rad), the smoothed 1σ's medians within a few percent (the
+/// smoothed covariance is linear between updates), and the validity and the verdicts are
+/// the same.
+#[test]
+fn the_covariance_between_updates_gives_every_samples_motion() {
+    use seakeep::motion::ins::CovarianceStep;
+    use seakeep::synth::campaign::plan;
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-spans-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut spec = plan(40, 150.0, 200.0, 7).remove(26);
+    assert!(spec.id.starts_with("hsb-27"), "{}", spec.id);
+    spec.gnss = GnssKind::Rtk;
+    spec.id = "spans".into();
+    seakeep::synth::generate_runs(&[spec], &dir, "spans", 10).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let run = |covariance_step| {
+        let o = InsOptions {
+            covariance_step,
+            ..InsOptions::default()
+        };
+        batch::process(&campaign.runs[0].spec, &ins_options(o)).unwrap()
+    };
+    let (every, spans) = (
+        run(CovarianceStep::EverySample),
+        run(CovarianceStep::BetweenUpdates),
+    );
+    assert_eq!(
+        InsOptions::default().covariance_step,
+        CovarianceStep::BetweenUpdates
+    );
+    let max_diff = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (m, n) = (&every.motion, &spans.motion);
+    let heave = max_diff(&m.heave.position_m, &n.heave.position_m);
+    let roll = max_diff(&m.attitude.roll_rad, &n.attitude.roll_rad);
+    let pitch = max_diff(&m.attitude.pitch_rad, &n.attitude.pitch_rad);
+    let (e, s) = (
+        every.summary.methods.motion.ins.as_ref().unwrap(),
+        spans.summary.methods.motion.ins.as_ref().unwrap(),
+    );
+    let rel = |a: f64, b: f64| (a - b).abs() / a;
+    let std = [
+        rel(e.heave_std_m.unwrap(), s.heave_std_m.unwrap()),
+        rel(e.roll_std_rad, s.roll_std_rad),
+        rel(e.pitch_std_rad, s.pitch_std_rad),
+    ];
+    eprintln!("heave {heave:.1e} m, roll {roll:.1e} rad, pitch {pitch:.1e} rad; 1σ {std:?}");
+    assert!(heave < 1e-5 && roll < 1e-5 && pitch < 1e-5);
+    assert!(std.iter().all(|&r| r < 0.03), "{std:?}");
+    assert!(e.nis_mean.is_some() && rel(e.nis_mean.unwrap(), s.nis_mean.unwrap()) < 1e-3);
+    assert_eq!(every.valid, spans.valid);
+    let verdicts = |o: &batch::RunOutput| {
+        o.summary
+            .checks
+            .iter()
+            .map(|c| (c.channel.clone(), c.status.name()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(verdicts(&every), verdicts(&spans));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -127,10 +127,19 @@ pub struct InsOptions {
     /// [`ins_params`]), or smsfusion's Gauss–Markov.
     #[serde(default = "default_bias_model")]
     pub bias_model: ins::BiasModel,
+    /// How often the error covariance is carried forward: between updates by default
+    /// (the same filter to third order in the aiding interval, ~2× faster at 10 Hz
+    /// aiding), or smsfusion's every sample.
+    #[serde(default = "default_covariance_step")]
+    pub covariance_step: ins::CovarianceStep,
 }
 
 fn default_bias_model() -> ins::BiasModel {
     ins::BiasModel::RandomWalk
+}
+
+fn default_covariance_step() -> ins::CovarianceStep {
+    ins::CovarianceStep::BetweenUpdates
 }
 
 impl Default for InsOptions {
@@ -159,6 +168,7 @@ impl Default for InsOptions {
             accel_bias_std_mps2: default_accel_bias_std(),
             strapdown: Strapdown::Trapezoid,
             bias_model: default_bias_model(),
+            covariance_step: default_covariance_step(),
         }
     }
 }
@@ -354,6 +364,7 @@ fn ins_params(fs: f64, g: f64, o: &InsOptions, p0_std: [f64; 3]) -> ins::InsPara
     params.heading_jacobian = ins::HeadingJacobian::Exact;
     params.cold_start = true;
     params.bias_model = o.bias_model;
+    params.covariance_step = o.covariance_step;
     params
 }
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Golden-file generator for the Rust aided INS / RTS smoother (``src/ins.rs``).
+"""Golden-file generator for the Rust aided INS / RTS smoother (``src/motion/ins/``).
 
 What it makes
 -------------

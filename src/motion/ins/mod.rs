@@ -12,6 +12,9 @@
 //!   (in preallocated `Vec`s) and runs the backward sweep in [`Smoother::smooth`].
 //! * Frame helpers ([`frames`]) between NED/FRD and ENU/FLU (seakeep's world
 //!   ENU z-up, body FLU x-forward y-port z-up).
+//! * [`CovarianceStep`]: the covariance carried every sample (smsfusion's) or only
+//!   between updates (`span`: the transitions of a span multiplied, its noise by the
+//!   trapezoid rule).
 //!
 //! It depends on `nalgebra`, `serde` and `std` only.
 //!
@@ -139,15 +142,33 @@
 //! run time, without FMA, so every build gives bit-identical results) this is
 //! ~20× less than dense `Φ P Φᵀ` and an `N × N` solve and product per step.
 //! Per step the smoother stores the a-posteriori state, the diagonal of `P`,
-//! the linearisation point (15 numbers) from which the backward pass rebuilds
-//! `Φ` bit-identically, per scalar update `h`, `k`, `ν/s`, `1/s`, and the upper
+//! the linearisation point (the a-priori quaternion and the IMU values, 10 numbers)
+//! from which the backward pass rebuilds `Φ` bit-identically, per scalar update `h`'s
+//! non-zero entries, `k`, `ν/s`, `1/s`, and the upper
 //! triangle of `P` (120 numbers for `N = 15`) only at steps with an update and
 //! at least every 16th: in between `P_{k+1} = Φ_k P_k Φ_kᵀ + Q_k`, which the
 //! sweep recomputes (at 10 Hz aiding of a 100 Hz IMU that stores a tenth of
-//! the `P`s and halves the store, 0.7 instead of 1.4 kB a sample; measured on
+//! the `P`s and halves the store, now 0.5 instead of 1.4 kB a sample; measured on
 //! the bench, the recomputation costs the sweep about what the smaller store
 //! saves the forward pass, so the total is unchanged and the memory halved). The filter's sums are evaluated in a different order than
 //! smsfusion's (numpy) ones: the agreement above is the result, not bit-equality.
+//!
+//! **Between updates** ([`CovarianceStep::BetweenUpdates`], the toolkit's default
+//! through `motion::InsOptions`): with 10 Hz aiding of a 100 Hz IMU nine samples in ten
+//! have no update, and their `P` is only ever used to reach the next one. The filter then
+//! multiplies the spans' transitions (four 3 × 3 products a sample, exact) and forms `P`
+//! once per span (`span`: `Φ_b (P + ½ Q_Σ) Φ_bᵀ + ½ Q_Σ`, the noise by the trapezoid
+//! rule, third-order in the span's length); the smoother stores `P` once per span and
+//! steps `Λ` once per span, forms the smoothed state at every sample exactly for that
+//! model (`P_{k+1} λ_{k+1} = Φ_k P_k λ_k + Q λ_{k+1}`, vectors only) and the smoothed
+//! covariance's diagonal at the spans' ends, linear in between. Measured: without
+//! process noise the two steps agree to 1e-15 (the product is exact); with it, on the
+//! built-in 300-s RTK campaigns, heave within 1.2 µm, roll and pitch within 5e-7 rad and
+//! the median smoothed 1σ within 0.1 % (MEMS) and 2 % (MRU-class, whose 1σ is 1e-4 rad
+//! and moves more within a span) of every-sample's; the unit tests bound a synthetic
+//! run's. A doubted sample and an update at every sample (VRU) make spans of one
+//! sample, which are the per-sample step bit for bit. The golden vectors check the
+//! every-sample step, smsfusion's.
 //!
 //! # References
 //!
@@ -175,6 +196,9 @@ use serde::{Deserialize, Serialize};
 pub type Vec3 = Vector3<f64>;
 
 use crate::ingest::units::STANDARD_GRAVITY_MPS2;
+
+mod span;
+use span::Span;
 
 /// Error-state dimension with accelerometer bias estimated.
 pub const N_FULL: usize = 15;
@@ -287,6 +311,25 @@ pub enum BiasModel {
     RandomWalk,
 }
 
+/// How often the error covariance is carried forward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CovarianceStep {
+    /// smsfusion's: every IMU sample, `P⁻ = Φ P Φᵀ + Q`.
+    #[default]
+    EverySample,
+    /// Only where it is used: at a sample with a measurement update, after a doubted
+    /// sample, and at least every 16th sample. In between the transitions are
+    /// multiplied (exact) and the span's process noise is taken by the trapezoid rule
+    /// (see `span`): the same filter to third order in the span's length, at a fraction
+    /// of the cost when the aiding is slower than the IMU (10 Hz GNSS at 100 Hz: one
+    /// covariance step in ten). The smoother forms the smoothed state at every sample
+    /// exactly for this model; the smoothed covariance it forms at the span's ends and
+    /// interpolates linearly in between, and the forward filter's `P` (and
+    /// [`Trajectory::p_diag`] of [`Smoother::forward`]) holds between updates.
+    BetweenUpdates,
+}
+
 /// Filter configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InsParams {
@@ -310,6 +353,8 @@ pub struct InsParams {
     pub heading_jacobian: HeadingJacobian,
     /// Bias dynamics (default: as smsfusion).
     pub bias_model: BiasModel,
+    /// How often the covariance is carried forward (default: as smsfusion).
+    pub covariance_step: CovarianceStep,
     /// Initial error covariance in the *full* 15-state order
     /// `[δp, δv, δa, δb_a, δb_g]`; for `N = 12` the δb_a rows/columns are dropped.
     pub p0: SMatrix<f64, 15, 15>,
@@ -329,6 +374,7 @@ impl InsParams {
             cold_start: true,
             heading_jacobian: HeadingJacobian::Smsfusion,
             bias_model: BiasModel::GaussMarkov,
+            covariance_step: CovarianceStep::EverySample,
             p0: SMatrix::<f64, 15, 15>::identity() * 1e-6,
         }
     }
@@ -448,6 +494,15 @@ pub struct Aiding {
 }
 
 impl Aiding {
+    /// Whether any measurement is given (a vector aiding counts even if none of its
+    /// components is finite).
+    pub fn has_updates(&self) -> bool {
+        self.pos.is_some()
+            || self.vel.is_some()
+            || self.heading.is_some()
+            || self.gravity_ref_var.is_some()
+    }
+
     /// smsfusion `VRU` default pseudo-aiding: zero position (σ = 1000 m) and zero
     /// velocity (σ = 10 m/s).
     pub fn vru() -> Self {
@@ -535,6 +590,8 @@ pub struct AidedIns<const N: usize> {
     phi: Transition,
     /// Where `phi` was evaluated.
     lin: Linearization,
+    /// The a-priori attitude `lin.r` is of.
+    lin_q: Quaternion<f64>,
     /// The scalar measurement updates of the last step, in order (`nis.1` of them).
     meas: [ScalarMeas<N>; MAX_SCALAR_UPDATES],
     /// Normalised innovation squared of the last update, and its dimension.
@@ -548,16 +605,43 @@ pub struct AidedIns<const N: usize> {
     p_prior_plain: bool,
     /// Whether the last update started from a plain `p_prior`.
     step_prior_plain: bool,
+    /// How often `P` is carried forward.
+    covariance_step: CovarianceStep,
+    /// [`CovarianceStep::BetweenUpdates`]: the transition since the last formed `P`
+    /// (`p`, the span's start), empty when `p_prior` is formed.
+    span: Span,
+    /// Whether the last step formed its `P` (always with [`CovarianceStep::EverySample`]).
+    fresh: bool,
 }
 
 /// Where `Φ` was evaluated: attitude (body → nav) and bias-compensated IMU
-/// values of the a-priori state (15 numbers, from which the smoother rebuilds
-/// `Φ` bit-identically).
+/// values of the a-priori state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Linearization {
     r: Matrix3<f64>,
     f: Vec3,
     w: Vec3,
+}
+
+/// A [`Linearization`] as the smoother stores it: the a-priori attitude as its
+/// quaternion (10 numbers, from which [`Self::expand`] rebuilds the rotation, and so
+/// `Φ`, bit-identically).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct StoredLin {
+    q: Quaternion<f64>,
+    f: Vec3,
+    w: Vec3,
+}
+
+impl StoredLin {
+    #[inline(always)]
+    fn expand(&self) -> Linearization {
+        Linearization {
+            r: rot_from_q(&self.q),
+            f: self.f,
+            w: self.w,
+        }
+    }
 }
 
 /// Longest run of steps without a stored `P` in the smoother.
@@ -617,11 +701,15 @@ impl<const N: usize> AidedIns<N> {
                 f: Vec3::zeros(),
                 w: Vec3::zeros(),
             },
+            lin_q: Quaternion::identity(),
             meas: [ScalarMeas::zero(); MAX_SCALAR_UPDATES],
             nis: (0.0, 0),
             doubt: None,
             p_prior_plain: true,
             step_prior_plain: true,
+            covariance_step: params.covariance_step,
+            span: Span::new(),
+            fresh: true,
         })
     }
 
@@ -737,11 +825,24 @@ impl<const N: usize> AidedIns<N> {
             self.cold = false;
         }
 
+        let spans = self.covariance_step == CovarianceStep::BetweenUpdates;
+        // A doubted sample starts a span of its own, so that its noise never falls
+        // inside a span the smoother interpolates over.
+        if spans && self.span.len() > 0 && (aid.has_updates() || self.doubt.is_some()) {
+            self.p_prior = self.close_span();
+            self.span = Span::new();
+        }
+        // Between updates (spans) `p` keeps the span's start and this step has no
+        // update (`has_updates` closed the span otherwise).
+        let fresh = self.span.len() == 0;
+        self.fresh = fresh;
         let q = self.ins.q;
         let r = rot_from_q(&q);
         let mut dx = SVector::<f64, N>::zeros();
-        self.p = self.p_prior;
-        self.step_prior_plain = self.p_prior_plain;
+        if fresh {
+            self.p = self.p_prior;
+            self.step_prior_plain = self.p_prior_plain;
+        }
         let p = &mut self.p;
         let mut nis = 0.0;
         let mut n_meas = 0;
@@ -814,6 +915,7 @@ impl<const N: usize> AidedIns<N> {
         };
         let phi = self.transition(&lin);
         self.lin = lin;
+        self.lin_q = q;
 
         // Reset the error state into the nominal state.
         if dx.iter().any(|&v| v != 0.0) {
@@ -827,8 +929,71 @@ impl<const N: usize> AidedIns<N> {
         f_ins = imu.f - self.ins.bias_acc;
         let w_new = imu.w - self.ins.bias_gyro;
         strapdown(&mut self.ins, &f_ins, &w_new, &self.g_n, self.dt);
-        self.p_prior = self.propagate(&phi, &r, &self.p);
-        self.add_doubt(&r);
+        if spans {
+            self.span.push(&phi);
+            if self.doubt.is_some() || self.span.len() >= CHECKPOINT_EVERY {
+                self.p_prior = self.close_span();
+                self.span = Span::new();
+                self.add_doubt(&r);
+            }
+        } else {
+            self.p_prior = self.propagate(&phi, &r, &self.p);
+            self.add_doubt(&r);
+        }
+    }
+
+    /// `P⁻` at the end of the open span from `p`, its start (see `span`).
+    #[inline(always)]
+    fn close_span(&self) -> SMatrix<f64, N, N> {
+        self.span_prior(&self.span, &self.phi, &self.lin.r, &self.p)
+    }
+
+    /// `P⁻` at the end of `span` from `p` at its start: `Φ_b (P + ½ Q_Σ) Φ_bᵀ + ½ Q_Σ`,
+    /// or for a span of one step, `last` at attitude `r`, the per-sample
+    /// [`Self::propagate`].
+    #[inline(always)]
+    fn span_prior(
+        &self,
+        span: &Span,
+        last: &Transition,
+        r: &Matrix3<f64>,
+        p: &SMatrix<f64, N, N>,
+    ) -> SMatrix<f64, N, N> {
+        if span.len() == 1 {
+            return self.propagate(last, r, p);
+        }
+        let half = 0.5 * span.len() as f64;
+        let mut m = *p;
+        self.add_q(&mut m, half);
+        let mut out = span.mul_t(&span.mul_t(&m).transpose());
+        self.add_q(&mut out, half);
+        out
+    }
+
+    /// `m += scale · Q` (`Q` of one sample, its velocity block `dt N_a² I`).
+    #[inline(always)]
+    fn add_q(&self, m: &mut SMatrix<f64, N, N>, scale: f64) {
+        let q = self.q_diag(scale);
+        for i in 0..N {
+            m[(i, i)] += q[i];
+        }
+    }
+
+    /// Diagonal of `scale · Q` (one sample's, velocity block `dt N_a² I`).
+    #[inline(always)]
+    fn q_diag(&self, scale: f64) -> SVector<f64, N> {
+        let s = scale * self.dt;
+        let bg = bg_idx(N);
+        let mut q = SVector::<f64, N>::zeros();
+        for i in 0..3 {
+            q[3 + i] = s * self.psd_acc;
+            q[6 + i] = s * self.psd_gyro;
+            q[bg + i] = s * self.psd_bgyro;
+            if N == N_FULL {
+                q[9 + i] = s * self.psd_bacc;
+            }
+        }
+        q
     }
 
     /// Adds a doubted sample's noise ([`Self::doubt_next_sample`]) at attitude `r` to
@@ -1002,6 +1167,26 @@ impl Transition {
         out
     }
 
+    /// `Φ y` (the formulas of [`Self::mul_t`] on one row `yᵀ`).
+    #[inline(always)]
+    fn mul_vec<const N: usize>(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let bg = bg_idx(N);
+        let mut out = SVector::<f64, N>::zeros();
+        for i in 0..3 {
+            let (va, vb, aa) = (self.va.row(i), self.vb.row(i), self.aa.row(i));
+            out[i] = y[i] + self.dt * y[3 + i];
+            let mut v = y[3 + i] + va[0] * y[6] + va[1] * y[7] + va[2] * y[8];
+            if N == N_FULL {
+                v += vb[0] * y[9] + vb[1] * y[10] + vb[2] * y[11];
+                out[9 + i] = self.ba * y[9 + i];
+            }
+            out[3 + i] = v;
+            out[6 + i] = aa[0] * y[6] + aa[1] * y[7] + aa[2] * y[8] - self.dt * y[bg + i];
+            out[bg + i] = self.bg * y[bg + i];
+        }
+        out
+    }
+
     /// `Φᵀ y` (the formulas of [`Self::mul`] on one row `yᵀ`).
     #[inline]
     fn tr_mul_vec<const N: usize>(&self, y: &SVector<f64, N>) -> SVector<f64, N> {
@@ -1026,24 +1211,43 @@ impl Transition {
     }
 }
 
-/// What the smoother needs of one scalar measurement update: the row `h`, the
-/// gain `k`, `ν/s` (innovation over its variance) and `1/s`.
+/// Most non-zero entries of a measurement row `h`: a position row's 1 and its three
+/// lever-arm attitude terms.
+const MAX_ROW_ENTRIES: usize = 4;
+
+/// What the smoother needs of one scalar measurement update: the row `h` (its non-zero
+/// entries, in index order), the gain `k`, `ν/s` (innovation over its variance) and
+/// `1/s`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ScalarMeas<const N: usize> {
-    h: SVector<f64, N>,
     k: SVector<f64, N>,
     nu_s: f64,
     inv_s: f64,
+    h_val: [f64; MAX_ROW_ENTRIES],
+    h_idx: [u8; MAX_ROW_ENTRIES],
+    h_len: u8,
 }
 
 impl<const N: usize> ScalarMeas<N> {
     fn zero() -> Self {
         ScalarMeas {
-            h: SVector::zeros(),
             k: SVector::zeros(),
             nu_s: 0.0,
             inv_s: 0.0,
+            h_val: [0.0; MAX_ROW_ENTRIES],
+            h_idx: [0; MAX_ROW_ENTRIES],
+            h_len: 0,
         }
+    }
+
+    /// The row's non-zero entries, `(index, value)`.
+    #[inline(always)]
+    fn h(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let n = self.h_len as usize;
+        self.h_idx[..n]
+            .iter()
+            .zip(&self.h_val[..n])
+            .map(|(&i, &v)| (i as usize, v))
     }
 
     /// The adjoints back through this update, from after it to before it
@@ -1054,25 +1258,27 @@ impl<const N: usize> ScalarMeas<N> {
     /// and columns where `h` is non-zero (one to four of them).
     #[inline(always)]
     fn adjoint(&self, lam: &mut SVector<f64, N>, big: Option<&mut SMatrix<f64, N, N>>) {
-        let h = &self.h;
         if let Some(big) = big {
             let u = mat_vec(big, &self.k);
             let c = self.k.dot(&u);
-            let w = u - h * (0.5 * (c + self.inv_s));
-            for i in 0..N {
-                let hi = h[i];
-                if hi != 0.0 {
-                    for j in 0..N {
-                        big[(i, j)] -= hi * w[j];
-                    }
-                    for j in 0..N {
-                        big[(j, i)] -= hi * w[j];
-                    }
+            let half = 0.5 * (c + self.inv_s);
+            let mut w = u;
+            for (i, hi) in self.h() {
+                w[i] -= hi * half;
+            }
+            for (i, hi) in self.h() {
+                for j in 0..N {
+                    big[(i, j)] -= hi * w[j];
+                }
+                for j in 0..N {
+                    big[(j, i)] -= hi * w[j];
                 }
             }
         }
         let g = self.nu_s + self.k.dot(lam);
-        *lam -= h * g;
+        for (i, hi) in self.h() {
+            lam[i] -= hi * g;
+        }
     }
 }
 
@@ -1121,12 +1327,24 @@ fn scalar_update<const N: usize>(
             p[(r, c)] = (p[(r, c)] - k[r] * tc) - mh[r] * kc + rk[r] * kc;
         }
     }
-    let meas = ScalarMeas {
-        h: *h,
+    let mut meas = ScalarMeas {
         k,
         nu_s: nu / s,
         inv_s: 1.0 / s,
+        ..ScalarMeas::zero()
     };
+    for (j, &hj) in h.iter().enumerate() {
+        if hj != 0.0 {
+            let slot = meas.h_len as usize;
+            assert!(
+                slot < MAX_ROW_ENTRIES,
+                "a measurement row with over four entries"
+            );
+            meas.h_idx[slot] = j as u8;
+            meas.h_val[slot] = hj;
+            meas.h_len += 1;
+        }
+    }
     (nu * nu / s, meas)
 }
 
@@ -1249,6 +1467,12 @@ fn pack<const N: usize>(p: &SMatrix<f64, N, N>, out: &mut Vec<f64>) {
     }
 }
 
+/// The diagonal of a [`pack`]ed upper triangle.
+#[inline(always)]
+fn packed_diag<const N: usize>(s: &[f64]) -> SVector<f64, N> {
+    SVector::<f64, N>::from_fn(|c, _| s[c * (c + 1) / 2 + c])
+}
+
 /// The symmetric matrix of a [`pack`]ed upper triangle.
 #[inline(always)]
 fn unpack<const N: usize>(s: &[f64]) -> SMatrix<f64, N, N> {
@@ -1264,26 +1488,48 @@ fn unpack<const N: usize>(s: &[f64]) -> SMatrix<f64, N, N> {
     m
 }
 
-/// An empty vector of `capacity` whose pages the kernel is asked to map as
-/// transparent huge pages (Linux): the smoother's store is ~1.4 kB a sample,
-/// written once, and is then mapped 2 MiB at a time instead of one 4 KiB page
-/// fault every three samples (as `ingest::numeric_csv` does for its columns).
+/// An empty vector of at least `capacity` whose pages the kernel is asked to map as
+/// transparent huge pages (Linux): the smoother's store is ~0.5-1.4 kB a sample, written
+/// once, and is then mapped 2 MiB at a time instead of one 4 KiB page fault every few
+/// samples (as `ingest::numeric_csv` does for its columns; in a virtual machine a fault
+/// costs about a microsecond).
+///
+/// A large vector is sized to whole huge pages less one 4 KiB page: glibc then maps it
+/// (with its 16-byte chunk header) as a whole number of huge pages, which Linux places on
+/// a huge-page boundary, so that the advice covers the vector from its first byte (the
+/// header's page is the allocation's own). Any other placement only narrows the advice
+/// to the whole huge pages inside the vector; none changes a byte.
 fn huge_vec<T>(capacity: usize) -> Vec<T> {
-    let v = Vec::with_capacity(capacity);
     #[cfg(target_os = "linux")]
     {
         const HUGE: usize = 2 << 20;
+        const PAGE: usize = 4096;
+        let size = std::mem::size_of::<T>().max(1);
+        let bytes = capacity.saturating_mul(size);
+        let capacity = if (HUGE / 2..usize::MAX / 2).contains(&bytes) {
+            ((bytes + PAGE).next_multiple_of(HUGE) - PAGE) / size
+        } else {
+            capacity
+        };
+        let v = Vec::with_capacity(capacity);
         let begin = v.as_ptr() as usize;
-        let start = begin.next_multiple_of(HUGE);
+        let start = if begin % HUGE < PAGE {
+            begin - begin % HUGE
+        } else {
+            begin.next_multiple_of(HUGE)
+        };
         let end = (begin + v.capacity() * std::mem::size_of::<T>()) & !(HUGE - 1);
         if end > start {
-            // SAFETY: advice on whole pages inside the vector's own allocation; it
-            // changes no content (MADV_HUGEPAGE never discards data). A refusal (no
-            // THP) is harmless.
+            // SAFETY: advice on whole pages of the vector's own allocation (the page below
+            // `begin` only when it is the one holding the allocator's header for it); it
+            // changes no content (MADV_HUGEPAGE never discards data). A refusal (no THP) is
+            // harmless.
             unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
         }
+        v
     }
-    v
+    #[cfg(not(target_os = "linux"))]
+    Vec::with_capacity(capacity)
 }
 
 /// Output of the smoother (or of the forward pass) at each sample.
@@ -1312,7 +1558,7 @@ pub struct Smoother<const N: usize> {
     /// `P` at each checkpoint, packed ([`packed_len`] entries each).
     ps: Vec<f64>,
     /// Where `Φ` from each step to the next was evaluated.
-    lins: Vec<Linearization>,
+    lins: Vec<StoredLin>,
     /// The scalar updates of all steps, in order.
     meas: Vec<ScalarMeas<N>>,
     /// End of each step's updates in `meas`.
@@ -1321,11 +1567,14 @@ pub struct Smoother<const N: usize> {
 }
 
 impl<const N: usize> Smoother<N> {
-    /// Wrap a filter; `capacity` samples are preallocated (about
-    /// `(N + 45) · 8` bytes each, plus `N (N + 1) / 2 · 8` (960 bytes for
-    /// `N = 15`) per step with aiding or every 16th, plus `(2 N + 2) · 8` bytes
-    /// per scalar aiding update). With `cov_smoothing =
-    /// false` the smoothed covariance is not computed (returned as forward).
+    /// Wrap a filter; `capacity` samples are preallocated: `27 · 8` bytes a sample
+    /// (state, linearisation point, index), `N · 8` more with
+    /// [`CovarianceStep::EverySample`] (the forward diagonal), plus
+    /// `N (N + 1) / 2 · 8` (960 bytes for `N = 15`) per stored `P` (every step with an
+    /// update and at least every 16th), plus `(N + 7) · 8` bytes per scalar update (176
+    /// for `N = 15`): about 0.5 kB a sample at 10 Hz aiding of a 100 Hz IMU. With
+    /// `cov_smoothing = false` the smoothed covariance is not computed (returned as
+    /// forward).
     pub fn new(ins: AidedIns<N>, capacity: usize, cov_smoothing: bool) -> Self {
         Self {
             ins,
@@ -1383,8 +1632,16 @@ impl<const N: usize> Smoother<N> {
         let ins = &self.ins;
         let k = self.xs.len();
         self.xs.push(ins.x);
-        self.p_diags.push(ins.p.diagonal());
-        self.lins.push(ins.lin);
+        let spans = ins.covariance_step == CovarianceStep::BetweenUpdates;
+        if !spans {
+            // Between updates the diagonals are those of the checkpoints.
+            self.p_diags.push(ins.p.diagonal());
+        }
+        self.lins.push(StoredLin {
+            q: ins.lin_q,
+            f: ins.lin.f,
+            w: ins.lin.w,
+        });
         let n_meas = ins.nis.1;
         if n_meas > 0 {
             self.meas.extend_from_slice(&ins.meas[..n_meas]);
@@ -1395,8 +1652,13 @@ impl<const N: usize> Smoother<N> {
             None => true,
         };
         // A step whose prior had a doubtful sample's noise added cannot be rebuilt by
-        // propagation from the one before: its `P` is stored.
-        if n_meas > 0 || due || !ins.step_prior_plain {
+        // propagation from the one before: its `P` is stored. Between updates each
+        // formed `P` is, and only those.
+        let store = match ins.covariance_step {
+            CovarianceStep::EverySample => n_meas > 0 || due || !ins.step_prior_plain,
+            CovarianceStep::BetweenUpdates => ins.fresh,
+        };
+        if store {
             self.checkpoints.push(k);
             pack(&ins.p, &mut self.ps);
         }
@@ -1408,11 +1670,25 @@ impl<const N: usize> Smoother<N> {
         &self.ps[i * m..(i + 1) * m]
     }
 
+    /// Diagonal of `P` at each step from the checkpoints' (held between them).
+    fn checkpoint_diags(&self) -> Vec<SVector<f64, N>> {
+        let mut out = Vec::with_capacity(self.len());
+        for (i, &a) in self.checkpoints.iter().enumerate() {
+            let end = self.checkpoints.get(i + 1).copied().unwrap_or(self.len());
+            let d = packed_diag::<N>(self.p_packed(i));
+            out.extend(std::iter::repeat_n(d, end - a));
+        }
+        out
+    }
+
     /// Forward (filtered) trajectory of the buffered interval.
     pub fn forward(&self) -> Trajectory<N> {
         Trajectory {
             states: self.xs.clone(),
-            p_diag: self.p_diags.clone(),
+            p_diag: match self.ins.covariance_step {
+                CovarianceStep::EverySample => self.p_diags.clone(),
+                CovarianceStep::BetweenUpdates => self.checkpoint_diags(),
+            },
         }
     }
 
@@ -1453,6 +1729,9 @@ impl<const N: usize> Smoother<N> {
 
     #[inline(always)]
     fn smooth_impl(&self) -> Trajectory<N> {
+        if self.ins.covariance_step == CovarianceStep::BetweenUpdates {
+            return self.smooth_spans_impl();
+        }
         let n = self.len();
         let mut states = huge_vec(n);
         states.resize(n, NominalState::default());
@@ -1473,7 +1752,7 @@ impl<const N: usize> Smoother<N> {
             }
             seg[0] = unpack::<N>(self.p_packed(i));
             for j in 1..seg_end - a {
-                let lin = &self.lins[a + j - 1];
+                let lin = &self.lins[a + j - 1].expand();
                 seg[j] = self
                     .ins
                     .propagate(&self.ins.transition(lin), &lin.r, &seg[j - 1]);
@@ -1501,7 +1780,7 @@ impl<const N: usize> Smoother<N> {
                 for m in self.meas[start..self.meas_end[k]].iter().rev() {
                     m.adjoint(&mut lam, cov.then_some(&mut big));
                 }
-                let phi = &self.ins.transition(&self.lins[k - 1]);
+                let phi = &self.ins.transition(&self.lins[k - 1].expand());
                 lam = phi.tr_mul_vec(&lam);
                 if cov {
                     big = phi.mul(&phi.mul(&big).transpose());
@@ -1516,6 +1795,134 @@ impl<const N: usize> Smoother<N> {
                 }
             }
             seg_end = a;
+        }
+        Trajectory { states, p_diag }
+    }
+}
+
+impl<const N: usize> Smoother<N> {
+    /// The backward sweep with [`CovarianceStep::BetweenUpdates`], span by span, last
+    /// first. Over the span `[a, e)` from checkpoint `a` (where `P_a` is stored) to the
+    /// next, with `λ̃_e`, `Λ̃_e` the adjoints after the updates of step `e`:
+    ///
+    /// * `λ̂_k = Φ_kᵀ λ̂_{k+1}` back from `λ̂_{e-1} = Φ_{e-1}ᵀ λ̃_e`, sample by sample;
+    /// * the smoothed error at each sample, `-P_k λ̂_k` with the per-sample
+    ///   `P_k = Φ_{k←a} P_a Φ_{k←a}ᵀ + Q_{k←a}`, without forming `P_k`:
+    ///   `P_k λ̂_k = u_k + v_k`, `u_a = P_a λ̂_a`, `u_{k+1} = Φ_k u_k`, `v_a = 0`,
+    ///   `v_{k+1} = Φ_k v_k + Q λ̂_{k+1}` (since `Φ_{k←a}ᵀ λ̂_k = λ̂_a`), i.e.
+    ///   `P_{k+1} λ̂_{k+1} = Φ_k P_k λ̂_k + Q λ̂_{k+1}`;
+    /// * `Λ̂_a = Φ_bᵀ Λ̃_e Φ_b` and the smoothed covariance `P_a - P_a Λ̂_a P_a` at `a`,
+    ///   linear in between to the next span's (the last span's end: the forward `P`
+    ///   there, where nothing follows).
+    #[inline(always)]
+    fn smooth_spans_impl(&self) -> Trajectory<N> {
+        let n = self.len();
+        // Written once each, back to front, without a first pass to fill them.
+        let mut states: Vec<NominalState> = huge_vec(n);
+        let mut p_diag: Vec<SVector<f64, N>> = huge_vec(n);
+        let st = &mut states.spare_capacity_mut()[..n];
+        let pd = &mut p_diag.spare_capacity_mut()[..n];
+        // The smoothed diagonal at the next span's start.
+        let mut d_next = SVector::<f64, N>::zeros();
+        let cov = self.cov_smoothing;
+        let ins = &self.ins;
+        let q = ins.q_diag(1.0);
+        let mut lam = SVector::<f64, N>::zeros();
+        let mut big = SMatrix::<f64, N, N>::zeros();
+        let mut phis = [Transition::identity(); CHECKPOINT_EVERY];
+        let mut lams = [SVector::<f64, N>::zeros(); CHECKPOINT_EVERY];
+        let mut seg_end = n;
+        for i in (0..self.checkpoints.len()).rev() {
+            let a = self.checkpoints[i];
+            let len = seg_end - a;
+            let last = seg_end == n;
+            if i > 0 {
+                prefetch(self.p_packed(i - 1));
+            }
+            let p_a = unpack::<N>(self.p_packed(i));
+            // The steps out of the span's samples; the record's last has no successor.
+            let steps = if last { len - 1 } else { len };
+            let mut span = Span::new();
+            for (phi, lin) in phis.iter_mut().zip(&self.lins[a..a + steps]) {
+                *phi = ins.transition(&lin.expand());
+                span.push(phi);
+            }
+            let mut l = if last {
+                SVector::zeros()
+            } else {
+                phis[len - 1].tr_mul_vec(&lam)
+            };
+            lams[len - 1] = l;
+            for j in (0..len - 1).rev() {
+                l = phis[j].tr_mul_vec(&l);
+                lams[j] = l;
+            }
+            // P_k λ̂_k = u_k + v_k, both carried by Φ_k: one recursion.
+            let mut pl = mat_vec(&p_a, &lams[0]);
+            for j in 0..len {
+                let k = a + j;
+                if j > 0 {
+                    pl = phis[j - 1].mul_vec(&pl) + q.component_mul(&lams[j]);
+                }
+                if k == n - 1 {
+                    st[k].write(self.xs[k]);
+                } else {
+                    let mut x = self.xs[k];
+                    reset::<N>(&mut x, &-pl);
+                    st[k].write(x);
+                }
+            }
+            if cov {
+                let (d_a, d_e, to) = if last {
+                    // Nothing follows: the forward P, at the span's start and at the
+                    // record's last sample.
+                    let d_a = p_a.diagonal();
+                    let d_e = if len > 1 {
+                        ins.span_prior(&span, &phis[0], &self.lins[a].expand().r, &p_a)
+                            .diagonal()
+                    } else {
+                        d_a
+                    };
+                    (d_a, d_e, (len - 1).max(1))
+                } else {
+                    big = if len == 1 {
+                        phis[0].mul(&phis[0].mul(&big).transpose())
+                    } else {
+                        span.mul(&span.mul(&big).transpose())
+                    };
+                    for c in 0..N {
+                        for r in 0..c {
+                            big[(c, r)] = big[(r, c)];
+                        }
+                    }
+                    (diag_sub_congruence(&p_a, &big), d_next, len)
+                };
+                let step = (d_e - d_a) / to as f64;
+                for (j, d) in pd[a..seg_end].iter_mut().enumerate() {
+                    d.write(d_a + step * j as f64);
+                }
+                d_next = d_a;
+            } else {
+                for d in &mut pd[a..seg_end] {
+                    d.write(p_a.diagonal());
+                }
+            }
+            lam = lams[0];
+            if a > 0 {
+                let start = self.meas_end[a - 1];
+                for m in self.meas[start..self.meas_end[a]].iter().rev() {
+                    m.adjoint(&mut lam, cov.then_some(&mut big));
+                }
+            }
+            seg_end = a;
+        }
+        // The spans tile 0..n: the first sample is always a checkpoint (its `P` is P0).
+        assert!(n == 0 || self.checkpoints.first() == Some(&0));
+        // SAFETY: every index of 0..n was written above (each span writes all of its
+        // samples, and the spans tile 0..n), and the capacity is at least n.
+        unsafe {
+            states.set_len(n);
+            p_diag.set_len(n);
         }
         Trajectory { states, p_diag }
     }
@@ -1806,9 +2213,20 @@ mod tests {
         vector_builds: bool,
         doubted: &std::ops::Range<usize>,
     ) -> (Smoother<N>, Vec<SMatrix<f64, N, N>>) {
+        synthetic_run_with(n, vector_builds, doubted, |_| {})
+    }
+
+    /// [`synthetic_run_doubting`] with the parameters changed by `set`.
+    fn synthetic_run_with<const N: usize>(
+        n: usize,
+        vector_builds: bool,
+        doubted: &std::ops::Range<usize>,
+        set: impl Fn(&mut InsParams),
+    ) -> (Smoother<N>, Vec<SMatrix<f64, N, N>>) {
         let mut ps = Vec::new();
         let mut p = InsParams::new(100.0).with_p0_std(1.0, 0.1, 0.05, 0.01, 0.001);
         p.lever_arm = Vec3::new(0.5, -0.2, -1.0);
+        set(&mut p);
         let ins = AidedIns::<N>::new(&p, NominalState::default()).unwrap();
         let mut sm = Smoother::new(ins, n, true);
         for k in 0..n {
@@ -1854,9 +2272,10 @@ mod tests {
     /// results bit for bit (no FMA, no reassociation), forward and backward.
     #[test]
     fn vector_builds_are_bit_identical() {
-        fn check<const N: usize>() {
-            let (a, pa) = synthetic_run::<N>(600, true);
-            let (b, pb) = synthetic_run::<N>(600, false);
+        fn check<const N: usize>(step: CovarianceStep) {
+            let set = |p: &mut InsParams| p.covariance_step = step;
+            let (a, pa) = synthetic_run_with::<N>(600, true, &(0..0), set);
+            let (b, pb) = synthetic_run_with::<N>(600, false, &(0..0), set);
             assert_eq!(pa, pb);
             assert_eq!(a.ps, b.ps);
             assert_eq!(a.xs, b.xs);
@@ -1869,8 +2288,10 @@ mod tests {
             assert_eq!(sa.states, sb.states);
             assert_eq!(sa.p_diag, sb.p_diag);
         }
-        check::<15>();
-        check::<12>();
+        for step in [CovarianceStep::EverySample, CovarianceStep::BetweenUpdates] {
+            check::<15>(step);
+            check::<12>(step);
+        }
     }
 
     /// The Bryson–Frazier sweep against a dense RTS pass (`A = P Φᵀ (P⁻)⁻¹`)
@@ -1904,7 +2325,7 @@ mod tests {
         let s = sm.smooth();
         let q = |k: usize| {
             // P⁻_{k+1} - Φ P_k Φᵀ = Q_k, recovered from the filter's own step
-            let lin = &sm.lins[k];
+            let lin = &sm.lins[k].expand();
             let ins = &sm.ins;
             let r = lin.r;
             let mut qd = SMatrix::<f64, 15, 15>::zeros();
@@ -1938,7 +2359,7 @@ mod tests {
         }
         let mut worst = (0.0f64, 0.0f64);
         for k in (0..n - 1).rev() {
-            let phi = sm.ins.transition(&sm.lins[k]).dense::<15>();
+            let phi = sm.ins.transition(&sm.lins[k].expand()).dense::<15>();
             let pk = p(k);
             let pp = phi * pk * phi.transpose() + q(k);
             let a = pk * phi.transpose() * pp.try_inverse().unwrap();
@@ -1968,5 +2389,100 @@ mod tests {
             worst.0, worst.1
         );
         assert!(worst.0 < 1e-12 && worst.1 < 1e-10, "{worst:?}");
+    }
+
+    /// Smoothed states and covariance diagonals of the two covariance steps on the same
+    /// run, and the forward `P`s at the update samples: the largest differences
+    /// (position m, attitude quaternion, relative diagonal, relative forward `P`).
+    fn span_vs_every_sample<const N: usize>(
+        doubted: &std::ops::Range<usize>,
+        set: impl Fn(&mut InsParams) + Copy,
+    ) -> [f64; 4] {
+        let (e, pe) = synthetic_run_with::<N>(600, true, doubted, set);
+        let (b, pb) = synthetic_run_with::<N>(600, true, doubted, |p| {
+            set(p);
+            p.covariance_step = CovarianceStep::BetweenUpdates;
+        });
+        let (se, sb) = (e.smooth(), b.smooth());
+        let mut worst = [0.0f64; 4];
+        for k in 0..600 {
+            let (x, y) = (&se.states[k], &sb.states[k]);
+            worst[0] = worst[0].max((x.pos - y.pos).abs().max());
+            worst[1] = worst[1].max((x.q.coords - y.q.coords).abs().max());
+            for i in 0..N {
+                let d = se.p_diag[k][i];
+                worst[2] = worst[2].max((d - sb.p_diag[k][i]).abs() / d);
+            }
+            if b.checkpoints.binary_search(&k).is_ok() {
+                let scale = pe[k].diagonal().max();
+                worst[3] = worst[3].max((pe[k] - pb[k]).abs().max() / scale);
+            }
+        }
+        worst
+    }
+
+    /// Without process noise the span's transition is exact: the two steps agree to
+    /// rounding in the forward `P`s they both form and in the smoothed states (the
+    /// smoothed covariance in between updates is interpolated, so only its ends are
+    /// compared).
+    #[test]
+    fn between_updates_is_exact_without_process_noise() {
+        let quiet = |p: &mut InsParams| {
+            for n in [&mut p.acc, &mut p.gyro] {
+                n.white_noise_density = 0.0;
+                n.bias_stability = 0.0;
+            }
+        };
+        let w = span_vs_every_sample::<15>(&(0..0), quiet);
+        println!("no process noise: {w:?}");
+        assert!(w[0] < 1e-12 && w[1] < 1e-12 && w[3] < 1e-12, "{w:?}");
+    }
+
+    /// With smsfusion's default noise, and over doubted samples, the two steps are the
+    /// same filter to far below its own uncertainty.
+    #[test]
+    fn between_updates_agrees_with_every_sample() {
+        // Measured: position 1.3-3.6e-6 m, quaternion 4-6e-8 (rad/2), forward P 5e-6 to
+        // 2e-5 of its largest variance, smoothed variances 0.3-1.1 % (the velocity's in
+        // the middle of a span, where the linear interpolation is furthest from its
+        // curve).
+        for doubted in [0..0, 153..178] {
+            let w15 = span_vs_every_sample::<15>(&doubted, |_| {});
+            let w12 = span_vs_every_sample::<12>(&doubted, |_| {});
+            println!("{doubted:?}: {w15:?} (15), {w12:?} (12)");
+            for w in [w15, w12] {
+                assert!(w[0] < 1e-5 && w[1] < 2e-7, "{w:?}");
+                assert!(w[2] < 0.02 && w[3] < 1e-4, "{w:?}");
+            }
+        }
+    }
+
+    /// With an update at every sample (the VRU's pseudo-measurements) every span is one
+    /// sample long, and the two steps give the same numbers bit for bit.
+    #[test]
+    fn between_updates_with_an_update_every_sample_is_every_sample() {
+        let run = |step: CovarianceStep| {
+            let mut p = InsParams::new(100.0);
+            p.covariance_step = step;
+            let ins = AidedIns::<12>::new(&p, NominalState::default()).unwrap();
+            let mut sm = Smoother::new(ins, 300, true);
+            for k in 0..300 {
+                let t = k as f64 / 100.0;
+                let imu = ImuSample {
+                    f: Vec3::new(0.3 * t.sin(), -0.2 * t.cos(), -STANDARD_GRAVITY_MPS2),
+                    w: Vec3::new(0.05 * t.cos(), 0.02 * (3.0 * t).sin(), 0.01),
+                };
+                if k == 120 {
+                    sm.doubt_next_sample(Vec3::repeat(1.0), Vec3::repeat(0.01));
+                }
+                sm.update(&imu, &Aiding::vru());
+            }
+            (sm.forward(), sm.smooth())
+        };
+        let (fe, se) = run(CovarianceStep::EverySample);
+        let (fb, sb) = run(CovarianceStep::BetweenUpdates);
+        assert_eq!(fe.p_diag, fb.p_diag);
+        assert_eq!(se.states, sb.states);
+        assert_eq!(se.p_diag, sb.p_diag);
     }
 }
