@@ -517,15 +517,15 @@ pub(super) fn ins_aided(
             // traded against the forward accelerometer bias; hsb-28, MEMS IMU with RTK:
             // 0.157° of pitch RMS error, 0.025° with the antenna at the IMU.) Where the
             // INS doubts that rate, its error variance times |l|² adds to the velocity's.
-            let st = s.ins().state();
+            let st = s.ins().state_prior();
             let w_k = ins::Vec3::new(w[0][k], w[1][k], w[2][k]) - st.bias_gyro;
-            let v = v_ant - st.rot() * w_k.cross(&lever);
             let std = finite(gnss.vel_std_mps, k).unwrap_or(DEFAULT_GNSS_VEL_STD_MPS);
             let var = std * std + lever.norm_squared() * gyro_reading_var(k);
             aid.vel = Some(ins::VecAiding {
-                value: v,
+                value: v_ant,
                 var: ins::Vec3::repeat(var),
             });
+            aid.vel_lever_rate = Some(w_k.cross(&lever));
             used_v = true;
         }
         aid

@@ -93,7 +93,9 @@
 //!
 //! * position of the aiding antenna at lever arm `l` (body frame):
 //!   `δz = z - p - R l`, `h = [I, 0, -R S(l), 0…]`;
-//! * velocity (of the IMU, no `w × l` term): `δz = z - v`, `h = [0, I, 0…]`;
+//! * velocity of the IMU (smsfusion's): `δz = z - v`, `h = [0, I, 0…]`; of a point
+//!   moving at `u = ω × l` (body frame) relative to it ([`Aiding::vel_lever_rate`], a
+//!   GNSS antenna): `δz = z - v - R u`, `h = [0, I, -R S(u), 0…]`;
 //! * gravity reference (accelerometer as inclinometer): with
 //!   `u_n = g_n / |g_n|`, `δz = -f/|f| - Rᵀ u_n`, `h = [0, 0, S(Rᵀ u_n), 0…]`;
 //! * heading: `δz = wrap(ψ_meas - ψ(q))`, `h = [0, 0, ∂ψ/∂a, 0…]` with
@@ -483,8 +485,14 @@ pub struct ScalarAiding {
 pub struct Aiding {
     /// Position of the aiding point (antenna at the lever arm) \[m\], nav frame.
     pub pos: Option<VecAiding>,
-    /// Velocity of the IMU \[m/s\], nav frame.
+    /// Velocity \[m/s\], nav frame: of the IMU, or with [`Self::vel_lever_rate`] of a
+    /// point on the body moving relative to it.
     pub vel: Option<VecAiding>,
+    /// `ω × l` \[m/s\], body frame: the velocity of the point `vel` measures (a GNSS
+    /// antenna at lever arm `l`) relative to the IMU's, so that `vel = v + R (ω × l)`;
+    /// its attitude share `-R S(ω × l)` enters the velocity rows. `None` (smsfusion's
+    /// velocity aiding): `vel` is the IMU's.
+    pub vel_lever_rate: Option<Vec3>,
     /// Heading (yaw of the body w.r.t. the navigation frame, right-hand about
     /// its z axis) \[rad\], variance \[rad²\].
     pub heading: Option<ScalarAiding>,
@@ -522,6 +530,7 @@ impl Aiding {
             }),
             heading: None,
             gravity_ref_var: None,
+            vel_lever_rate: None,
         }
     }
 
@@ -869,13 +878,19 @@ impl<const N: usize> AidedIns<N> {
             }
         }
         if let Some(va) = &aid.vel {
-            let dz = va.value - self.ins.vel;
+            let (dz, h_att) = match &aid.vel_lever_rate {
+                Some(u) => (va.value - self.ins.vel - r * u, -(r * skew(u))),
+                None => (va.value - self.ins.vel, Matrix3::zeros()),
+            };
             for i in 0..3 {
                 if !(va.value[i].is_finite() && va.var[i].is_finite()) {
                     continue;
                 }
                 let mut h = SVector::<f64, N>::zeros();
                 h[3 + i] = 1.0;
+                for j in 0..3 {
+                    h[6 + j] = h_att[(i, j)];
+                }
                 upd(p, &h, dz[i], va.var[i]);
             }
         }
@@ -2191,6 +2206,55 @@ mod tests {
         assert!(x.pos.z > 0.45 && x.pos.z < 0.5);
         assert_eq!(ins.nis().1, 2);
         assert!(AidedIns::<13>::new(&p, NominalState::default()).is_err());
+    }
+
+    /// The velocity of a point moving at `ω × l` relative to the IMU: its innovation is
+    /// `z - v - R (ω × l)` and its rows' attitude share the derivative of `R (ω × l)`
+    /// with respect to the attitude error, checked by central differences.
+    #[test]
+    fn velocity_lever_rate_row_vs_finite_difference() {
+        let mut p = InsParams::new(100.0).with_p0_std(1.0, 0.1, 0.01, 0.01, 0.001);
+        p.cold_start = false;
+        let mut x0 = NominalState::default();
+        x0.q = q_from_euler(&Vec3::new(0.2, -0.1, 0.7));
+        x0.vel = Vec3::new(3.0, -1.0, 0.2);
+        let mut ins = AidedIns::<15>::new(&p, x0).unwrap();
+        let u = Vec3::new(0.3, -0.5, 0.1);
+        let z = Vec3::new(3.1, -0.8, 0.3);
+        let aid = Aiding {
+            vel: Some(VecAiding {
+                value: z,
+                var: Vec3::repeat(1e-2),
+            }),
+            vel_lever_rate: Some(u),
+            ..Aiding::default()
+        };
+        let imu = ImuSample {
+            f: Vec3::new(0.0, 0.0, -STANDARD_GRAVITY_MPS2),
+            w: Vec3::zeros(),
+        };
+        ins.update(&imu, &aid);
+        let r = rot_from_q(&x0.q);
+        // The first update's innovation, ν = ν/s · 1/(1/s).
+        let m0 = &ins.meas[0];
+        assert!((m0.nu_s / m0.inv_s - (z - x0.vel - r * u)[0]).abs() < 1e-12);
+        let eps = 1e-6;
+        let moved = |j: usize, e: f64| {
+            let mut da = Vec3::zeros();
+            da[j] = e;
+            let s = 1.0 / (4.0 + da.dot(&da)).sqrt();
+            let dq = Quaternion::new(2.0 * s, da.x * s, da.y * s, da.z * s);
+            rot_from_q(&q_mul(&x0.q, &dq)) * u
+        };
+        for (i, m) in ins.meas[..3].iter().enumerate() {
+            let h: Vec<(usize, f64)> = m.h().collect();
+            assert_eq!(h[0], (3 + i, 1.0));
+            for j in 0..3 {
+                let fd = (moved(j, eps)[i] - moved(j, -eps)[i]) / (2.0 * eps);
+                let row = h.iter().find(|e| e.0 == 6 + j).map_or(0.0, |e| e.1);
+                assert!((row - fd).abs() < 1e-8, "row {i} col {j}: {row} vs {fd}");
+            }
+        }
     }
 
     /// A short aided run (10 Hz position, velocity and heading, 1 Hz gravity
