@@ -2215,9 +2215,11 @@ mod tests {
     fn velocity_lever_rate_row_vs_finite_difference() {
         let mut p = InsParams::new(100.0).with_p0_std(1.0, 0.1, 0.01, 0.01, 0.001);
         p.cold_start = false;
-        let mut x0 = NominalState::default();
-        x0.q = q_from_euler(&Vec3::new(0.2, -0.1, 0.7));
-        x0.vel = Vec3::new(3.0, -1.0, 0.2);
+        let x0 = NominalState {
+            q: q_from_euler(&Vec3::new(0.2, -0.1, 0.7)),
+            vel: Vec3::new(3.0, -1.0, 0.2),
+            ..NominalState::default()
+        };
         let mut ins = AidedIns::<15>::new(&p, x0).unwrap();
         let u = Vec3::new(0.3, -0.5, 0.1);
         let z = Vec3::new(3.1, -0.8, 0.3);
