@@ -683,6 +683,25 @@ fn a_short_rtk_record_in_a_following_sea_is_a_lower_bound_of_the_heave() {
 
 /// The level error a MEMS IMU's drawn errors set on a straight run, roll and pitch,
 /// degrees: `|G_yz + b_y/g|` and `|G_xz + b_x/g|` (README, Aided INS).
+/// Run `index` of the built-in campaign's plan (seed 7, 200 Hz, `duration_s`) with RTK
+/// GNSS, changed by `set`, generated alone into a fresh directory as run `name`.
+fn planned_rtk_run(
+    index: usize,
+    duration_s: f64,
+    name: &str,
+    set: impl FnOnce(&mut seakeep::synth::campaign::RunSpec),
+) -> (std::path::PathBuf, seakeep::ingest::Campaign) {
+    let dir = std::env::temp_dir().join(format!("seakeep-ins-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut spec = seakeep::synth::campaign::plan(40, duration_s, 200.0, 7).remove(index);
+    set(&mut spec);
+    spec.gnss = GnssKind::Rtk;
+    spec.id = name.into();
+    seakeep::synth::generate_runs(&[spec], &dir, name, 10).unwrap();
+    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    (dir, campaign)
+}
+
 fn unobservable_level_deg(truth_json: &std::path::Path) -> [f64; 2] {
     let t: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(truth_json).unwrap()).unwrap();
@@ -709,16 +728,10 @@ fn unobservable_level_deg(truth_json: &std::path::Path) -> [f64; 2] {
 #[test]
 fn a_turn_on_bias_that_does_not_decay_keeps_the_calm_sea_level_honest() {
     use seakeep::motion::ins::BiasModel;
-    use seakeep::synth::campaign::plan;
-    let dir = std::env::temp_dir().join(format!("seakeep-ins-calm-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut spec = plan(40, 300.0, 200.0, 7).remove(9);
-    assert!(spec.id.starts_with("hsb-10-ss2-35kn-head"), "{}", spec.id);
-    spec.faults = Vec::new();
-    spec.gnss = GnssKind::Rtk;
-    spec.id = "calm".into();
-    seakeep::synth::generate_runs(&[spec], &dir, "calm", 10).unwrap();
-    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let (dir, campaign) = planned_rtk_run(9, 300.0, "calm", |spec| {
+        assert!(spec.id.starts_with("hsb-10-ss2-35kn-head"), "{}", spec.id);
+        spec.faults = Vec::new();
+    });
     let run = &campaign.runs[0].spec;
     let truth = dir.join("calm/truth.csv");
     let bound = unobservable_level_deg(&dir.join("calm/truth.json"));
@@ -771,15 +784,9 @@ fn a_turn_on_bias_that_does_not_decay_keeps_the_calm_sea_level_honest() {
 #[test]
 fn the_covariance_between_updates_gives_every_samples_motion() {
     use seakeep::motion::ins::CovarianceStep;
-    use seakeep::synth::campaign::plan;
-    let dir = std::env::temp_dir().join(format!("seakeep-ins-spans-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut spec = plan(40, 150.0, 200.0, 7).remove(26);
-    assert!(spec.id.starts_with("hsb-27"), "{}", spec.id);
-    spec.gnss = GnssKind::Rtk;
-    spec.id = "spans".into();
-    seakeep::synth::generate_runs(&[spec], &dir, "spans", 10).unwrap();
-    let campaign = seakeep::ingest::Campaign::from_path(dir.join("campaign.toml")).unwrap();
+    let (dir, campaign) = planned_rtk_run(26, 150.0, "spans", |spec| {
+        assert!(spec.id.starts_with("hsb-27"), "{}", spec.id);
+    });
     let run = |covariance_step| {
         let o = InsOptions {
             covariance_step,
