@@ -137,7 +137,7 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     let chosen = dir.join("hsb-33-ss3-30kn-following/chosen.toml");
     std::fs::write(
         &chosen,
-        format!("{text}\n[processing]\nmotion = \"ins\"\n\n[sensors]\ngyro_noise_density = 2e-4\naccel_turn_on_bias = 1e-3\naccel_bias_random_walk = 0.0\ngyro_bias_random_walk = 3e-6\n"),
+        format!("{text}\n[processing]\nmotion = \"ins\"\n\n[sensors]\ngyro_noise_density = 2e-4\naccel_turn_on_bias = 1e-3\naccel_bias_random_walk = 0.0\ngyro_bias_random_walk = 3e-6\naccel_misalignment = 2e-3\n"),
     )
     .unwrap();
     let spec = seakeep::ingest::TrialSpec::from_path(&chosen).unwrap();
@@ -150,6 +150,13 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     assert_eq!(att["accel"]["bias_random_walk"], 0.0);
     assert_eq!(att["gyro"]["bias_random_walk"], 3e-6);
     assert_eq!(att["bias_model"], "random_walk");
+    // The misalignment the filter does not model is the level 1σ's floor.
+    assert_eq!(att["accel_misalignment_rad"], 2e-3);
+    let est = out.summary.methods.motion.ins.as_ref().unwrap();
+    assert!(
+        est.roll_std_rad >= 2e-3 && est.pitch_std_rad >= 2e-3,
+        "{est:?}"
+    );
     assert_eq!(
         out.motion.info.aiding.as_deref(),
         Some("gnss height+velocity")
@@ -158,6 +165,7 @@ fn rtk_aided_heave_is_within_two_percent_and_standalone_keeps_the_band() {
     for (key, value, must) in [
         ("gyro_bias_corr_s", "-1", "positive"),
         ("accel_bias_random_walk", "-0.0001", ">= 0"),
+        ("accel_misalignment", "-0.001", ">= 0"),
     ] {
         std::fs::write(&chosen, format!("{text}\n[sensors]\n{key} = {value}\n")).unwrap();
         let err = seakeep::ingest::TrialSpec::from_path(&chosen)

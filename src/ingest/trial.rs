@@ -230,15 +230,22 @@ pub struct Sensors {
     /// Gyro bias (rate) random walk, rad/s/√s (0 for none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro_bias_random_walk: Option<f64>,
+    /// Accelerometer axis misalignment (1σ of each small angle), rad (0 for none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_misalignment: Option<f64>,
 }
 
 /// The `[sensors]` keys that may be 0 (a data sheet without that term); the others must
 /// be positive.
-const SENSORS_MAY_BE_ZERO: [&str; 2] = ["accel_bias_random_walk", "gyro_bias_random_walk"];
+const SENSORS_MAY_BE_ZERO: [&str; 3] = [
+    "accel_bias_random_walk",
+    "gyro_bias_random_walk",
+    "accel_misalignment",
+];
 
 impl Sensors {
     /// The keys with their values, for validation and merging.
-    pub fn entries(&self) -> [(&'static str, Option<f64>); 10] {
+    pub fn entries(&self) -> [(&'static str, Option<f64>); 11] {
         [
             ("accel_noise_density", self.accel_noise_density),
             ("accel_bias_instability", self.accel_bias_instability),
@@ -250,6 +257,7 @@ impl Sensors {
             ("gyro_bias_corr_s", self.gyro_bias_corr_s),
             ("gyro_turn_on_bias", self.gyro_turn_on_bias),
             ("gyro_bias_random_walk", self.gyro_bias_random_walk),
+            ("accel_misalignment", self.accel_misalignment),
         ]
     }
 }

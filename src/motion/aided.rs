@@ -97,6 +97,7 @@ impl AttitudeMethod {
         set(&mut o.accel_bias_std_mps2, s.accel_turn_on_bias);
         set(&mut o.accel.bias_random_walk, s.accel_bias_random_walk);
         set(&mut o.gyro.bias_random_walk, s.gyro_bias_random_walk);
+        set(&mut o.accel_misalignment_rad, s.accel_misalignment);
         AttitudeMethod::Ins(o)
     }
 }
@@ -132,6 +133,18 @@ pub struct InsOptions {
     /// aiding), or smsfusion's every sample.
     #[serde(default = "default_covariance_step")]
     pub covariance_step: ins::CovarianceStep,
+    /// The accelerometer triad's axis misalignment (1σ of each small angle), rad: a tilt
+    /// of the sensing axes against the hull that no aiding without an outside attitude
+    /// reference observes, and the filter does not model. The level's 1σ in the summary
+    /// is root-sum-squared with it (see [`InsEstimates::roll_std_rad`]).
+    #[serde(default = "default_accel_misalignment")]
+    pub accel_misalignment_rad: f64,
+}
+
+/// The MEMS default of [`InsOptions::accel_misalignment_rad`]: 0.1°, a consumer MEMS data
+/// sheet's cross-axis alignment (the built-in campaign's MEMS model).
+fn default_accel_misalignment() -> f64 {
+    0.1f64.to_radians()
 }
 
 fn default_bias_model() -> ins::BiasModel {
@@ -169,6 +182,7 @@ impl Default for InsOptions {
             strapdown: Strapdown::Trapezoid,
             bias_model: default_bias_model(),
             covariance_step: default_covariance_step(),
+            accel_misalignment_rad: default_accel_misalignment(),
         }
     }
 }
@@ -407,7 +421,12 @@ pub(super) fn ins_attitude(
             roll_rad,
             pitch_rad,
         },
-        InsEstimates::of(&smoothed, None),
+        // The accelerometer bias is not estimated in VRU mode: its turn-on tilt is
+        // the level's floor with the misalignment.
+        InsEstimates::of(&smoothed, None).with_level_floor(
+            o.accel_misalignment_rad
+                .hypot(o.accel_bias_std_mps2 / g.max(f64::MIN_POSITIVE)),
+        ),
     )
 }
 
@@ -577,6 +596,7 @@ pub(super) fn ins_aided(
         },
         estimates: InsEstimates::of(&smoothed, rtk_class_h.then_some(9))
             .with_heave_floor(floor)
+            .with_level_floor(o.accel_misalignment_rad)
             .with_nis(nis),
         height_m: rtk_class_h.then_some(z),
         aiding: what,
@@ -643,9 +663,14 @@ pub struct InsEstimates {
     /// Gyro bias, body FLU, rad/s, the record's mean of the smoothed estimate.
     pub gyro_bias_radps: [f64; 3],
     /// Median over the record of the smoothed 1σ of roll, rad (the body-x attitude
-    /// error; equal to roll's at the small pitch of a boat).
+    /// error; equal to roll's at the small pitch of a boat), root-sum-squared with the
+    /// level's floor: the accelerometer misalignment's 1σ
+    /// ([`InsOptions::accel_misalignment_rad`]), which the filter does not model, and in
+    /// VRU mode, which does not estimate the accelerometer bias, its turn-on 1σ over g
+    /// too. (Without it the MRU-class campaign's normalised error squared was 1.27 / 2.03
+    /// in roll / pitch: its level errors are mostly the misalignment.)
     pub roll_std_rad: f64,
-    /// Median over the record of the smoothed 1σ of pitch, rad.
+    /// Median over the record of the smoothed 1σ of pitch, rad, with the same floor.
     pub pitch_std_rad: f64,
     /// 1σ of the heave, m, when heave is the INS's: the median over the record of the
     /// smoothed height's 1σ, root-sum-squared with the GNSS height's floor
@@ -682,6 +707,14 @@ impl InsEstimates {
             nis_mean: None,
             nis_band_95: None,
         }
+    }
+
+    /// With the level's 1σ floor `floor_rad` (see [`Self::roll_std_rad`]) added to the
+    /// roll and pitch 1σ.
+    fn with_level_floor(mut self, floor_rad: f64) -> Self {
+        self.roll_std_rad = self.roll_std_rad.hypot(floor_rad);
+        self.pitch_std_rad = self.pitch_std_rad.hypot(floor_rad);
+        self
     }
 
     /// With the heave's 1σ floor (see [`InsStd::heave_floor_m`]) added to its 1σ.

@@ -216,6 +216,7 @@ fn data_sheet(imu: ImuGrade) -> Option<Sensors> {
         gyro_bias_corr_s: Some(g.bias_corr_s),
         gyro_turn_on_bias: Some(g.bias_sigma),
         gyro_bias_random_walk: Some(g.random_walk),
+        accel_misalignment: Some(a.misalign_sigma_rad),
     })
 }
 
