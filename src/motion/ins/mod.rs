@@ -621,6 +621,9 @@ pub struct AidedIns<const N: usize> {
     span: Span,
     /// Whether the last step formed its `P` (always with [`CovarianceStep::EverySample`]).
     fresh: bool,
+    /// Whether the next step is to form its `P` whatever its aiding (a smoother's buffer
+    /// starts there).
+    span_break: bool,
 }
 
 /// Where `Φ` was evaluated: attitude (body → nav) and bias-compensated IMU
@@ -719,6 +722,7 @@ impl<const N: usize> AidedIns<N> {
             covariance_step: params.covariance_step,
             span: Span::new(),
             fresh: true,
+            span_break: false,
         })
     }
 
@@ -837,7 +841,9 @@ impl<const N: usize> AidedIns<N> {
         let spans = self.covariance_step == CovarianceStep::BetweenUpdates;
         // A doubted sample starts a span of its own, so that its noise never falls
         // inside a span the smoother interpolates over.
-        if spans && self.span.len() > 0 && (aid.has_updates() || self.doubt.is_some()) {
+        let must_close = aid.has_updates() || self.doubt.is_some() || self.span_break;
+        self.span_break = false;
+        if spans && self.span.len() > 0 && must_close {
             self.p_prior = self.close_span();
             self.span = Span::new();
         }
@@ -1619,8 +1625,10 @@ impl<const N: usize> Smoother<N> {
         self.xs.is_empty()
     }
 
-    /// Drop the buffered interval (the filter keeps running).
+    /// Drop the buffered interval (the filter keeps running; the next step forms its `P`,
+    /// which the new interval starts from).
     pub fn clear(&mut self) {
+        self.ins.span_break = true;
         self.xs.clear();
         self.p_diags.clear();
         self.checkpoints.clear();
@@ -2550,5 +2558,36 @@ mod tests {
         assert_eq!(fe.p_diag, fb.p_diag);
         assert_eq!(se.states, sb.states);
         assert_eq!(se.p_diag, sb.p_diag);
+    }
+
+    /// A buffer cleared in the middle of a span starts from a formed `P`: the next step is
+    /// stored, and the sweep over the new interval runs.
+    #[test]
+    fn a_buffer_cleared_mid_span_starts_from_a_formed_p() {
+        let (mut sm, _) = synthetic_run_with::<15>(35, true, &(0..0), |p| {
+            p.covariance_step = CovarianceStep::BetweenUpdates;
+        });
+        assert!(!sm.ins.fresh, "sample 34 is inside a span");
+        sm.clear();
+        for k in 35..80 {
+            let t = k as f64 / 100.0;
+            let imu = ImuSample {
+                f: Vec3::new(0.1 * t.sin(), -0.2 * t.cos(), -STANDARD_GRAVITY_MPS2),
+                w: Vec3::new(0.02 * t.cos(), 0.01 * (2.0 * t).sin(), 0.005),
+            };
+            let mut aid = Aiding::default();
+            if k % 10 == 0 {
+                aid = aid.with_z(0.0, 0.01);
+            }
+            sm.update(&imu, &aid);
+        }
+        assert_eq!(sm.checkpoints.first(), Some(&0));
+        let s = sm.smooth();
+        assert_eq!(s.states.len(), 45);
+        assert!(
+            s.p_diag
+                .iter()
+                .all(|d| d.iter().all(|v| v.is_finite() && *v > 0.0))
+        );
     }
 }
