@@ -129,8 +129,8 @@ pub struct InsOptions {
     #[serde(default = "default_bias_model")]
     pub bias_model: ins::BiasModel,
     /// How often the error covariance is carried forward: between updates by default
-    /// (the same filter to third order in the aiding interval, ~2× faster at 10 Hz
-    /// aiding), or smsfusion's every sample.
+    /// (the same filter to third order in the aiding interval, 2.4× faster on the
+    /// 10 Hz-aided bench, `benches/ins_vs_smsfusion.py`), or smsfusion's every sample.
     #[serde(default = "default_covariance_step")]
     pub covariance_step: ins::CovarianceStep,
     /// The accelerometer triad's axis misalignment (1σ of each small angle), rad: a tilt
@@ -423,10 +423,8 @@ pub(super) fn ins_attitude(
         },
         // The accelerometer bias is not estimated in VRU mode: its turn-on tilt is
         // the level's floor with the misalignment.
-        InsEstimates::of(&smoothed, None).with_level_floor(
-            o.accel_misalignment_rad
-                .hypot(o.accel_bias_std_mps2 / g.max(f64::MIN_POSITIVE)),
-        ),
+        InsEstimates::of(&smoothed, None)
+            .with_level_floor(o.accel_misalignment_rad.hypot(o.accel_bias_std_mps2 / g)),
     )
 }
 
@@ -528,8 +526,9 @@ pub(super) fn ins_aided(
             }
         }
         if let Some(v_ant) = vel(k) {
-            // The antenna's velocity less the rotation's share, ω × l in the world, with
-            // the rate of the fix's own sample less the gyro bias. (The strapdown sample's
+            // The antenna's velocity, which the filter takes as `v + R (ω × l)`
+            // (`ins::Aiding::vel_lever_rate`, attitude share and all), with the rate of
+            // the fix's own sample less the gyro bias. (The strapdown sample's
             // rate is the interval's mean, half a sample later: on a mast-top antenna that
             // is `l dt/2` times the angular acceleration, which rises and falls with the
             // heave in a head or bow sea, and the smoother took it for a pitch error

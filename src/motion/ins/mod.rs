@@ -1000,7 +1000,9 @@ impl<const N: usize> AidedIns<N> {
         }
     }
 
-    /// Diagonal of `scale · Q` (one sample's, velocity block `dt N_a² I`).
+    /// Diagonal of `scale · Q` (one sample's, velocity block `dt N_a² I`; the one owner of
+    /// `Q`'s terms, which [`Self::propagate`] takes with the velocity block `dt N_a² R Rᵀ`,
+    /// smsfusion's).
     #[inline(always)]
     fn q_diag(&self, scale: f64) -> SVector<f64, N> {
         let s = scale * self.dt;
@@ -1046,16 +1048,15 @@ impl<const N: usize> AidedIns<N> {
     ) -> SMatrix<f64, N, N> {
         let mut pp = phi.mul_t(&phi.mul_t(p).transpose());
         let rrt = (r * (self.dt * self.psd_acc)) * r.transpose();
-        let bg = bg_idx(N);
         for i in 0..3 {
             for j in 0..3 {
                 pp[(3 + i, 3 + j)] += rrt[(i, j)];
             }
-            pp[(6 + i, 6 + i)] += self.dt * self.psd_gyro;
-            pp[(bg + i, bg + i)] += self.dt * self.psd_bgyro;
-            if N == N_FULL {
-                pp[(9 + i, 9 + i)] += self.dt * self.psd_bacc;
-            }
+        }
+        // The attitude's and the biases' blocks are diagonal, [`Self::q_diag`]'s.
+        let q = self.q_diag(1.0);
+        for i in 6..N {
+            pp[(i, i)] += q[i];
         }
         pp
     }
@@ -1854,6 +1855,9 @@ impl<const N: usize> Smoother<N> {
         let mut big = SMatrix::<f64, N, N>::zeros();
         let mut phis = [Transition::identity(); CHECKPOINT_EVERY];
         let mut lams = [SVector::<f64, N>::zeros(); CHECKPOINT_EVERY];
+        // The spans tile 0..n: the first sample is always a checkpoint (its `P` is P0, or
+        // formed after `clear`), which the writes below and `set_len` rely on.
+        assert!(n == 0 || self.checkpoints.first() == Some(&0));
         let mut seg_end = n;
         for i in (0..self.checkpoints.len()).rev() {
             let a = self.checkpoints[i];
@@ -1908,6 +1912,8 @@ impl<const N: usize> Smoother<N> {
                     };
                     (d_a, d_e, (len - 1).max(1))
                 } else {
+                    // A one-sample span as the per-sample sweep steps it, so that the two
+                    // covariance steps agree bit for bit there (VRU, doubted samples).
                     big = if len == 1 {
                         phis[0].mul(&phis[0].mul(&big).transpose())
                     } else {
@@ -1939,8 +1945,6 @@ impl<const N: usize> Smoother<N> {
             }
             seg_end = a;
         }
-        // The spans tile 0..n: the first sample is always a checkpoint (its `P` is P0).
-        assert!(n == 0 || self.checkpoints.first() == Some(&0));
         // SAFETY: every index of 0..n was written above (each span writes all of its
         // samples, and the spans tile 0..n), and the capacity is at least n.
         unsafe {
