@@ -550,7 +550,7 @@ impl TrialSpec {
                     } else {
                         "not a positive number"
                     },
-                    "give the data sheet's value in SI units (m/s², rad/s, s)",
+                    "give the data sheet's value in SI units (m/s², rad/s, rad, s)",
                 ));
             }
         }
